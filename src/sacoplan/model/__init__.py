@@ -1,0 +1,1 @@
+"""The instance model: events, thrusters, configurations, table headers and applicability."""

@@ -1,0 +1,127 @@
+"""Configurations: the intervals over which event, attitude, thrusters and contingency are
+constant (spec §2.2), and the table of each type that applies to each array in each of them.
+
+Configurations are cut at every event start and every thruster change, on the nominal times
+(flexible events at their latest start). Thruster changes are fixed times; a flexible event
+boundary is kept between the thruster changes around it (see docs/decisions.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from sacoplan.errors import InputError
+from sacoplan.model.headers import Context, HeaderRow
+from sacoplan.model.timeline import Event, Timeline
+from sacoplan.model.vocabulary import ARRAYS, AXES, TABLE_TYPES
+from sacoplan.timefmt import format_minutes
+
+
+@dataclass
+class Configuration:
+    index: int
+    event: Event
+    start: int  # nominal absolute minutes
+    end: int
+    context: Context
+    tables: dict[tuple[str, str], HeaderRow] = field(default_factory=dict)
+
+    @property
+    def thrusters(self) -> tuple[str, str, str]:
+        c = self.context
+        return (c.roll_thruster, c.pitch_thruster, c.yaw_thruster)
+
+    def table(self, array: str, ttype: str) -> HeaderRow:
+        return self.tables[(array, ttype)]
+
+
+@dataclass(frozen=True)
+class Unresolved:
+    configuration: int
+    array: str
+    type: str
+    time: str
+    reason: str  # "no table" | "ambiguous"
+    candidates: tuple[int, ...]  # header-file rows
+
+    def message(self, headers_file: str) -> str:
+        rows = ", ".join(str(r) for r in self.candidates) or "none"
+        what = ("no table applies" if self.reason == "no table"
+                else "two or more equally specific tables apply")
+        return (f"{headers_file}: array {self.array}, type {self.type}, at {self.time}: {what} "
+                f"(candidate rows: {rows})")
+
+    def as_dict(self) -> dict:
+        return {"configuration": self.configuration, "array": self.array, "type": self.type,
+                "time": self.time, "reason": self.reason, "candidate_rows": list(self.candidates)}
+
+
+def thruster_state(timeline: Timeline, t: int) -> dict[str, str]:
+    """The thruster value of each axis at absolute minute ``t``."""
+    state: dict[str, str] = {}
+    for row in timeline.thrusters:
+        if row.start <= t and (row.stop is None or t < row.stop):
+            state[row.axis] = row.value  # later rows override earlier ones
+    missing = [a for a in AXES if a not in state]
+    if missing:
+        raise InputError(f"no thruster row covers axis {', '.join(missing)} at "
+                         f"{format_minutes(t)}", file=timeline.source,
+                         where="thruster table")
+    return state
+
+
+def build_configurations(timeline: Timeline) -> list[Configuration]:
+    bounds = timeline.nominal_boundaries()
+    end = timeline.horizon_end
+    cuts = sorted({r.start for r in timeline.thrusters} | {r.stop for r in timeline.thrusters
+                                                         if r.stop is not None})
+    configs: list[Configuration] = []
+    for i, ev in enumerate(timeline.events):
+        lo, hi = bounds[i], min(bounds[i + 1], end)
+        points = [lo] + [c for c in cuts if lo < c < hi] + [hi]
+        for a, b in zip(points, points[1:], strict=False):
+            th = thruster_state(timeline, a)
+            ctx = Context(solar_beta=ev.solar_beta, attitude=ev.attitude, frame=ev.frame,
+                          roll=ev.roll, pitch=ev.pitch, yaw=ev.yaw, event=ev.name,
+                          roll_thruster=th["R"], pitch_thruster=th["P"], yaw_thruster=th["Y"],
+                          contingency=ev.contingency)
+            if configs and configs[-1].event is ev and configs[-1].context == ctx:
+                configs[-1].end = b  # a thruster row that changes nothing
+                continue
+            configs.append(Configuration(index=len(configs), event=ev, start=a, end=b,
+                                         context=ctx))
+    return configs
+
+
+def resolve_tables(configs: list[Configuration], headers: list[HeaderRow]) -> list[Unresolved]:
+    """Attach the applicable table of each (array, type); return what could not be resolved."""
+    by_key: dict[tuple[str, str], list[HeaderRow]] = {}
+    for h in headers:
+        by_key.setdefault((h.array, h.type), []).append(h)
+    memo: dict[tuple[Context, str, str], HeaderRow | tuple[str, tuple[int, ...]]] = {}
+    unresolved: list[Unresolved] = []
+    for cfg in configs:
+        for array in ARRAYS:
+            for ttype in TABLE_TYPES:
+                key = (cfg.context, array, ttype)
+                if key not in memo:
+                    memo[key] = _choose(by_key.get((array, ttype), []), cfg.context)
+                choice = memo[key]
+                if isinstance(choice, HeaderRow):
+                    cfg.tables[(array, ttype)] = choice
+                else:
+                    reason, rows = choice
+                    unresolved.append(Unresolved(cfg.index, array, ttype,
+                                                 format_minutes(cfg.start), reason, rows))
+    return unresolved
+
+
+def _choose(rows: list[HeaderRow], ctx: Context) -> HeaderRow | tuple[str, tuple[int, ...]]:
+    matching = [h for h in rows if h.matches(ctx)]
+    if not matching:
+        return ("no table", tuple(h.row for h in rows[:10]))
+    best = max(h.specificity for h in matching)
+    top = [h for h in matching if h.specificity == best]
+    if len(top) > 1:
+        return ("ambiguous", tuple(h.row for h in top))
+    return top[0]

@@ -1,0 +1,104 @@
+"""An instance folder read into one model: timeline, configurations, headers and tables.
+
+This is the one entry point later stages use (optimizer, compiler, solver, validator), so the
+checks on input happen here, once, in the data-flow order parse → model → reduce.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sacoplan.errors import InputError
+from sacoplan.model.configurations import (
+    Configuration,
+    Unresolved,
+    build_configurations,
+    resolve_tables,
+)
+from sacoplan.model.headers import HeaderRow
+from sacoplan.model.timeline import Timeline
+from sacoplan.model.windows import schedule_windows
+from sacoplan.parse.headers_xlsx import read_headers
+from sacoplan.parse.initial_state import JointState, read_initial_state
+from sacoplan.parse.timeline_pdf import read_timeline
+from sacoplan.reduce.cache import TableCache
+from sacoplan.reduce.loader import load_tables
+from sacoplan.reduce.tables import ReducedTable
+
+TIMELINE_FILE = "timeline.pdf"
+HEADERS_FILE = "headers.xlsx"
+TABLES_DIR = "tables"
+INITIAL_STATE_FILE = "initial-state.toml"
+
+
+@dataclass
+class Instance:
+    path: Path
+    timeline: Timeline
+    headers: list[HeaderRow]
+    configurations: list[Configuration]
+    tables: dict[str, ReducedTable]  # by file name as the header file gives it
+    initial_state: dict[str, JointState]
+    unresolved: list[Unresolved] = field(default_factory=list)
+    load_seconds: float = 0.0
+    cache_hits: int = 0
+    cache_misses: int = 0
+
+    @property
+    def name(self) -> str:
+        return self.path.name
+
+    @property
+    def horizon_start(self) -> int:
+        return self.timeline.horizon_start
+
+    @property
+    def horizon_end(self) -> int:
+        return self.timeline.horizon_end
+
+    def table(self, cfg: Configuration, array: str, ttype: str) -> ReducedTable:
+        return self.tables[cfg.table(array, ttype).file]
+
+
+def load_instance(
+    path: str | Path,
+    *,
+    cache: TableCache | None = None,
+    strict: bool = True,
+    horizon_end: int | None = None,
+    progress: Callable[[int, int], Callable[[int], None]] | None = None,
+) -> Instance:
+    """Read an instance folder.
+
+    ``strict``: an unresolved applicability is an error; otherwise it is listed in
+    ``Instance.unresolved`` (``inspect`` reports them all). ``progress(total, done)`` is
+    given the table count and returns a per-table callback.
+    """
+    t0 = time.perf_counter()
+    path = Path(path)
+    if not path.is_dir():
+        raise InputError("instance folder not found", file=str(path))
+    timeline = read_timeline(path / TIMELINE_FILE)
+    timeline.horizon_end_override = horizon_end
+    schedule_windows(timeline)
+    headers = read_headers(path / HEADERS_FILE)
+    initial = read_initial_state(path / INITIAL_STATE_FILE)
+    configs = build_configurations(timeline)
+    unresolved = resolve_tables(configs, headers)
+    if strict and unresolved:
+        raise InputError(unresolved[0].message(str(path / HEADERS_FILE))
+                         + (f" (and {len(unresolved) - 1} more)" if len(unresolved) > 1 else ""))
+    cache = cache or TableCache()
+    files: dict[str, tuple[str, Path, str]] = {}
+    for h in headers:
+        files.setdefault(h.file, (h.file, path / TABLES_DIR / h.file,
+                                  f"{HEADERS_FILE} row {h.row}"))
+    tick = progress(len(files), 0) if progress else None
+    tables = load_tables(files.values(), cache, tick)
+    return Instance(path=path, timeline=timeline, headers=headers, configurations=configs,
+                    tables=tables, initial_state=initial, unresolved=unresolved,
+                    load_seconds=time.perf_counter() - t0, cache_hits=cache.hits,
+                    cache_misses=cache.misses)

@@ -1,0 +1,88 @@
+"""Events and thruster settings as read from the timeline, with their time windows.
+
+Times are absolute minutes (see ``timefmt``). A fixed event has a start and a stop; a flexible
+one only a latest start (spec §2.2). Because the timeline has no gaps, an event ends when the next
+one starts; ``start_window`` gives, for each event, the earliest and latest start the rest of the
+timeline allows (each event lasting at least one minute).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from sacoplan.model.vocabulary import NO_TURN_KINDS, EventName
+
+HORIZON_TAIL_MINUTES = 90  # horizon end after a flexible last event (RULINGS §1)
+
+
+@dataclass(frozen=True)
+class Event:
+    number: int  # timeline row '#', 1-based
+    name: EventName
+    start: int | None  # fixed start (absolute minutes), None when flexible
+    stop: int | None  # fixed stop, or None
+    latest_start: int | None  # for a flexible event
+    solar_beta: int
+    yaw: float
+    pitch: float
+    roll: float
+    attitude: str
+    frame: str
+    contingency: bool
+    sarj_rate: int
+
+    @property
+    def id(self) -> str:
+        """Plan-file identifier (RULINGS §8): e01, e02, ..."""
+        return f"e{self.number:02d}"
+
+    @property
+    def fixed(self) -> bool:
+        return self.start is not None
+
+    @property
+    def nominal_start(self) -> int:
+        return self.start if self.start is not None else self.latest_start  # type: ignore
+
+    @property
+    def no_turn(self) -> bool:
+        return self.name.kind in NO_TURN_KINDS
+
+
+@dataclass(frozen=True)
+class ThrusterRow:
+    number: int
+    axis: str  # R, P or Y
+    start: int
+    stop: int | None
+    value: str  # canonical: ISS-SM, ISS-CMG, Docked Progress DC1
+
+
+@dataclass
+class Timeline:
+    events: list[Event]
+    thrusters: list[ThrusterRow]
+    source: str = "timeline.pdf"
+    horizon_end_override: int | None = None
+    windows: list[tuple[int, int]] = field(default_factory=list)  # filled by schedule_windows
+
+    @property
+    def horizon_start(self) -> int:
+        return self.events[0].nominal_start
+
+    @property
+    def horizon_end(self) -> int:
+        if self.horizon_end_override is not None:
+            return self.horizon_end_override
+        last = self.events[-1]
+        if last.stop is not None:
+            return last.stop
+        return last.nominal_start + HORIZON_TAIL_MINUTES
+
+    @property
+    def sarj_rate(self) -> int:
+        return self.events[0].sarj_rate
+
+    def nominal_boundaries(self) -> list[int]:
+        """Start of each event at its nominal (fixed or latest) time, then the horizon end."""
+        return [e.nominal_start for e in self.events] + [self.horizon_end]

@@ -1,0 +1,1 @@
+"""Per-table reductions (worst row / column / table colours) and their content-keyed cache."""

@@ -25,7 +25,7 @@ COMMAND_MODULES = [
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="sacoplan",
-        description="sacoplan: plan ISS solar-array operations (and energy-threshold onboard plans).",
+        description="Plan ISS solar-array operations; energy-threshold onboard plans.",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True)

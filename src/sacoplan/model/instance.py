@@ -27,6 +27,7 @@ from sacoplan.parse.timeline_pdf import read_timeline
 from sacoplan.reduce.cache import TableCache
 from sacoplan.reduce.loader import load_tables
 from sacoplan.reduce.tables import ReducedTable
+from sacoplan.rules.colours import ArrayTables
 
 TIMELINE_FILE = "timeline.pdf"
 HEADERS_FILE = "headers.xlsx"
@@ -61,6 +62,10 @@ class Instance:
 
     def table(self, cfg: Configuration, array: str, ttype: str) -> ReducedTable:
         return self.tables[cfg.table(array, ttype).file]
+
+    def array_tables(self, cfg: Configuration, array: str) -> ArrayTables:
+        """The P, L, S, E tables that apply to ``array`` in ``cfg``."""
+        return ArrayTables(*(self.table(cfg, array, t) for t in ("P", "L", "S", "E")))
 
 
 def load_instance(

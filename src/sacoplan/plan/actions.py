@@ -1,0 +1,120 @@
+"""Plan actions as records, and the plan-file text form ``START: (ACTION ARG ...) [DURATION]``."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from sacoplan.errors import InputError
+from sacoplan.model.joints import JOINTS, is_sarj
+
+JOINT_ACTIONS = ("turn-pos", "turn-neg", "autotrack", "lock", "latch", "unlock", "unlatch")
+ACTIONS = JOINT_ACTIONS + ("segment",)
+
+
+@dataclass(frozen=True)
+class Action:
+    start: int  # seconds from the horizon start
+    name: str
+    args: tuple[str, ...]
+    duration: int  # seconds
+    line: int = 0  # line in the plan file, 0 when built in memory
+
+    @property
+    def end(self) -> int:
+        return self.start + self.duration
+
+    @property
+    def joint(self) -> str | None:
+        return self.args[0] if self.name in JOINT_ACTIONS else None
+
+    @property
+    def from_angle(self) -> int:
+        return angle_value(self.args[1])
+
+    @property
+    def to_angle(self) -> int:
+        if self.name in ("turn-pos", "turn-neg", "autotrack"):
+            return angle_value(self.args[2])
+        return angle_value(self.args[1])
+
+    def text(self) -> str:
+        return f"{self.start}: ({self.name} {' '.join(self.args)}) [{self.duration}]"
+
+
+def angle_name(a: int) -> str:
+    return f"a{a % 360:03d}"
+
+
+def angle_value(name: str) -> int:
+    return int(name[1:])
+
+
+_LINE = re.compile(
+    r"^\s*(\d+(?:\.\d+)?)\s*:\s*\(\s*([^()]*?)\s*\)\s*(?:\[\s*(\d+(?:\.\d+)?)\s*\])?\s*$"
+)
+_ANGLE = re.compile(r"^a\d{3}$")
+
+
+def parse_plan(text: str, source: str = "plan") -> list[Action]:
+    """Read a plan file. Planners write floats and upper case; both are accepted, and
+    fractional times are rounded up (a plan may not run faster than its physical durations)."""
+    actions = []
+    for no, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split(";", 1)[0].strip()
+        if not line:
+            continue
+        m = _LINE.match(line)
+        if not m:
+            raise InputError(f"cannot read {raw.strip()!r} (expected 'START: (ACTION ARG ...) "
+                             "[DURATION]')", file=source, where=f"line {no}")
+        words = m.group(2).lower().split()
+        if not words:
+            raise InputError("empty action", file=source, where=f"line {no}")
+        name, args = words[0], tuple(words[1:])
+        start = _seconds(m.group(1))
+        duration = _seconds(m.group(3)) if m.group(3) is not None else 0
+        _check_args(name, args, source, no)
+        actions.append(Action(start=start, name=name, args=args, duration=duration, line=no))
+    return actions
+
+
+def _seconds(text: str) -> int:
+    value = float(text)
+    return int(value) if value == int(value) else int(value) + 1
+
+
+def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
+    where = f"line {no}"
+    if name not in ACTIONS:
+        raise InputError(f"unknown action {name!r} (expected one of {', '.join(ACTIONS)})",
+                         file=source, where=where)
+    if name == "segment":
+        if len(args) != 1 or not re.fullmatch(r"e\d{2,3}", args[0]):
+            raise InputError("segment takes one event id (e01, e02, ...)", file=source,
+                             where=where)
+        return
+    want = 3 if name in ("turn-pos", "turn-neg", "autotrack") else 2
+    if len(args) != want:
+        raise InputError(f"{name} takes {want} arguments, got {len(args)}", file=source,
+                         where=where)
+    joint = args[0]
+    if joint not in JOINTS:
+        raise InputError(f"unknown joint {joint!r}", file=source, where=where)
+    for a in args[1:]:
+        if not _ANGLE.match(a) or int(a[1:]) >= 360:
+            raise InputError(f"bad angle {a!r} (expected a000 ... a359)", file=source,
+                             where=where)
+    if name in ("lock", "unlock") and not is_sarj(joint):
+        raise InputError(f"{name} applies to a SARJ; a BGA uses latch/unlatch", file=source,
+                         where=where)
+    if name in ("latch", "unlatch") and is_sarj(joint):
+        raise InputError(f"{name} applies to a BGA; a SARJ uses lock/unlock", file=source,
+                         where=where)
+
+
+def format_plan(actions: list[Action], header: list[str] | None = None) -> str:
+    lines = [f"; {h}" for h in header or []]
+    lines += [a.text() for a in sorted(actions, key=lambda a: (a.start, a.name != "segment",
+                                                              a.args))]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,1 @@
+"""The flight rules (RULINGS §3–5) in one place, used by the optimizer, solver and validator."""

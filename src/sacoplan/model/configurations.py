@@ -21,10 +21,12 @@ from sacoplan.timefmt import format_minutes
 class Configuration:
     index: int
     event: Event
-    start: int  # nominal absolute minutes
+    start: int  # absolute minutes (nominal, or as the plan placed the event, rounded down)
     end: int
     context: Context
     tables: dict[tuple[str, str], HeaderRow] = field(default_factory=dict)
+    start_s: int = 0  # seconds from the horizon start: what plans and the validator use
+    end_s: int = 0
 
     @property
     def thrusters(self) -> tuple[str, str, str]:
@@ -70,26 +72,38 @@ def thruster_state(timeline: Timeline, t: int) -> dict[str, str]:
     return state
 
 
-def build_configurations(timeline: Timeline) -> list[Configuration]:
-    bounds = timeline.nominal_boundaries()
-    end = timeline.horizon_end
+def build_configurations(timeline: Timeline,
+                         event_starts_s: list[int] | None = None) -> list[Configuration]:
+    """Cut the horizon into configurations.
+
+    ``event_starts_s``: each event's start in seconds from the horizon start as a plan placed
+    it (default: the nominal times). Thruster changes stay at their fixed times.
+    """
+    h0 = timeline.horizon_start * 60
+    end = (timeline.horizon_end - timeline.horizon_start) * 60
+    if event_starts_s is None:
+        event_starts_s = [(b - timeline.horizon_start) * 60
+                          for b in timeline.nominal_boundaries()[:-1]]
+    bounds = list(event_starts_s) + [end]
     cuts = sorted({r.start for r in timeline.thrusters} | {r.stop for r in timeline.thrusters
                                                          if r.stop is not None})
+    cuts_s = [c * 60 - h0 for c in cuts]
     configs: list[Configuration] = []
     for i, ev in enumerate(timeline.events):
         lo, hi = bounds[i], min(bounds[i + 1], end)
-        points = [lo] + [c for c in cuts if lo < c < hi] + [hi]
+        points = [lo] + [c for c in cuts_s if lo < c < hi] + [hi]
         for a, b in zip(points, points[1:], strict=False):
-            th = thruster_state(timeline, a)
+            th = thruster_state(timeline, (h0 + a) // 60)
             ctx = Context(solar_beta=ev.solar_beta, attitude=ev.attitude, frame=ev.frame,
                           roll=ev.roll, pitch=ev.pitch, yaw=ev.yaw, event=ev.name,
                           roll_thruster=th["R"], pitch_thruster=th["P"], yaw_thruster=th["Y"],
                           contingency=ev.contingency)
             if configs and configs[-1].event is ev and configs[-1].context == ctx:
-                configs[-1].end = b  # a thruster row that changes nothing
+                configs[-1].end_s = b  # a thruster row that changes nothing
+                configs[-1].end = (h0 + b) // 60
                 continue
-            configs.append(Configuration(index=len(configs), event=ev, start=a, end=b,
-                                         context=ctx))
+            configs.append(Configuration(index=len(configs), event=ev, start=(h0 + a) // 60,
+                                         end=(h0 + b) // 60, context=ctx, start_s=a, end_s=b))
     return configs
 
 

@@ -152,7 +152,7 @@ def array_options(t: ArrayTables, contingency: bool) -> ArrayOptions:
     row_red = (L.row_worst == RED)[:, None]
     col_red = (L.col_worst == RED)[None, :]
     need_sarj = np.where(col_red | (row_red & (L.cells == YELLOW)), K, P).astype(np.uint8)
-    need_bga = np.broadcast_to(np.where(row_red, K, P), (360, 360)).astype(np.uint8)
+    need_bga = np.broadcast_to(np.where(row_red, K, P), L.cells.shape).astype(np.uint8)
     return ArrayOptions(
         ff_legal=not_red_pls(ff_col), ff_colours=ff_col,
         ff_need_sarj=need_sarj, ff_need_bga=need_bga,

@@ -56,6 +56,9 @@ def decode_table(data: bytes, name: str) -> np.ndarray:
         return _classify_grey(img.reshape(SIZE, SIZE), name)
     if img.shape[2] == 4:
         img = img[:, :, :3]
+    if np.array_equal(img[:, :, 0], img[:, :, 1]) and np.array_equal(img[:, :, 1], img[:, :, 2]):
+        # OpenCV expands grey(+alpha) PNGs to BGR(A); no table in colour has R = G = B
+        return _classify_grey(img[:, :, 0], name)
     return _classify_bgr(img, name)
 
 

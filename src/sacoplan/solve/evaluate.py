@@ -1,0 +1,36 @@
+"""Judge one side's planned state in one configuration with the rule book, and give its
+configuration-level preference levels (colour per array, mode per joint).
+
+The solver uses this for states the optimizer did not propose (a state carried over from the
+previous configuration, the initial state), so that every state it plans is judged by the same
+rules as the validator's.
+"""
+
+from __future__ import annotations
+
+from sacoplan.model.configurations import Configuration
+from sacoplan.model.instance import Instance
+from sacoplan.model.vocabulary import SIDES
+from sacoplan.rules.colours import judge
+from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, array_colour_levels
+from sacoplan.solve.transition import Target
+
+
+def side_levels(inst: Instance, cfg: Configuration, side: str,
+                targets: list[Target]) -> dict[str, int] | None:
+    """Levels of the side state ``targets`` (SARJ first), or None if it breaks a rule."""
+    sarj = targets[0]
+    levels = dict.fromkeys(CONFIG_LEVELS, 0)
+    levels["mode"] = MODE_COST[sarj.mode]
+    contingency = cfg.context.contingency
+    for array, bga in zip(SIDES[side], targets[1:], strict=True):
+        tables = inst.array_tables(cfg, array)
+        violations, colours = judge(tables, contingency, sarj.mode, sarj.angle or 0, bga.mode,
+                                    bga.angle or 0)
+        if violations:
+            return None
+        for k, v in array_colour_levels(colours["P"], colours["L"], colours["S"],
+                                        colours["E"]).items():
+            levels[k] += v
+        levels["mode"] += MODE_COST[bga.mode]
+    return levels

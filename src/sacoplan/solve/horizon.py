@@ -1,0 +1,159 @@
+"""Whole-horizon optimisation of one side by dynamic programming over configurations.
+
+Stages are configurations; the states of a stage are candidate planned states (the optimizer's
+k best, plus the previous stage's states where they are still legal, so "stay put" through a
+no-turn event is always on offer). An edge is feasible when ``plan_side`` can schedule the
+transition in the time the timeline leaves; its cost adds the transition's direction changes,
+turn distance and lock cycles to the target state's colour and mode levels. Scores are
+preference vectors, which add up and compare lexicographically, so the DP's principle of
+optimality holds per stage for the states it keeps (one best label per candidate).
+
+``greedy=True`` is the baseline SACE-like strategy: each configuration takes its best state
+independently (the first feasible one in score order), without looking ahead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from sacoplan.errors import PlanningError
+from sacoplan.model.configurations import Configuration
+from sacoplan.model.instance import Instance
+from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
+from sacoplan.plan.actions import Action
+from sacoplan.rules.preferences import LEVELS, Preferences
+from sacoplan.solve.evaluate import side_levels
+from sacoplan.solve.transition import JointLabel, Target, close_autotracks, plan_side
+from sacoplan.timefmt import format_seconds
+
+
+@dataclass(frozen=True)
+class Candidate:
+    targets: tuple[Target, ...]  # SARJ first, then its four BGAs
+    levels: tuple[tuple[str, int], ...]  # configuration-level preference levels
+
+
+@dataclass
+class Node:
+    cand: Candidate
+    labels: list[JointLabel]
+    levels: dict[str, int]
+    score: tuple[int, ...]
+    parent: Node | None
+    actions: list[Action] = field(default_factory=list)
+
+
+CandidateFn = Callable[[Configuration, str, list[JointLabel] | None], list[Candidate]]
+
+
+@dataclass
+class SideSolution:
+    side: str
+    actions: list[Action]
+    levels: dict[str, int]
+    states: list[Candidate]  # planned state per configuration
+
+
+def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> dict[str, int]:
+    out = dict(a)
+    for k, v in (b.items() if isinstance(b, dict) else b):
+        out[k] = out.get(k, 0) + v
+    return out
+
+
+def no_turn_windows(configs: list[Configuration]) -> list[tuple[int, int]]:
+    return [(c.start_s, c.end_s) for c in configs if c.event.no_turn]
+
+
+def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
+               candidate_fn: CandidateFn, *, greedy: bool = False,
+               max_states: int = 10) -> SideSolution:
+    joints = [sarj_of(side), *side_bgas(side)]
+    rates = [inst.timeline.sarj_rate] + [BGA_RATE] * 4
+    windows = no_turn_windows(configs)
+    end = configs[-1].end_s
+    init = [inst.initial_state[j] for j in joints]
+    from sacoplan.rules.colours import MODE_CODE
+
+    start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0, 0) for s in init]
+    zero = dict.fromkeys(LEVELS, 0)
+    frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
+    prev_cands: list[Candidate] = []
+    for ci, cfg in enumerate(configs):
+        lo = configs[ci - 1].start_s if ci else 0
+        deadline = cfg.start_s
+        hold = cfg.event.name.kind == "Attitude Hold"
+        late = cfg.start_s + (cfg.end_s - cfg.start_s) // 2 if hold else None
+        cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
+                                  max_states)
+        best: dict[tuple[Target, ...], Node] = {}
+        sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
+        for cand in cands:
+            for node in sources:
+                plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, deadline,
+                                 windows)
+                if plan is None and late is not None:
+                    plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, late,
+                                     windows)
+                if plan is None:
+                    continue
+                levels = _add(_add(node.levels, cand.levels),
+                              {"direction-changes": plan.direction_changes,
+                               "turn-distance": plan.distance, "lock-cycles": plan.locks})
+                score = prefs.score(levels)
+                old = best.get(cand.targets)
+                if old is None or score < old.score:
+                    best[cand.targets] = Node(cand, plan.labels, levels, score, node,
+                                              plan.actions)
+            if greedy and best:
+                break  # the first feasible state in score order, as SACE does
+        if not best:
+            raise PlanningError(
+                f"no reachable legal state for the {side} side at {cfg.event.id} "
+                f"({cfg.event.name}, {format_seconds(inst.horizon_start * 60 + cfg.start_s)}): "
+                f"{len(cands)} candidate states, none can be reached in the time available")
+        frontier = sorted(best.values(), key=lambda n: n.score)
+        prev_cands = [n.cand for n in frontier]
+    finals = []
+    for node in frontier:
+        tail = close_autotracks(joints, node.labels, end, rates)
+        if tail is not None:
+            finals.append((node.score, node, tail))
+    if not finals:
+        raise PlanningError(f"{side} side: every plan ends with an autotrack shorter than "
+                            "90 minutes")
+    _, node, tail = min(finals, key=lambda f: f[0])
+    levels = node.levels
+    actions = list(tail)
+    states = []
+    n: Node | None = node
+    while n is not None and n.parent is not None:
+        actions.extend(n.actions)
+        states.append(n.cand)
+        n = n.parent
+    states.reverse()
+    return SideSolution(side=side, actions=actions, levels=levels, states=states)
+
+
+def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],
+                      prev: list[Candidate], candidate_fn: CandidateFn,
+                      max_states: int) -> list[Candidate]:
+    """Optimizer candidates (sorted by score) then carried-over states still legal here."""
+    seen: set[tuple[Target, ...]] = set()
+    out: list[Candidate] = []
+    for c in candidate_fn(cfg, side, frontier[0].labels):
+        if c.targets not in seen:
+            seen.add(c.targets)
+            out.append(c)
+    carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
+                               for lab in n.labels), ()) for n in frontier[:max_states]]
+    carried += prev
+    for c in carried:
+        if c.targets in seen or len(out) >= max_states + len(prev):
+            continue
+        seen.add(c.targets)
+        levels = side_levels(inst, cfg, side, list(c.targets))
+        if levels is not None:
+            out.append(Candidate(c.targets, tuple(levels.items())))
+    return out

@@ -1,0 +1,232 @@
+"""Schedule one side's transition between two planned states, as late as the rules allow.
+
+Late placement keeps each configuration's planned state in force as long as possible and puts
+turns just before the configuration that needs them. Rules applied (RULINGS §5): turns at the
+joint's rate, avoiding no-turn events; on a side, SARJ turns end before BGA turns start (so the
+BGAs are placed first and the SARJ is fitted before them); lock/latch and unlock take 1200 s;
+an autotrack lasts at least 5400 s and ends where tracking has taken the joint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from sacoplan.plan.actions import Action, angle_name
+from sacoplan.rules.colours import A, K, P
+from sacoplan.rules.timing import (
+    AUTOTRACK_MIN_SECONDS,
+    LOCK_SECONDS,
+    autotrack_end_angle,
+    distance,
+    turn_seconds,
+)
+
+SCAN_STEP = 30  # seconds between tried stop times of an autotracking joint
+
+
+@dataclass(frozen=True)
+class JointLabel:
+    """A joint's state after the actions so far."""
+
+    mode: int  # A, P or K
+    angle: int  # parked/locked angle, or the angle its current autotrack started from
+    since: int  # when the current mode began (autotrack: its start)
+    free_at: int  # when the joint's last action ended
+    last_dir: int = 0  # +1 / -1: direction of the joint's last motion (autotrack is +1)
+
+    def angle_at(self, t: int, rate: int) -> int:
+        if self.mode == A:
+            return autotrack_end_angle(self.angle, t - self.since, rate)
+        return self.angle
+
+
+@dataclass(frozen=True)
+class Target:
+    mode: int
+    angle: int | None  # None when autotracking
+
+
+@dataclass
+class JointPlan:
+    actions: list[Action]
+    label: JointLabel
+    turn: tuple[int, int] | None  # (start, end) of its turn, if any
+    distance: int = 0
+    direction_change: int = 0
+    locks: int = 0
+
+
+def _overlaps(a: int, b: int, windows: list[tuple[int, int]]) -> tuple[int, int] | None:
+    for w0, w1 in windows:
+        if a < w1 and b > w0:
+            return (w0, w1)
+    return None
+
+
+def _lock_name(joint: str, on: bool) -> str:
+    sarj = joint.startswith("sarj")
+    return ("lock" if on else "unlock") if sarj else ("latch" if on else "unlatch")
+
+
+def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
+               deadline: int, turn_lo: int, no_turn: list[tuple[int, int]]) -> JointPlan | None:
+    """Actions taking one joint from ``label`` to ``target`` by ``deadline``.
+
+    ``lo``: nothing starts before it; ``turn_lo``: no turn starts before it (the SARJ's turn
+    end, for a BGA). None when it cannot be done in the time given.
+    """
+    lo = max(lo, label.free_at)
+    if target.mode == A:
+        if label.mode == A:
+            return JointPlan([], label, None)
+        acts: list[Action] = []
+        earliest = lo + (LOCK_SECONDS if label.mode == K else 0)
+        start = max(earliest, deadline - AUTOTRACK_MIN_SECONDS)
+        if start > deadline:
+            return None
+        if label.mode == K:
+            acts.append(Action(start - LOCK_SECONDS, _lock_name(joint, False),
+                               (joint, angle_name(label.angle)), LOCK_SECONDS))
+        change = int(label.last_dir == -1)
+        new = JointLabel(A, label.angle, start, start, +1)
+        return JointPlan(acts, new, None, direction_change=change)
+
+    b = target.angle
+    assert b is not None
+    lock_after = LOCK_SECONDS if target.mode == K else 0
+    if label.mode != A and label.angle == b:
+        if label.mode == target.mode:
+            return JointPlan([], label, None)
+        # only a mode change at the same angle: as late as possible
+        t0 = deadline - LOCK_SECONDS
+        if t0 < lo:
+            return None
+        on = target.mode == K
+        act = Action(t0, _lock_name(joint, on), (joint, angle_name(b)), LOCK_SECONDS)
+        new = replace(label, mode=target.mode, since=deadline, free_at=deadline)
+        return JointPlan([act], new, None, locks=int(on))
+
+    unlock = LOCK_SECONDS if label.mode == K else 0
+    s_min = max(lo + unlock, turn_lo)
+    if label.mode == A:
+        s_min = max(s_min, label.since + AUTOTRACK_MIN_SECONDS)
+    end_max = deadline - lock_after
+    found = _place_turn(label, b, rate, s_min, end_max, no_turn)
+    if found is None:
+        return None
+    s, a, dist, positive, d = found
+    acts = []
+    if label.mode == A:
+        acts.append(Action(label.since, "autotrack", (joint, angle_name(label.angle),
+                                                      angle_name(a)), s - label.since))
+    if unlock:
+        acts.append(Action(s - unlock, _lock_name(joint, False), (joint, angle_name(a)), unlock))
+    direction = 0
+    change = 0
+    last = label.last_dir if label.mode != A else +1
+    if dist:
+        direction = +1 if positive else -1
+        acts.append(Action(s, "turn-pos" if positive else "turn-neg",
+                           (joint, angle_name(a), angle_name(b)), d))
+        change = int(last != 0 and direction != last)
+    end = s + d
+    if lock_after:
+        acts.append(Action(end, _lock_name(joint, True), (joint, angle_name(b)), lock_after))
+    free = end + lock_after
+    new = JointLabel(target.mode, b, free, free, direction or last)
+    return JointPlan(acts, new, (s, end) if dist else None, distance=dist,
+                     direction_change=change, locks=int(bool(lock_after)))
+
+
+def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
+                no_turn: list[tuple[int, int]]) -> tuple[int, int, int, bool, int] | None:
+    """Latest turn start s ≥ s_min with the turn ending by end_max outside no-turn events.
+
+    Returns (start, from angle, distance, positive, duration). Both ways round are tried,
+    keeping the joint's direction first (a direction change outranks distance, RULINGS §6).
+    """
+    last = +1 if label.mode == A else label.last_dir
+
+    def options(a: int) -> list[tuple[int, bool]]:
+        opts = [(distance(a, b, True), True), (distance(a, b, False), False)]
+        opts.sort(key=lambda o: (last != 0 and (1 if o[1] else -1) != last, o[0]))
+        return opts
+
+    if label.mode != A:
+        a = label.angle
+        for dist, positive in options(a):
+            d = turn_seconds(dist, rate)
+            s = end_max - d
+            while s >= s_min:
+                hit = _overlaps(s, s + d, no_turn) if d else None
+                if hit is None:
+                    return s, a, dist, positive, d
+                s = hit[0] - d
+        return None
+    s = end_max
+    while s >= s_min:
+        a = label.angle_at(s, rate)
+        for dist, positive in options(a):
+            d = turn_seconds(dist, rate)
+            if s + d <= end_max and (d == 0 or _overlaps(s, s + d, no_turn) is None):
+                return s, a, dist, positive, d
+        s -= SCAN_STEP
+    return None
+
+
+@dataclass
+class SidePlan:
+    actions: list[Action]
+    labels: list[JointLabel]
+    distance: int
+    direction_changes: int
+    locks: int
+
+
+def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target],
+              rates: list[int], lo: int, deadline: int,
+              no_turn: list[tuple[int, int]]) -> SidePlan | None:
+    """joints[0] is the SARJ, joints[1:] its BGAs."""
+    bga_plans = []
+    for j, lab, tgt, r in zip(joints[1:], labels[1:], targets[1:], rates[1:], strict=True):
+        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn)
+        if p is None:
+            return None
+        bga_plans.append(p)
+    turn_starts = [p.turn[0] for p in bga_plans if p.turn]
+    sarj_deadline = deadline
+    if turn_starts:
+        # SARJ turn must end before the first BGA turn starts; its lock may follow later
+        sarj_deadline = min(deadline, min(turn_starts) + (LOCK_SECONDS if targets[0].mode == K
+                                                          else 0))
+    sp = plan_joint(joints[0], labels[0], targets[0], rates[0], lo, sarj_deadline, lo, no_turn)
+    if sp is None and turn_starts:
+        return None
+    if sp is None:
+        return None
+    if sp.turn and turn_starts and sp.turn[1] > min(turn_starts):
+        return None
+    plans = [sp] + bga_plans
+    return SidePlan(actions=[a for p in plans for a in p.actions],
+                    labels=[p.label for p in plans],
+                    distance=sum(p.distance for p in plans),
+                    direction_changes=sum(p.direction_change for p in plans),
+                    locks=sum(p.locks for p in plans))
+
+
+def close_autotracks(joints: list[str], labels: list[JointLabel], end: int,
+                     rates: list[int]) -> list[Action] | None:
+    """Autotrack actions still running at the horizon end; None if one is under 90 min."""
+    acts = []
+    for j, lab, r in zip(joints, labels, rates, strict=True):
+        if lab.mode == A:
+            if end - lab.since < AUTOTRACK_MIN_SECONDS:
+                return None
+            acts.append(Action(lab.since, "autotrack", (j, angle_name(lab.angle),
+                                                        angle_name(lab.angle_at(end, r))),
+                               end - lab.since))
+    return acts
+
+
+__all__ = ["A", "K", "P", "JointLabel", "Target", "plan_joint", "plan_side", "SidePlan",
+           "close_autotracks"]

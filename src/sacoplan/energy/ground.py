@@ -1,0 +1,267 @@
+"""The two-phase ground planner of §3.4.
+
+Phase 1 (conservative model M1) is the autonomy-free planner of §2: candidates by rank, merged
+with close neighbours, downloads rebuilt "first acquired, first downloaded", the plan kept only
+if file identifiers, mass memory and energy (never below Emin, at least ``final_min`` at the end)
+hold. Its activities are mandatory. Phase 2 retries the rejected candidates under the expected
+model M2, never merging with mandatory acquisitions, capping merged optional acquisitions at
+``DuMaxOptional``, keeping every mandatory activity at its date, and checking that from Emax at
+the start of each optional activity the next mandatory one is still reached with its threshold
+under M1. Thresholds are then computed under M1 (eq. 5) and rounded up.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from sacoplan.energy.model import DOWNLINK, MISSION, timeline
+from sacoplan.energy.propagation import consistent, psi_recursion
+from sacoplan.energy.rules import Infeasible, activity, instantiate
+from sacoplan.energy.scenario import Candidate, Scenario
+from sacoplan.energy.tc import MANDATORY, N_IDS, SyntheticTC
+from sacoplan.energy.thresholds import round_up, segment, thresholds
+
+
+@dataclass(frozen=True)
+class Block:
+    """An acquisition of the plan: one or several merged candidates, one file identifier."""
+
+    members: tuple[Candidate, ...]
+    mandatory: bool
+
+    @property
+    def start(self) -> int:
+        return min(c.start for c in self.members)
+
+    @property
+    def end(self) -> int:
+        return max(c.end for c in self.members)
+
+    @property
+    def preferred_id(self) -> int | None:
+        return next((c.file_id for c in self.members if c.file_id is not None), None)
+
+
+@dataclass
+class GroundPlan:
+    synthetic: list[SyntheticTC]
+    robust: list[SyntheticTC]  # π1: the mandatory activities only
+    rejected: list[Candidate] = field(default_factory=list)
+    thresholds: list[float] = field(default_factory=list)
+
+
+class GroundPlanner:
+    def __init__(self, sc: Scenario):
+        self.sc = sc
+        self.sysm = sc.system
+        self.rules = sc.ground_rules
+        self._safe_cache: dict[tuple, bool] = {}
+        self.theta_mandatory: dict[tuple, float] = {}
+
+    # -- building a plan from acquisition blocks ---------------------------------------------
+
+    def _lead(self, pointing: int) -> int:
+        r = self.rules
+        return (r.lead_mission if pointing == MISSION else r.lead_downlink) or 0
+
+    def _fits(self, t: int, station: int, busy: list[tuple[int, int, int, int, int]]) -> int | None:
+        """None if a download at ``t`` fits around ``busy``, else the next time worth trying.
+
+        ``busy`` holds (start, end, payload_end, pointing mode, station) of placed activities.
+        """
+        du, rm = self.sysm.du_download, self.sysm.du_remove if self.rules.delete else 0
+        to_sb = self.sc.max_du_to_standby
+        for s, e, pe, mode, st in busy:
+            same = mode == DOWNLINK and st == station
+            need_before = pe if same else max(pe, e + to_sb + self._lead(DOWNLINK))
+            need_after = t + du + rm if same else max(t + du + rm, t + du + to_sb + self._lead(mode))
+            if s >= need_after or t >= need_before:
+                continue
+            return max(need_before, t + 1)
+        return None
+
+    def _build(self, blocks: list[Block], fixed: dict[int, SyntheticTC] | None = None
+               ) -> list[SyntheticTC] | None:
+        """The synthetic plan of ``blocks`` with FIFO downloads; ``fixed`` keeps the dates of
+        downloads decided earlier (mandatory ones in phase 2), keyed by block index."""
+        sc = self.sc
+        fixed = fixed or {}
+        blocks_sorted = sorted(range(len(blocks)), key=lambda k: blocks[k].start)
+        busy = []
+        for k in blocks_sorted:
+            b = blocks[k]
+            busy.append((b.start, b.end, b.end, MISSION, -1))
+        for i, k in enumerate(blocks_sorted[1:], start=1):
+            if blocks[k].start < blocks[blocks_sorted[i - 1]].end:
+                return None
+        dls: dict[int, tuple[int, int]] = {}
+        du = self.sysm.du_download
+        rm = self.sysm.du_remove if self.rules.delete else 0
+        for k, d in fixed.items():
+            dls[k] = (d.time, d.station)
+            busy.append((d.time, d.time + du, d.time + du + rm, DOWNLINK, d.station))
+        for k in sorted(blocks_sorted, key=lambda k: blocks[k].end):
+            if k in dls:
+                continue
+            placed = None
+            for w in sc.windows:
+                t = max(w.start, blocks[k].end)
+                while t + du <= w.end:
+                    nxt = self._fits(t, w.station, busy)
+                    if nxt is None:
+                        placed = (t, w.station)
+                        break
+                    t = nxt
+                if placed:
+                    break
+            if placed is None:
+                return None
+            dls[k] = placed
+            t, st = placed
+            busy.append((t, t + du, t + du + rm, DOWNLINK, st))
+        # file identifiers over [acquisition start, end of deletion]
+        ids = self._assign_ids(blocks, dls, du + rm)
+        if ids is None or not self._memory_ok(blocks, dls, du + rm):
+            return None
+        plan = []
+        for k, b in enumerate(blocks):
+            thr = MANDATORY if b.mandatory else 0.0
+            plan.append(SyntheticTC("ACQ", b.start, ids[k], thr, sc.max_du_from_standby,
+                                    sc.max_du_to_standby, duration=b.end - b.start))
+            t, st = dls[k]
+            plan.append(SyntheticTC("DL", t, ids[k], thr, sc.max_du_from_standby,
+                                    sc.max_du_to_standby, station=st))
+        return sorted(plan, key=lambda s: (s.time, 0 if s.kind == "ACQ" else 1))
+
+    def _assign_ids(self, blocks: list[Block], dls: dict[int, tuple[int, int]], tail: int
+                    ) -> dict[int, int] | None:
+        spans = {k: (b.start, dls[k][0] + tail) for k, b in enumerate(blocks)}
+        ids: dict[int, int] = {}
+        for k in sorted(spans, key=lambda k: (spans[k][0], k)):
+            s, e = spans[k]
+            taken = {ids[o] for o in ids if spans[o][0] < e and s < spans[o][1]}
+            pref = blocks[k].preferred_id
+            if pref is not None and pref not in taken:
+                ids[k] = pref
+                continue
+            free = [i for i in range(N_IDS) if i not in taken]
+            if not free:
+                return None
+            ids[k] = free[0]
+        return ids
+
+    def _memory_ok(self, blocks: list[Block], dls: dict[int, tuple[int, int]], tail: int) -> bool:
+        events = []
+        for k, b in enumerate(blocks):
+            v = (b.end - b.start) * self.sysm.data_rate
+            events += [(b.start, v), (dls[k][0] + tail, -v)]
+        level = 0
+        for _, dv in sorted(events, key=lambda e: (e[0], e[1])):
+            level += dv
+            if level > self.sysm.memory_capacity:
+                return False
+        return True
+
+    def _energy_ok(self, plan: list[SyntheticTC], model) -> bool:
+        sc = self.sc
+        try:
+            tcs = instantiate([activity(s, self.sysm, self.rules.delete) for s in plan], self.sysm,
+                              self.rules, sc.start)
+        except Infeasible:
+            return False
+        pieces, state = timeline(self.sysm, model, tcs, sc.start, sc.end)
+        if not state.valid:
+            return False
+        return consistent(pieces, sc.e0, self.sysm.emin, self.sysm.emax, sc.e_final)
+
+    # -- insertion -----------------------------------------------------------------------------
+
+    def _insert(self, blocks: list[Block], c: Candidate, mandatory: bool) -> list[Block]:
+        """``blocks`` with ``c`` added, merged with close neighbours it may merge with."""
+        gap = self.sc.merge_gap
+        merged = [c]
+        rest = []
+        for b in blocks:
+            close = b.start - c.end < gap and c.start - b.end < gap
+            if close and b.mandatory == mandatory and (mandatory or self._span([*merged, *b.members])
+                                                       <= self.sc.du_max_optional):
+                merged.extend(b.members)
+            else:
+                rest.append(b)
+        return [*rest, Block(tuple(sorted(merged, key=lambda m: m.start)), mandatory)]
+
+    @staticmethod
+    def _span(members: list[Candidate]) -> int:
+        return max(m.end for m in members) - min(m.start for m in members)
+
+    def _safe(self, plan: list[SyntheticTC]) -> bool:
+        """§3.4's check: from Emax at each optional activity, the next mandatory one is reached
+        with its threshold under M1, everything in between removed."""
+        sc = self.sc
+        for i, s in enumerate(plan):
+            if s.mandatory:
+                continue
+            j = next((k for k in range(i + 1, len(plan)) if plan[k].mandatory), None)
+            req = sc.e_final if j is None else self.theta_mandatory.get(self._key(plan[j]), math.inf)
+            key = (self._key(s), req)
+            if key not in self._safe_cache:
+                seg = segment(sc, plan, i, req, sc.m1)
+                ok = seg is not None and not math.isinf(
+                    psi_recursion(seg.pieces, req, self.sysm.emin, self.sysm.emax))
+                self._safe_cache[key] = ok
+            if not self._safe_cache[key]:
+                return False
+        return True
+
+    @staticmethod
+    def _key(s: SyntheticTC) -> tuple:
+        return (s.kind, s.time, s.acq_id, s.duration, s.station)
+
+    def plan(self) -> GroundPlan:
+        sc = self.sc
+        blocks: list[Block] = []
+        rejected: list[Candidate] = []
+        by_rank = sorted(sc.candidates, key=lambda c: (c.rank, c.start))
+        # phase 1: conservative model, mandatory activities
+        for c in by_rank:
+            trial = self._insert(blocks, c, True)
+            plan = self._build(trial)
+            if plan is not None and self._energy_ok(plan, sc.m1):
+                blocks = trial
+            else:
+                rejected.append(c)
+        robust = self._build(blocks) if blocks else []
+        theta1 = thresholds(sc, robust, sc.m1)
+        self.theta_mandatory = {self._key(s): t for s, t in zip(robust, theta1, strict=True)}
+        fixed_dl: dict[Block, SyntheticTC] = {}
+        for b in blocks:
+            acq = next(s for s in robust if s.kind == "ACQ" and s.time == b.start)
+            fixed_dl[b] = next(s for s in robust if s.kind == "DL" and s.acq_id == acq.acq_id
+                               and s.time >= b.end)
+        # phase 2: expected model, optional activities
+        still_rejected = []
+        current = robust
+        for c in rejected:
+            trial = self._insert(blocks, c, False)
+            keep = {k: fixed_dl[b] for k, b in enumerate(trial) if b in fixed_dl}
+            plan = self._build(trial, keep)
+            if (plan is not None and self._energy_ok(plan, sc.m2) and self._safe(plan)):
+                blocks, current = trial, plan
+            else:
+                still_rejected.append(c)
+        theta = thresholds(sc, current, sc.m1)
+        final = []
+        for s, t in zip(current, theta, strict=True):
+            if s.mandatory:
+                final.append(s)
+                continue
+            thr = min(sc.system.emax, max(sc.system.emin, round_up(t, sc.threshold_decimals)))
+            final.append(SyntheticTC(s.kind, s.time, s.acq_id, thr, s.max_du_from_standby,
+                                     s.max_du_to_standby, s.duration, s.station))
+        return GroundPlan(final, robust, still_rejected, theta)
+
+
+def plan_ground(sc: Scenario) -> GroundPlan:
+    """Run both phases on the scenario's candidates."""
+    return GroundPlanner(sc).plan()

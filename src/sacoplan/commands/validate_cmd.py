@@ -1,0 +1,59 @@
+"""``sacoplan validate INSTANCE PLAN [--json] [--preferences FILE.toml]``.
+
+Exit 0 when the plan breaks no rule, 1 when it breaks some, 2 when the instance, the plan or the
+preferences file cannot be read (the message names the file and the line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from sacoplan.errors import InputError
+from sacoplan.model.instance import load_instance
+from sacoplan.plan.actions import parse_plan
+from sacoplan.rules.preferences import DEFAULT, read_preferences
+from sacoplan.validate import validate_plan
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("validate", help="check a plan file against the flight rules and score it",
+                       description="Simulate every joint through the horizon, report each "
+                       "broken rule (rule id, joint, mission time, expected and found) and the "
+                       "plan's preference score. Exit 0 valid, 1 violations, 2 unreadable input.")
+    p.add_argument("instance", help="instance folder (timeline.pdf, headers.xlsx, tables/)")
+    p.add_argument("plan", help="plan file: START: (ACTION ARG ...) [DURATION] per line")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--preferences", metavar="FILE.toml",
+                   help="reorder/reweight the score levels (docs/preferences.md)")
+    p.add_argument("--configurations", action="store_true",
+                   help="with --json: add the judged state of every configuration")
+    p.add_argument("--limit", type=int, default=200,
+                   help="print at most this many violations (text output; default 200)")
+    p.set_defaults(func=run)
+
+
+def read_plan_file(path: str):
+    src = Path(path)
+    try:
+        text = src.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("plan file not found", file=path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read plan file ({exc})", file=path) from None
+    return parse_plan(text, source=path)
+
+
+def run(args: argparse.Namespace) -> int:
+    prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
+    actions = read_plan_file(args.plan)
+    inst = load_instance(args.instance)
+    report = validate_plan(inst, actions, prefs)
+    if args.json:
+        print(json.dumps(report.as_dict(with_configurations=args.configurations), indent=2))
+    else:
+        print(f"{args.plan}: {len(actions)} actions against {inst.name} "
+              f"({len(report.configurations)} configurations)")
+        print(report.text(limit=args.limit))
+    return 0 if report.valid else 1

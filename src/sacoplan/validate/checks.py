@@ -1,0 +1,211 @@
+"""The rules that look at several joints or at the configurations: colours and lock/latch
+(through ``rules.colours.judge``), IN-POSITION, the no-turn events and SARJ-before-BGA.
+
+Which states are judged (docs/rules.md "When states are judged"):
+
+- in every configuration, the state each joint holds at its start — in an Attitude Hold, a
+  joint still finishing a transition is judged in the state that transition leaves it in;
+- a state a joint takes after that instant and leaves again before the next configuration
+  starts (or, in the last configuration, ever takes), paired with whatever the other joint of
+  the array holds at the same time (for a positive time).
+
+A joint moving when a configuration starts breaks IN-POSITION (except in an Attitude Hold);
+the state it reaches is then the one judged, so the score is still defined.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+
+from sacoplan.model.configurations import Configuration
+from sacoplan.model.instance import Instance
+from sacoplan.model.joints import JOINTS, bga_of, is_sarj, sarj_of, side_of
+from sacoplan.model.vocabulary import NO_TURN_KINDS, SIDES
+from sacoplan.reduce.tables import ReducedTable
+from sacoplan.rules.colours import A, ArrayTables, K, judge, required_fixed_modes
+from sacoplan.rules.ids import NO_TURN_RULE
+from sacoplan.validate.report import PlanViolation
+from sacoplan.validate.segments import Placement
+from sacoplan.validate.simulate import JointTimeline, Rest
+
+ATTITUDE_HOLD = "Attitude Hold"
+_SARJ_RULES = ("LOADS-LOCK", "LOADS-LOCK-LATCH")
+
+
+@dataclass
+class Judged:
+    """What the score needs from the judging: per configuration, each joint's judged rest,
+    each array's colours, and which joints the loads rules require locked/latched."""
+
+    rests: list[dict[str, Rest]] = field(default_factory=list)
+    instants: list[dict[str, int]] = field(default_factory=list)
+    colours: list[dict[str, dict[str, int]]] = field(default_factory=list)
+    required_lock: set[tuple[int, str]] = field(default_factory=set)
+
+
+class _Judge:
+    """``rules.colours.judge`` with memos: configurations share tables, plans share states."""
+
+    def __init__(self, tables: dict[str, ReducedTable]) -> None:
+        self._tables = tables
+        self._arrays: dict[tuple[str, ...], ArrayTables] = {}
+        self._memo: dict[tuple, tuple] = {}
+
+    def tables(self, cfg: Configuration, array: str) -> tuple[tuple[str, ...], ArrayTables]:
+        files = tuple(cfg.table(array, t).file for t in ("P", "L", "S", "E"))
+        tabs = self._arrays.get(files)
+        if tabs is None:
+            tabs = self._arrays[files] = ArrayTables(*(self._tables[f] for f in files))
+        return files, tabs
+
+    def __call__(self, files: tuple[str, ...], tabs: ArrayTables, contingency: bool,
+                 sarj: Rest, bga: Rest) -> tuple:
+        key = (files, contingency, sarj.key(), bga.key())
+        hit = self._memo.get(key)
+        if hit is None:
+            hit = self._memo[key] = judge(tabs, contingency, sarj.mode, sarj.angle % 360,
+                                          bga.mode, bga.angle % 360)
+        return hit
+
+
+def judge_configurations(inst: Instance, placement: Placement,
+                         timelines: dict[str, JointTimeline],
+                         out: list[PlanViolation]) -> Judged:
+    configs = placement.configurations
+    jd = _Judge(inst.tables)
+    result = Judged()
+    last = len(configs) - 1
+    for c in configs:
+        ah = c.event.name.kind == ATTITUDE_HOLD
+        where = f"configuration {c.index} ({c.event.id} {c.event.name})"
+        at: dict[str, int] = {}
+        rests: dict[str, Rest] = {}
+        for j in JOINTS:
+            m = timelines[j].moving_at(c.start_s)
+            at[j] = c.start_s
+            if m is not None:
+                if not ah:
+                    out.append(PlanViolation(
+                        "IN-POSITION", j, c.start_s,
+                        f"{where} starts while {j} is still in {m.action.name} (line "
+                        f"{m.action.line}, {m.start}-{m.end} s); only an Attitude Hold "
+                        "lets a transition run on", m.action.line))
+                at[j] = m.end
+            r = timelines[j].rest_at(at[j])
+            assert r is not None, (j, at[j])  # every instant is a rest or inside a move
+            rests[j] = r
+        result.rests.append(rests)
+        result.instants.append(at)
+        colours: dict[str, dict[str, int]] = {}
+        for side, arrays in SIDES.items():
+            sarj = sarj_of(side)
+            for array in arrays:
+                bga = bga_of(array)
+                if (c.index, array) in placement.unresolved:
+                    continue
+                files, tabs = jd.tables(c, array)
+                rs, rb = rests[sarj], rests[bga]
+                viols, cols = jd(files, tabs, c.context.contingency, rs, rb)
+                colours[array] = cols
+                _report(out, viols, where, array, sarj, bga, rs, rb, max(at[sarj], at[bga]))
+                if rs.mode != A and rb.mode != A:
+                    need_s, need_b = required_fixed_modes(tabs.L, rs.angle, rb.angle)
+                    if need_s == K:
+                        result.required_lock.add((c.index, sarj))
+                    if need_b == K:
+                        result.required_lock.add((c.index, bga))
+                seen = {(rs.key(), rb.key())}
+                for r, q in _intermediate_pairs(timelines[sarj], timelines[bga], at[sarj],
+                                                at[bga], c, c.index == last):
+                    k = (r.key(), q.key())
+                    if k in seen:
+                        continue
+                    seen.add(k)
+                    viols, _ = jd(files, tabs, c.context.contingency, r, q)
+                    _report(out, viols, where, array, sarj, bga, r, q, max(r.start, q.start))
+        result.colours.append(colours)
+    return result
+
+
+def _intermediate_pairs(ts: JointTimeline, tb: JointTimeline, ws: int, wb: int,
+                        c: Configuration, last: bool) -> list[tuple[Rest, Rest]]:
+    """(SARJ rest, BGA rest) pairs held together in ``c`` after its judged instant, where at
+    least one of them is taken and left within ``c``."""
+    pairs = []
+
+    def mids(tl: JointTimeline, w: int) -> list[Rest]:
+        return [r for r in tl.rests_between(w, c.end_s)
+                if r.start > w and r.end > r.start and (last or r.end <= c.end_s)]
+
+    for r in mids(ts, ws):
+        pairs += [(r, q) for q in tb.rests_between(r.start, min(r.end, c.end_s))]
+    for q in mids(tb, wb):
+        pairs += [(r, q) for r in ts.rests_between(q.start, min(q.end, c.end_s))]
+    return pairs
+
+
+def _report(out: list[PlanViolation], viols: list, where: str, array: str, sarj: str,
+            bga: str, rs: Rest, rb: Rest, t: int) -> None:
+    for v in viols:
+        if v.rule in _SARJ_RULES:
+            joint = sarj
+        elif v.rule.startswith("AUTOTRACK-") and rs.mode == A and rb.mode != A:
+            joint = sarj
+        else:
+            joint = bga
+        out.append(PlanViolation(
+            v.rule, joint, t,
+            f"array {array} in {where}: {v.text} ({sarj} {rs.describe(sarj)}, "
+            f"{bga} {rb.describe(bga)})"))
+
+
+def check_no_turn(inst: Instance, placement: Placement, timelines: dict[str, JointTimeline],
+                  out: list[PlanViolation]) -> None:
+    """No turn overlaps a Docking, Undocking, Reboost or Maneuver as the plan places it."""
+    spans = [(placement.starts[i], placement.ends[i], e)
+             for i, e in enumerate(inst.timeline.events) if e.name.kind in NO_TURN_KINDS]
+    if not spans:
+        return
+    for j, tl in timelines.items():
+        for m in tl.moves:
+            if not m.action.name.startswith("turn"):
+                continue
+            for lo, hi, e in spans:
+                if m.start < hi and m.end > lo:
+                    out.append(PlanViolation(
+                        NO_TURN_RULE[e.name.kind], j, max(m.start, lo),
+                        f"{m.action.name} ({m.start}-{m.end} s) overlaps {e.id} {e.name} "
+                        f"({lo}-{hi} s): no joint turns then", m.action.line))
+
+
+def check_sarj_before_bga(placement: Placement, timelines: dict[str, JointTimeline],
+                          out: list[PlanViolation]) -> None:
+    """Per side and per transition (the turns leading into one configuration start: those
+    starting after the previous configuration's start), SARJ turns end before BGA turns start.
+    """
+    starts = [c.start_s for c in placement.configurations]
+
+    def target(t: int) -> int:
+        return bisect.bisect_right(starts, t)  # first configuration starting after t
+
+    groups: dict[tuple[str, int], tuple[list, list]] = {}
+    for j, tl in timelines.items():
+        for m in tl.moves:
+            if m.action.name.startswith("turn") and m.end > m.start:
+                g = groups.setdefault((side_of(j), target(m.start)), ([], []))
+                g[0 if is_sarj(j) else 1].append((j, m))
+    for (_side, tgt), (sarj_turns, bga_turns) in sorted(groups.items()):
+        if not sarj_turns or not bga_turns:
+            continue
+        into = (f"the transition into configuration {tgt} at {starts[tgt]} s"
+                if tgt < len(starts) else "the transition after the last configuration starts")
+        last_sarj = max(sarj_turns, key=lambda x: x[1].end)
+        for j, m in bga_turns:
+            if m.start < last_sarj[1].end:
+                out.append(PlanViolation(
+                    "SARJ-BEFORE-BGA", j, m.start,
+                    f"{m.action.name} starts at {m.start} s before {last_sarj[0]}'s "
+                    f"{last_sarj[1].action.name} ends at {last_sarj[1].end} s (line "
+                    f"{last_sarj[1].action.line}) in {into}", m.action.line))
+

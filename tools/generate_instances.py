@@ -70,7 +70,8 @@ def readme(sc: Scenario, info: dict[str, object]) -> str:
         f"- Tables: {info['tables']} (" + ", ".join(f"{k} {v}" for k, v in
                                                      info["by_type"].items())
         + f"); {info['distinct']} distinct contents; {info['used']} selected by some "
-        "configuration (the others are wildcard fallbacks).",
+        "configuration (the others are shadowed fallbacks or library "
+        "tables for betas no event has).",
         "",
         "## Guarantees (checked by the generator before writing)", "",
         "- Applicability: for every configuration, array and table type exactly one header row "

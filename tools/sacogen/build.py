@@ -40,6 +40,7 @@ class Profile:
     env_red: bool = False
     ypr_specific: bool = False  # P tables keyed by YPR when it is off-nominal
     contingency_tables: bool = False  # L/E keyed by Contingency=Y in contingency
+    library_margin: int = 0  # also ship P/S tables for betas this close to the used ones
 
 
 def _is_nominal_ypr(c: Config) -> bool:
@@ -60,6 +61,9 @@ def keys_for(c: Config, prof: Profile) -> dict[str, TableKey]:
     # shadowing
     if prof.all_green or abs(c.beta) < prof.shadow_generic_below:
         s = TableKey("S", attitude=c.attitude, frame=c.frame)
+    elif prof.ypr_specific and not _is_nominal_ypr(c):
+        s = TableKey("S", beta=c.beta, attitude=c.attitude, frame=c.frame, roll=c.roll,
+                     pitch=c.pitch, yaw=c.yaw)
     else:
         s = TableKey("S", beta=c.beta, attitude=c.attitude, frame=c.frame)
     # loads
@@ -140,6 +144,17 @@ def build(events: list[Event], thrusters: list[ThrusterRow], prof: Profile, seed
             keys.setdefault(k, None)
         if c.event_base == "Undocking" and prof.loads:
             keys.setdefault(TableKey("L", event="Undocking"), None)
+    if prof.library_margin:
+        # the table library is delivered for the predicted beta range plus a margin (beta
+        # predictions move): power/shadow tables for nearby betas that no event uses
+        for att, frame in sorted({(c.attitude, c.frame) for c in configs}):
+            used = {c.beta for c in configs if (c.attitude, c.frame) == (att, frame)}
+            m = prof.library_margin
+            near = {b + d for b in used for d in range(-m, m + 1) if -60 <= b + d <= 60}
+            for beta in sorted(near):
+                keys.setdefault(TableKey("P", beta=beta, attitude=att, frame=frame), None)
+                if abs(beta) >= prof.shadow_generic_below:
+                    keys.setdefault(TableKey("S", beta=beta, attitude=att, frame=frame), None)
     order = {"P": 0, "S": 1, "L": 2, "E": 3}
     ordered = sorted(keys, key=lambda k: order[k.type])  # stable: first use within a type
     salts: dict[TableKey, int] = dict.fromkeys(ordered, 0)

@@ -151,7 +151,7 @@ def medium_2() -> Scenario:
          "Event with parameters beats the bare name: 'Undocking (Orbiter)' vs 'Undocking'",
          "YPR-specific power tables (reboost attitude)", "'*' wildcards, 'Prog', one-digit "
          "hours and 'XVV /LVLH' spellings", "horizon end = last latest start + 90 min"],
-        Profile(power_red_beta=30, power_red_attitudes=frozenset({"YVV"}), shadow_red_beta=32,
+        Profile(power_red_beta=32, power_red_attitudes=frozenset({"YVV"}), shadow_red_beta=32,
                 loads=True, loads_red=True, env=True, env_red=True, ypr_specific=True,
                 contingency_tables=True), ev, th,
         style=TimelineStyle(short_hour=True, attitude_sep=" /",
@@ -167,7 +167,7 @@ def hard_1() -> Scenario:
 
     def beta_of(t: int) -> int:
         d = t / 1440.0
-        return int(round(max(-60.0, min(60.0, 60.0 * math.sin(2 * math.pi * (d - 176.0) / 70.0)))))
+        return int(round(60.0 * math.sin(2 * math.pi * (d - 184.0) / 56.0)))
 
     b = ScenarioBuilder(start=t0, beta_of=beta_of, rng=rng, sarj_rate=9,
                         docked={"DC1": "Progress", "SM": "Progress"})
@@ -226,15 +226,17 @@ def hard_1() -> Scenario:
     fill(end)
     ev, th = b.finish()
     return Scenario(
-        "hard-1", seed, "Four weeks (day 170 to 198): beta sweeping from -31 through 0 to 60, "
-        "XVV/LVLH, YVV/LVLH (Orbiter docked), XPH/XPOP and XVV/XPOP, Progress, Orbiter, ATV and "
-        "Soyuz traffic, four reboosts, two contingency periods.",
-        ["scale: thousands of distinct tables", "beta drifting over weeks (one power and one "
+        "hard-1", seed, "Four weeks (day 170 to 198): beta sweeping from -60 through 0 (day "
+        "184) to 60, XVV/LVLH, YVV/LVLH (Orbiter docked), XPH/XPOP and XVV/XPOP, Progress, "
+        "Orbiter, ATV and Soyuz traffic, four reboosts, two contingency periods.",
+        ["scale: thousands of distinct tables, some never applicable (library tables for "
+         "betas just outside each attitude's range)", "beta drifting over weeks (one power and one "
          "shadow context per beta and attitude)", "every rule of medium-1/medium-2",
          "YPR-specific power tables", "many flexible events"],
         Profile(power_red_beta=20, power_red_attitudes=frozenset({"XPH", "YVV"}),
                 shadow_red_beta=15, shadow_generic_below=6, loads=True, loads_red=True,
-                env=True, env_red=True, ypr_specific=True, contingency_tables=True),
+                env=True, env_red=True, ypr_specific=True, contingency_tables=True,
+                library_margin=2),
         ev, th)
 
 

@@ -101,7 +101,7 @@ class ValidationReport:
         lines = []
         shown = self.violations if limit is None else self.violations[:limit]
         for v in shown:
-            where = f" (line {v.line})" if v.line else ""
+            where = f" (line {v.line})" if v.line and f"line {v.line}" not in v.message else ""
             lines.append(f"{v.rule:<17} {v.joint or '-':<10} "
                          f"{format_seconds(self.horizon_start_s + v.time_s)}  "
                          f"{v.message}{where}")
@@ -111,6 +111,8 @@ class ValidationReport:
         lines.append("plan is valid" if self.valid else
                      f"plan is INVALID: {n} violation{'s' if n != 1 else ''} of "
                      f"{len(self.rules())} rule{'s' if len(self.rules()) != 1 else ''}")
+        if not self.score:
+            return "\n".join(lines)
         lines.append("score (most important tier first):")
         for i, (name, value) in enumerate(zip(self.tiers, self.score, strict=True), start=1):
             lines.append(f"  {i:>2}. {name}: {value}")

@@ -251,6 +251,16 @@ class GroundPlanner:
             else:
                 still_rejected.append(c)
         theta = thresholds(sc, current, sc.m1)
+        # The deletions that cancelled optional downloads still perform can raise thresholds above
+        # what phase 2 checked; an optional acquisition (with its download) that no energy level
+        # makes safe any more is dropped, until every threshold is reachable.
+        while True:
+            bad = {s.acq_id for s, t in zip(current, theta, strict=True)
+                   if not s.mandatory and (math.isinf(t) or t > sc.system.emax)}
+            if not bad:
+                break
+            current = [s for s in current if s.mandatory or s.acq_id not in bad]
+            theta = thresholds(sc, current, sc.m1)
         final = []
         for s, t in zip(current, theta, strict=True):
             if s.mandatory:

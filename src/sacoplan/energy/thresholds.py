@@ -42,14 +42,32 @@ def segment(sc: Scenario, plan: list[SyntheticTC], i: int, required_next: float,
     acts = _acts(sc, plan)
     j = next((k for k in range(i + 1, len(plan)) if plan[k].mandatory), None)
     end = sc.end if j is None else plan[j].time
-    kept: list[Activity] = []
-    for k, (s, a) in enumerate(zip(plan, acts, strict=True)):
-        if k == i or s.mandatory or (keep and k in keep):
-            kept.append(a)
-        elif (s.kind == "DL" and sc.ground_rules.delete and plan[i].time < s.time < end
-              and any(p.kind == "ACQ" and p.acq_id == s.acq_id and p.time < s.time
-                      for p in plan[: k])):
-            kept.append(removal(s, sc.system))
+    t_i = plan[i].time
+
+    def source(k: int) -> int | None:
+        """The acquisition whose file the download ``k`` sends."""
+        return next((m for m in range(k - 1, -1, -1)
+                     if plan[m].kind == "ACQ" and plan[m].acq_id == plan[k].acq_id), None)
+
+    chosen = {k for k, s in enumerate(plan) if k == i or s.mandatory or (keep and k in keep)}
+    removals: list[Activity] = []
+    for k, s in enumerate(plan):
+        if k in chosen or s.kind != "DL":
+            continue
+        src = source(k)
+        # a cancelled download whose file may be on board (acquired before a_i) is deleted anyway
+        if (sc.ground_rules.delete and t_i < s.time < end and src is not None
+                and plan[src].time < t_i):
+            removals.append(removal(s, sc.system))
+            chosen.add(src)
+    # a download (or deletion) needs its file: keep the acquisition that made it, so that the
+    # model performs it (it lies before a_i, outside the segment)
+    for k in list(chosen):
+        if plan[k].kind == "DL":
+            src = source(k)
+            if src is not None:
+                chosen.add(src)
+    kept: list[Activity] = [acts[k] for k in sorted(chosen)] + removals
     try:
         tcs = instantiate(kept, sc.system, sc.ground_rules, sc.start)
     except Infeasible:

@@ -29,6 +29,11 @@ NOMINAL_YPR: dict[tuple[str, str], tuple[float, float, float]] = {
 #: YPR flown during a reboost (thrust along the velocity vector), per attitude.
 REBOOST_YPR: dict[tuple[str, str], tuple[float, float, float]] = {
     ("XVV", "LVLH"): (5.1, 357.2, 0.0),
+    ("XVV", "XPOP"): (8.0, 1.5, 3.5),
+    ("XPH", "LVLH"): (3.0, 272.5, 0.0),
+    ("XPH", "XPOP"): (4.5, 356.5, 1.0),
+    ("YVV", "LVLH"): (92.4, 355.1, 0.0),
+    ("YVV", "XPOP"): (90.5, 1.0, 359.0),
 }
 
 PROPULSIVE = ("Progress", "ATV")

@@ -75,7 +75,8 @@ class GroundPlanner:
         for s, e, pe, mode, st in busy:
             same = mode == DOWNLINK and st == station
             need_before = pe if same else max(pe, e + to_sb + self._lead(DOWNLINK))
-            need_after = t + du + rm if same else max(t + du + rm, t + du + to_sb + self._lead(mode))
+            need_after = (t + du + rm if same
+                          else max(t + du + rm, t + du + to_sb + self._lead(mode)))
             if s >= need_after or t >= need_before:
                 continue
             return max(need_before, t + 1)
@@ -184,8 +185,8 @@ class GroundPlanner:
         rest = []
         for b in blocks:
             close = b.start - c.end < gap and c.start - b.end < gap
-            if close and b.mandatory == mandatory and (mandatory or self._span([*merged, *b.members])
-                                                       <= self.sc.du_max_optional):
+            short = self._span([*merged, *b.members]) <= self.sc.du_max_optional
+            if close and b.mandatory == mandatory and (mandatory or short):
                 merged.extend(b.members)
             else:
                 rest.append(b)
@@ -203,7 +204,8 @@ class GroundPlanner:
             if s.mandatory:
                 continue
             j = next((k for k in range(i + 1, len(plan)) if plan[k].mandatory), None)
-            req = sc.e_final if j is None else self.theta_mandatory.get(self._key(plan[j]), math.inf)
+            req = (sc.e_final if j is None
+                   else self.theta_mandatory.get(self._key(plan[j]), math.inf))
             key = (self._key(s), req)
             if key not in self._safe_cache:
                 seg = segment(sc, plan, i, req, sc.m1)

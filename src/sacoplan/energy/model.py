@@ -25,7 +25,7 @@ PAYLOAD_MODES = ("OFF", "ON", "OFF_ON", "ON_OFF", "ACQUISITION", "DOWNLOAD", "RE
 
 @dataclass(frozen=True)
 class Power:
-    """Power (energy per time unit) produced by pointing mode in the sun, consumed by payload mode."""
+    """Power (energy per time unit): produced by pointing mode in the sun, used by payload mode."""
 
     platform: float
     payload: dict[str, float]
@@ -288,7 +288,7 @@ class Simulator:
 
 def timeline(system: System, model: EnergyModel, tcs: list[BasicTC], start: int, end: int,
              energy: float | None = None) -> tuple[list[Piece], SatState]:
-    """Constant-rate pieces of a fully instantiated plan over ``[start, end]`` and the final state."""
+    """Constant-rate pieces of a fully instantiated plan over ``[start, end]``, final state."""
     state = initial_state(system, start, system.emax if energy is None else energy)
     pieces: list[Piece] = []
     Simulator(system, model, check_energy=False).run(state, tcs, end, pieces)

@@ -92,8 +92,9 @@ class Scenario:
                                  f"[{sysm.emin:g}, {sysm.emax:g}] (use -1 for mandatory)",
                                  file=file, where=where)
             if tc.threshold < 0 and tc.threshold != -1:
-                raise InputError(f"negative energy threshold {tc.threshold:g}: only -1 (mandatory)"
-                                 " is allowed", file=file, where=where)
+                raise InputError(f"energy threshold {tc.threshold:g} outside [Emin, Emax] = "
+                                 f"[{sysm.emin:g}, {sysm.emax:g}]; only -1 marks a mandatory "
+                                 "activity", file=file, where=where)
             if not self.start <= tc.time <= self.end:
                 raise InputError(f"time {tc.time} outside the horizon [{self.start}, {self.end}]",
                                  file=file, where=where)

@@ -1,9 +1,9 @@
 """Telecommand syntax of the paper, read and written as is.
 
-Basic TCs (``TC_PF_PTG(160,1,-1)``, ``TC_CU_ON(165)``, ``TC_CU_ACQ(170,2,10)``, ``TC_CU_DL(680,2,0)``,
-``TC_CU_RM(730,2)``, ``TC_CU_OFF(180)``) are what the executive layer runs; synthetic TCs
-(``TC_CU_ACQ+(180,3,20,5.2,10,10)``, ``TC_CU_DL+(900,3,0,0.0,10,10)``) are what the ground sends to
-the onboard planner. The first argument is always the execution time.
+Basic TCs (``TC_PF_PTG(160,1,-1)``, ``TC_CU_ON(165)``, ``TC_CU_ACQ(170,2,10)``,
+``TC_CU_DL(680,2,0)``, ``TC_CU_RM(730,2)``, ``TC_CU_OFF(180)``) are what the executive layer
+runs; synthetic TCs (``TC_CU_ACQ+(180,3,20,5.2,10,10)``, ``TC_CU_DL+(900,3,0,0.0,10,10)``) are
+what the ground sends to the onboard planner. The first argument is always the execution time.
 """
 
 from __future__ import annotations
@@ -118,8 +118,9 @@ def parse_tc_line(line: str, *, file: str | None = None, where: str = "") -> Bas
     values = [v.strip() for v in body.split(",")] if body.strip() else []
     if name in ("TC_CU_ACQ+", "TC_CU_DL+"):
         if len(values) != 6:
-            raise InputError(f"{name} takes 6 arguments (time,id,{'duration' if name == 'TC_CU_ACQ+' else 'station'},"
-                             f"energyThreshold,maxDuFromStandby,maxDuToStandby), got {len(values)}",
+            third_name = "duration" if name == "TC_CU_ACQ+" else "station"
+            raise InputError(f"{name} takes 6 arguments (time,id,{third_name},energyThreshold,"
+                             f"maxDuFromStandby,maxDuToStandby), got {len(values)}",
                              file=file, where=where)
         t, acq_id, third = _ints(values[:3], file, where, line)
         from_sb, to_sb = _ints(values[4:], file, where, line)
@@ -129,10 +130,11 @@ def parse_tc_line(line: str, *, file: str | None = None, where: str = "") -> Bas
             raise InputError(f"energy threshold {values[3]!r} is not a number", file=file,
                              where=where) from None
         if not math.isfinite(thr):
-            raise InputError(f"energy threshold {values[3]!r} is not finite", file=file, where=where)
+            raise InputError(f"energy threshold {values[3]!r} is not finite", file=file,
+                             where=where)
         if not 0 <= acq_id < N_IDS:
-            raise InputError(f"unknown acquisition id {acq_id} (file identifiers are 0..{N_IDS - 1})",
-                             file=file, where=where)
+            raise InputError(f"unknown acquisition id {acq_id} (file identifiers are "
+                             f"0..{N_IDS - 1})", file=file, where=where)
         if from_sb < 0 or to_sb < 0:
             raise InputError("maxDuFromStandby and maxDuToStandby must be >= 0", file=file,
                              where=where)
@@ -145,15 +147,15 @@ def parse_tc_line(line: str, *, file: str | None = None, where: str = "") -> Bas
             raise InputError(f"station id must be >= 0, got {third}", file=file, where=where)
         return SyntheticTC("DL", t, acq_id, thr, from_sb, to_sb, station=third)
     if name not in BASIC_ARITY:
-        raise InputError(f"unknown TC {name!r} (known: {', '.join([*BASIC_ARITY, 'TC_CU_ACQ+', 'TC_CU_DL+'])})",
-                         file=file, where=where)
+        known = ", ".join([*BASIC_ARITY, "TC_CU_ACQ+", "TC_CU_DL+"])
+        raise InputError(f"unknown TC {name!r} (known: {known})", file=file, where=where)
     if len(values) != 1 + BASIC_ARITY[name]:
         raise InputError(f"{name} takes {1 + BASIC_ARITY[name]} arguments, got {len(values)}",
                          file=file, where=where)
     nums = _ints(values, file, where, line)
     if name in ("TC_CU_ACQ", "TC_CU_DL", "TC_CU_RM") and not 0 <= nums[1] < N_IDS:
-        raise InputError(f"unknown acquisition id {nums[1]} (file identifiers are 0..{N_IDS - 1})",
-                         file=file, where=where)
+        raise InputError(f"unknown acquisition id {nums[1]} (file identifiers are "
+                         f"0..{N_IDS - 1})", file=file, where=where)
     return BasicTC(name, nums[0], tuple(nums[1:]))
 
 
@@ -168,7 +170,7 @@ def parse_tc_text(text: str, *, file: str | None = None) -> list[BasicTC | Synth
 
 
 def read_synthetic_plan(path: str | Path) -> list[SyntheticTC]:
-    """A synthetic plan file holds only ``TC_CU_ACQ+`` / ``TC_CU_DL+`` lines; returned in time order."""
+    """A synthetic plan holds only ``TC_CU_ACQ+`` / ``TC_CU_DL+`` lines; returned in time order."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")

@@ -440,14 +440,18 @@ def test_autotrack_env_is_lifted_in_contingency():
                    "AUTOTRACK-LOADS") >= {"AUTOTRACK-LOADS"}
 
 
-def test_state_taken_and_left_within_a_configuration_is_judged(coloured):
-    # park on the red power cell for a while in e01, then leave before e02 starts
+def test_transition_states_are_not_judged(coloured):
+    # bga-p1 passes over the red power cell (10, 20) and waits there within e01, then leaves
+    # before e02 starts: a transition, not a planned state (docs/rules.md)
     plan = place(coloured, alpha=10, beta=20)
     plan = [a for a in plan if a.name != "segment"]
     plan += [turn("bga-p1", 5000, 20, 0, positive=False)] + segments(coloured)
-    rep = validate_plan(coloured, plan)
-    assert [(v.rule, v.joint) for v in rep.violations] == [("COLOUR-POWER", "bga-p1")]
-    assert rep.violations[0].time_s == plan[1].end  # when the BGA reached the cell
+    valid(coloured, plan)
+    # a joint parked before it latches, on a row whose loads have red, is not judged either
+    plan = place(coloured, alpha=30, beta=50)
+    plan = [a for a in plan if a.name != "segment"]
+    plan += [lock("bga-p1", 9000, 50)] + segments(coloured)
+    valid(coloured, plan)
 
 
 def test_the_sarj_answers_to_all_four_arrays():

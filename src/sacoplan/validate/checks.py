@@ -1,13 +1,11 @@
 """The rules that look at several joints or at the configurations: colours and lock/latch
 (through ``rules.colours.judge``), IN-POSITION, the no-turn events and SARJ-before-BGA.
 
-Which states are judged (docs/rules.md "When states are judged"):
-
-- in every configuration, the state each joint holds at its start — in an Attitude Hold, a
-  joint still finishing a transition is judged in the state that transition leaves it in;
-- a state a joint takes after that instant and leaves again before the next configuration
-  starts (or, in the last configuration, ever takes), paired with whatever the other joint of
-  the array holds at the same time (for a positive time).
+Which states are judged (docs/rules.md "When states are judged"): in every configuration, the
+state each joint holds at its start — in an Attitude Hold, a joint still finishing a transition
+is judged in the state that transition leaves it in. Everything between (the transition into
+the next configuration: a SARJ at its new angle while its BGAs still turn, a joint parked
+before it latches) is not judged: the spec judges only the end states of turns.
 
 A joint moving when a configuration starts breaks IN-POSITION (except in an Attitude Hold);
 the state it reaches is then the one judged, so the score is still defined.
@@ -75,7 +73,6 @@ def judge_configurations(inst: Instance, placement: Placement,
     configs = placement.configurations
     jd = _Judge(inst.tables)
     result = Judged()
-    last = len(configs) - 1
     for c in configs:
         ah = c.event.name.kind == ATTITUDE_HOLD
         where = f"configuration {c.index} ({c.event.id} {c.event.name})"
@@ -115,34 +112,8 @@ def judge_configurations(inst: Instance, placement: Placement,
                         result.required_lock.add((c.index, sarj))
                     if need_b == K:
                         result.required_lock.add((c.index, bga))
-                seen = {(rs.key(), rb.key())}
-                for r, q in _intermediate_pairs(timelines[sarj], timelines[bga], at[sarj],
-                                                at[bga], c, c.index == last):
-                    k = (r.key(), q.key())
-                    if k in seen:
-                        continue
-                    seen.add(k)
-                    viols, _ = jd(files, tabs, c.context.contingency, r, q)
-                    _report(out, viols, where, array, sarj, bga, r, q, max(r.start, q.start))
         result.colours.append(colours)
     return result
-
-
-def _intermediate_pairs(ts: JointTimeline, tb: JointTimeline, ws: int, wb: int,
-                        c: Configuration, last: bool) -> list[tuple[Rest, Rest]]:
-    """(SARJ rest, BGA rest) pairs held together in ``c`` after its judged instant, where at
-    least one of them is taken and left within ``c``."""
-    pairs = []
-
-    def mids(tl: JointTimeline, w: int) -> list[Rest]:
-        return [r for r in tl.rests_between(w, c.end_s)
-                if r.start > w and r.end > r.start and (last or r.end <= c.end_s)]
-
-    for r in mids(ts, ws):
-        pairs += [(r, q) for q in tb.rests_between(r.start, min(r.end, c.end_s))]
-    for q in mids(tb, wb):
-        pairs += [(r, q) for r in ts.rests_between(q.start, min(q.end, c.end_s))]
-    return pairs
 
 
 def _report(out: list[PlanViolation], viols: list, where: str, array: str, sarj: str,

@@ -106,17 +106,6 @@ class JointTimeline:
             i -= 1
         return best
 
-    def rests_between(self, lo: int, hi: int) -> list[Rest]:
-        """Rests overlapping (lo, hi) for a positive time."""
-        i = max(0, bisect.bisect_right(self._rest_starts, lo) - 1)
-        out = []
-        while i < len(self.rests) and self.rests[i].start < hi:
-            r = self.rests[i]
-            if max(r.start, lo) < min(r.end, hi):
-                out.append(r)
-            i += 1
-        return out
-
 
 def well_formed(a: Action) -> str | None:
     """Why an in-memory action could not come from a plan file (parse_plan checks the same)."""

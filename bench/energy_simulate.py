@@ -1,0 +1,25 @@
+"""Monte-Carlo figures of the energy domain: robust ground-only plan vs hybrid plan.
+
+Usage: .venv/bin/python bench/energy_simulate.py [RUNS] [SEED]
+Prints the table of ``sacoplan energy simulate`` and the wall time.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from sacoplan.energy.simulate import format_report, simulate
+
+
+def main() -> None:
+    runs = int(sys.argv[1]) if len(sys.argv) > 1 else 50
+    seed = int(sys.argv[2]) if len(sys.argv) > 2 else 1
+    t = time.perf_counter()
+    rep = simulate(runs=runs, seed=seed)
+    print(format_report(rep), end="")
+    print(f"wall time: {time.perf_counter() - t:.1f} s")
+
+
+if __name__ == "__main__":
+    main()

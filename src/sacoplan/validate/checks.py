@@ -25,7 +25,7 @@ from sacoplan.rules.colours import A, ArrayTables, K, judge, required_fixed_mode
 from sacoplan.rules.ids import NO_TURN_RULE
 from sacoplan.validate.report import PlanViolation
 from sacoplan.validate.segments import Placement
-from sacoplan.validate.simulate import JointTimeline, Rest
+from sacoplan.validate.simulate import JointTimeline, Rest, at_line
 
 ATTITUDE_HOLD = "Attitude Hold"
 _SARJ_RULES = ("LOADS-LOCK", "LOADS-LOCK-LATCH")
@@ -85,8 +85,8 @@ def judge_configurations(inst: Instance, placement: Placement,
                 if not ah:
                     out.append(PlanViolation(
                         "IN-POSITION", j, c.start_s,
-                        f"{where} starts while {j} is still in {m.action.name} (line "
-                        f"{m.action.line}, {m.start}-{m.end} s); only an Attitude Hold "
+                        f"{where} starts while {j} is still in {m.action.name} "
+                        f"({m.start}-{m.end} s{at_line(m.action)}); only an Attitude Hold "
                         "lets a transition run on", m.action.line))
                 at[j] = m.end
             r = timelines[j].rest_at(at[j])
@@ -177,6 +177,6 @@ def check_sarj_before_bga(placement: Placement, timelines: dict[str, JointTimeli
                 out.append(PlanViolation(
                     "SARJ-BEFORE-BGA", j, m.start,
                     f"{m.action.name} starts at {m.start} s before {last_sarj[0]}'s "
-                    f"{last_sarj[1].action.name} ends at {last_sarj[1].end} s (line "
-                    f"{last_sarj[1].action.line}) in {into}", m.action.line))
+                    f"{last_sarj[1].action.name} ends at {last_sarj[1].end} s"
+                    f"{at_line(last_sarj[1].action)} in {into}", m.action.line))
 

@@ -29,6 +29,9 @@ class PlanViolation:
         if self.rule not in RULES:  # a typo here would hide a rule from every report
             raise ValueError(f"unknown rule id {self.rule!r}")
 
+    def __str__(self) -> str:
+        return f"{self.rule} {self.joint or '-'} at {self.time_s} s: {self.message}"
+
     def as_dict(self, horizon_start_s: int) -> dict:
         return {"rule": self.rule, "joint": self.joint,
                 "time": format_seconds(horizon_start_s + self.time_s), "time_s": self.time_s,

@@ -107,6 +107,11 @@ class JointTimeline:
         return best
 
 
+def at_line(a: Action) -> str:
+    """`` (line N)`` for an action read from a file, nothing for one built in memory."""
+    return f" (line {a.line})" if a.line else ""
+
+
 def well_formed(a: Action) -> str | None:
     """Why an in-memory action could not come from a plan file (parse_plan checks the same)."""
     if a.start < 0 or a.duration < 0:
@@ -155,7 +160,7 @@ def simulate_joint(joint: str, actions: list[Action], initial: JointState, sarj_
         if prev is not None and start < busy_until:
             out.append(PlanViolation(
                 "OVERLAP", joint, start,
-                f"{a.name} starts at {start} s while {prev.name} (line {prev.line}) runs until "
+                f"{a.name} starts at {start} s while {prev.name}{at_line(prev)} runs until "
                 f"{busy_until} s", a.line))
             start = busy_until  # simulate it after the previous one
         end = start + a.duration

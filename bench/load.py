@@ -38,7 +38,7 @@ def main() -> int:
     def bare() -> float:
         t = time.perf_counter()
         for p in paths:
-            cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+            cv2.imread(str(p))
         return time.perf_counter() - t
 
     def cold() -> float:

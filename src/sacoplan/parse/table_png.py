@@ -13,7 +13,6 @@ import cv2
 import numpy as np
 
 from sacoplan.errors import InputError
-from sacoplan.model.vocabulary import GREEN, RED, YELLOW
 
 SIZE = 360
 MAX_DISTANCE = 120  # RGB Euclidean distance to the nearest pure colour
@@ -21,8 +20,6 @@ GREY_LEVELS = np.array([150, 226, 76])  # luminance of green, yellow, red
 MAX_GREY_DISTANCE = 30
 
 _PURE_BGR = np.array([[0, 255, 0], [0, 255, 255], [0, 0, 255]], dtype=np.int32)  # G, Y, R
-# index (hi_r + 2*hi_g) -> class; 0 = both low = bad (255 marks it)
-_CODE = np.array([255, RED, GREEN, YELLOW], dtype=np.uint8)
 
 
 def _first_bad(mask: np.ndarray) -> tuple[int, int]:
@@ -40,38 +37,40 @@ def _bad_pixel(name: str, img: np.ndarray, row: int, col: int, why: str) -> Inpu
 
 
 def decode_table(data: bytes, name: str) -> np.ndarray:
-    """PNG bytes -> (360, 360) uint8 classes. ``name`` is used in error messages only."""
+    """PNG bytes -> (360, 360) uint8 classes. ``name`` is used in error messages only.
+
+    ``IMREAD_COLOR`` gives 8-bit BGR for every PNG mode (palette expanded, alpha dropped,
+    16-bit scaled, grey replicated), which is also OpenCV's fastest path.
+    """
     buf = np.frombuffer(data, dtype=np.uint8)
-    img = cv2.imdecode(buf, cv2.IMREAD_UNCHANGED) if buf.size else None
+    img = cv2.imdecode(buf, cv2.IMREAD_COLOR) if buf.size else None
     if img is None:
         raise InputError("unreadable image (not a PNG OpenCV can decode)", file=name)
     if img.shape[:2] != (SIZE, SIZE):
         raise InputError(f"table is {img.shape[1]} × {img.shape[0]} pixels (width × height), "
                          f"expected {SIZE} × {SIZE}", file=name)
-    if img.dtype == np.uint16:
-        img = (img >> 8).astype(np.uint8)
-    if img.ndim == 3 and img.shape[2] == 2:  # grey + alpha
-        img = img[:, :, 0]
-    if img.ndim == 2 or img.shape[2] == 1:
-        return _classify_grey(img.reshape(SIZE, SIZE), name)
-    if img.shape[2] == 4:
-        img = img[:, :, :3]
-    if np.array_equal(img[:, :, 0], img[:, :, 1]) and np.array_equal(img[:, :, 1], img[:, :, 2]):
-        # OpenCV expands grey(+alpha) PNGs to BGR(A); no table in colour has R = G = B
-        return _classify_grey(img[:, :, 0], name)
-    return _classify_bgr(img, name)
+    b, g, r = cv2.split(img)
+    if cv2.countNonZero(cv2.absdiff(b, g)) == 0 and cv2.countNonZero(cv2.absdiff(g, r)) == 0:
+        # a grey PNG (no table in colour has R = G = B everywhere)
+        return _classify_grey(b, name)
+    return _classify_bgr(img, b, g, r, name)
 
 
-def _classify_bgr(img: np.ndarray, name: str) -> np.ndarray:
-    b, g, r = img[:, :, 0], img[:, :, 1], img[:, :, 2]
-    code = (r >> 7) + ((g >> 7) << 1)
-    classes = _CODE[code]
-    bad = classes == 255
-    if bad.any():
-        row, col = _first_bad(bad)
+def _classify_bgr(img: np.ndarray, b: np.ndarray, g: np.ndarray, r: np.ndarray,
+                  name: str) -> np.ndarray:
+    # OpenCV's thresholding and counting are vectorised over contiguous channels, far faster
+    # than numpy on strided views. class = 2·[R high] − [R high and G high]: red 2, yellow 1,
+    # green 0; a pixel with neither high is the "always too far" case.
+    _, r_hi = cv2.threshold(r, 127, 1, cv2.THRESH_BINARY)
+    _, g_hi = cv2.threshold(g, 127, 1, cv2.THRESH_BINARY)
+    either = cv2.bitwise_or(r_hi, g_hi)
+    if cv2.countNonZero(either) != either.size:
+        row, col = _first_bad(either == 0)
         raise _bad_pixel(name, img, row, col, f"is more than {MAX_DISTANCE} from every colour")
+    classes = cv2.subtract(cv2.add(r_hi, r_hi), cv2.bitwise_and(r_hi, g_hi))
     # fast path: pure colours (what the bundled palette tables hold)
-    if not b.any() and np.all((r == 0) | (r == 255)) and np.all((g == 0) | (g == 255)):
+    if (cv2.countNonZero(b) == 0 and cv2.countNonZero(cv2.inRange(r, 1, 254)) == 0
+            and cv2.countNonZero(cv2.inRange(g, 1, 254)) == 0):
         return classes
     diff = img.astype(np.int32) - _PURE_BGR[classes]
     dist2 = np.einsum("ijk,ijk->ij", diff, diff)

@@ -34,7 +34,7 @@ def content_key(data: bytes) -> str:
 
 def encode_rle(classes: np.ndarray) -> bytes:
     flat = classes.reshape(-1)
-    starts = np.flatnonzero(np.diff(flat)) + 1
+    starts = np.flatnonzero(flat[1:] != flat[:-1]) + 1
     bounds = np.concatenate(([0], starts, [flat.size]))
     lengths = np.diff(bounds).astype(np.uint32)
     values = flat[bounds[:-1]].astype(np.uint8)

@@ -84,7 +84,11 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         lo = configs[ci - 1].start_s if ci else 0
         deadline = cfg.start_s
         hold = cfg.event.name.kind == "Attitude Hold"
-        late = cfg.start_s + (cfg.end_s - cfg.start_s) // 2 if hold else None
+        span = cfg.end_s - cfg.start_s
+        # an Attitude Hold may still be in transition after it starts (RULINGS §5): later
+        # deadlines are tried in turn, keeping time for the next transition where possible
+        lates = [cfg.start_s + span // 2, cfg.end_s - min(1800, span // 4),
+                 cfg.end_s - 60] if hold else []
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states)
         best: dict[tuple[Target, ...], Node] = {}
@@ -92,10 +96,12 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         for cand in cands:
             for node in sources:
                 plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, deadline,
-                                 windows)
-                if plan is None and late is not None:
+                                 windows, cfg.start_s)
+                for late in lates:
+                    if plan is not None:
+                        break
                     plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, late,
-                                     windows)
+                                     windows, cfg.start_s)
                 if plan is None:
                     continue
                 levels = _add(_add(node.levels, cand.levels),
@@ -149,8 +155,8 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
     carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
                                for lab in n.labels), ()) for n in frontier[:max_states]]
     carried += prev
-    for c in carried:
-        if c.targets in seen or len(out) >= max_states + len(prev):
+    for c in carried[:2 * max_states]:
+        if c.targets in seen:
             continue
         seen.add(c.targets)
         levels = side_levels(inst, cfg, side, list(c.targets))

@@ -69,19 +69,23 @@ def _lock_name(joint: str, on: bool) -> str:
 
 
 def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
-               deadline: int, turn_lo: int, no_turn: list[tuple[int, int]]) -> JointPlan | None:
+               deadline: int, turn_lo: int, no_turn: list[tuple[int, int]],
+               mode_from: int | None = None) -> JointPlan | None:
     """Actions taking one joint from ``label`` to ``target`` by ``deadline``.
 
     ``lo``: nothing starts before it; ``turn_lo``: no turn starts before it (the SARJ's turn
-    end, for a BGA). None when it cannot be done in the time given.
+    end, for a BGA); ``mode_from``: an autotrack toward the target starts no earlier (the
+    target configuration's start: a joint does not autotrack through the configuration before,
+    docs/rules.md). None when it cannot be done in the time given.
     """
     lo = max(lo, label.free_at)
     if target.mode == A:
         if label.mode == A:
             return JointPlan([], label, None)
         acts: list[Action] = []
-        earliest = lo + (LOCK_SECONDS if label.mode == K else 0)
-        start = max(earliest, deadline - AUTOTRACK_MIN_SECONDS)
+        earliest = max(lo + (LOCK_SECONDS if label.mode == K else 0),
+                       deadline if mode_from is None else mode_from)
+        start = earliest
         if start > deadline:
             return None
         if label.mode == K:
@@ -184,12 +188,12 @@ class SidePlan:
 
 
 def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target],
-              rates: list[int], lo: int, deadline: int,
-              no_turn: list[tuple[int, int]]) -> SidePlan | None:
-    """joints[0] is the SARJ, joints[1:] its BGAs."""
+              rates: list[int], lo: int, deadline: int, no_turn: list[tuple[int, int]],
+              mode_from: int | None = None) -> SidePlan | None:
+    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``: see ``plan_joint``."""
     bga_plans = []
     for j, lab, tgt, r in zip(joints[1:], labels[1:], targets[1:], rates[1:], strict=True):
-        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn)
+        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn, mode_from)
         if p is None:
             return None
         bga_plans.append(p)
@@ -199,7 +203,8 @@ def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target]
         # SARJ turn must end before the first BGA turn starts; its lock may follow later
         sarj_deadline = min(deadline, min(turn_starts) + (LOCK_SECONDS if targets[0].mode == K
                                                           else 0))
-    sp = plan_joint(joints[0], labels[0], targets[0], rates[0], lo, sarj_deadline, lo, no_turn)
+    sp = plan_joint(joints[0], labels[0], targets[0], rates[0], lo,
+                    sarj_deadline if targets[0].mode != A else deadline, lo, no_turn, mode_from)
     if sp is None and turn_starts:
         return None
     if sp is None:

@@ -18,6 +18,7 @@ from sacoplan.errors import SacoplanError
 COMMAND_MODULES = [
     "sacoplan.commands.inspect_cmd",
     "sacoplan.commands.png2txt_cmd",
+    "sacoplan.commands.solve_cmd",
     "sacoplan.commands.validate_cmd",
     "sacoplan.energy.cli",
 ]

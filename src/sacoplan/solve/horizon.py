@@ -83,12 +83,6 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     for ci, cfg in enumerate(configs):
         lo = configs[ci - 1].start_s if ci else 0
         deadline = cfg.start_s
-        hold = cfg.event.name.kind == "Attitude Hold"
-        span = cfg.end_s - cfg.start_s
-        # an Attitude Hold may still be in transition after it starts (RULINGS §5): later
-        # deadlines are tried in turn, keeping time for the next transition where possible
-        lates = [cfg.start_s + span // 2, cfg.end_s - min(1800, span // 4),
-                 cfg.end_s - 60] if hold else []
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states)
         best: dict[tuple[Target, ...], Node] = {}
@@ -97,11 +91,6 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
             for node in sources:
                 plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, deadline,
                                  windows, cfg.start_s)
-                for late in lates:
-                    if plan is not None:
-                        break
-                    plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, late,
-                                     windows, cfg.start_s)
                 if plan is None:
                     continue
                 levels = _add(_add(node.levels, cand.levels),

@@ -1,0 +1,63 @@
+"""Write a solution: ``plan.pddl`` (RULINGS §8), ``plan.json`` and ``summary.txt``.
+
+All three are rendered first and written atomically, so an interrupted run leaves either the
+previous outputs or the new ones, never half a plan.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from sacoplan.atomic import write_text
+from sacoplan.model.instance import Instance
+from sacoplan.model.joints import JOINTS
+from sacoplan.plan.actions import Action, format_plan
+from sacoplan.rules.colours import MODE_NAME
+from sacoplan.timefmt import format_seconds
+
+
+def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
+                tiers: list[str]) -> list[str]:
+    return [f"sacoplan plan for {inst.name} ({planner})",
+            f"horizon {format_seconds(inst.horizon_start * 60)} = time 0, "
+            f"{(inst.horizon_end - inst.horizon_start) * 60} s",
+            "score " + ", ".join(f"{t}={v}" for t, v in zip(tiers, score, strict=True))]
+
+
+def summary_text(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
+                 states: list[list]) -> str:
+    h0 = inst.horizon_start * 60
+    n_seg = sum(a.name == "segment" for a in actions)
+    lines = [f"instance   {inst.name}", f"planner    {planner}",
+             f"solved in  {seconds:.2f} s",
+             f"actions    {len(actions) - n_seg} joint actions, {n_seg} segments",
+             f"valid      {report.valid}", "score      (most important tier first)"]
+    for tier, value in zip(report.tiers, report.score, strict=True):
+        lines.append(f"  {tier:<40} {value}")
+    lines.append("")
+    lines.append("planned states at each configuration start "
+                 "(A autotrack, P@a park, K@a lock/latch)")
+    lines.append(f"{'time':<13} {'event':<34} " + " ".join(f"{j[-4:]:>6}" for j in JOINTS))
+    for cfg, row in zip(inst.configurations, states, strict=True):
+        cells = [("A" if m == 0 else f"{MODE_NAME[m][0].upper()}@{a}") for m, a in row]
+        lines.append(f"{format_seconds(h0 + cfg.start_s):<13} "
+                     f"{(cfg.event.id + ' ' + str(cfg.event.name))[:34]:<34} "
+                     + " ".join(f"{c:>6}" for c in cells))
+    return "\n".join(lines) + "\n"
+
+
+def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
+                   seconds: float, states: list[list]) -> None:
+    header = plan_header(inst, planner, report.score, report.tiers)
+    plan_text = format_plan(actions, header)
+    data = {"instance": inst.name, "planner": planner, "seconds": round(seconds, 3),
+            "valid": report.valid, "score": dict(report.levels),
+            "score_vector": list(report.score), "tiers": list(report.tiers),
+            "actions": [{"start": a.start, "action": a.name, "args": list(a.args),
+                         "duration": a.duration} for a in sorted(
+                             actions, key=lambda a: (a.start, a.name != "segment", a.args))]}
+    summary = summary_text(inst, planner, actions, report, seconds, states)
+    write_text(out / "plan.pddl", plan_text)
+    write_text(out / "plan.json", json.dumps(data, indent=1) + "\n")
+    write_text(out / "summary.txt", summary)

@@ -1,0 +1,409 @@
+"""The exact best state of one side (one SARJ, its four BGAs and arrays) in one configuration.
+
+Why a decomposition: a side has 360⁵ orientations × 3⁵ modes, far too many to enumerate. Once
+the SARJ's mode and angle are fixed, every array's colour and legality depends only on its own
+BGA, so each BGA is optimised on its own and the four minima add up (the score order is
+compatible with addition, see ``keys``). The exact optimum is then the best over the 2n + 1
+SARJ states (autotrack, park at α, lock at α) of the SARJ mode cost plus four per-BGA minima —
+a few numpy reductions over n × n arrays, no Python loop over angles.
+
+States are indexed in one layout, used for SARJ states and for BGA options alike::
+
+    0            autotrack (no angle)
+    1 + a        park at angle a       (a = 0 .. n-1)
+    1 + n + a    lock / latch at angle a
+
+so index order is also the tie order: autotrack first, then park, then lock, by angle.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sacoplan.errors import PlanningError
+from sacoplan.optimize.keys import INF, KeyCodec
+from sacoplan.optimize.report import SideInfeasibility, diagnose_side
+from sacoplan.rules.colours import MODE_NAME, ArrayTables, array_options, colours
+from sacoplan.rules.colours import A as AUTO
+from sacoplan.rules.colours import K as LOCK
+from sacoplan.rules.colours import P as PARK
+from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
+
+JointState = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
+Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
+
+
+def state_index(mode: int, angle: int | None, n: int) -> int:
+    """Index of a joint state in the common layout (see the module docstring)."""
+    if mode == AUTO:
+        return 0
+    if angle is None or not 0 <= angle < n:
+        raise ValueError(f"a fixed joint needs an angle in 0..{n - 1}, got {angle!r}")
+    return 1 + angle if mode == PARK else 1 + n + angle
+
+
+def state_of(index: int, n: int) -> JointState:
+    """Inverse of ``state_index``."""
+    if index == 0:
+        return (AUTO, None)
+    if index <= n:
+        return (PARK, index - 1)
+    return (LOCK, index - 1 - n)
+
+
+def format_state(state: JointState) -> str:
+    mode, angle = state
+    return MODE_NAME[mode] if angle is None else f"{MODE_NAME[mode]}@{angle}"
+
+
+@dataclass(frozen=True)
+class ModeKeys:
+    """Keys of a joint's states: one for autotrack, one per angle for park and for lock.
+
+    Keys ≥ ``INF`` mark illegal states.
+    """
+
+    autotrack: int
+    park: np.ndarray
+    lock: np.ndarray
+
+    @classmethod
+    def from_layout(cls, keys: np.ndarray, n: int) -> ModeKeys:
+        return cls(autotrack=int(keys[0]), park=keys[1:n + 1].copy(),
+                   lock=keys[n + 1:].copy())
+
+    def get(self, mode: int) -> int | np.ndarray:
+        return (self.autotrack, self.park, self.lock)[mode]
+
+    def best(self) -> int:
+        return int(min(self.autotrack, self.park.min(), self.lock.min()))
+
+
+@dataclass(frozen=True)
+class SideChoice:
+    """A concrete side state: the SARJ's and each BGA's (mode, angle), with its score."""
+
+    sarj: JointState
+    bgas: tuple[JointState, ...]  # the four arrays in side order
+    colours: tuple[tuple[int, int, int, int], ...]  # (P, L, S, E) read for each array
+    levels: dict[str, int]
+    score: tuple[int, ...]
+    key: int
+    distance: int  # angular distance (in table steps) from the current angles: the tie-break
+
+    def describe(self, names: Sequence[str] | None = None) -> str:
+        names = names or [f"array{i + 1}" for i in range(len(self.bgas))]
+        bgas = ", ".join(f"{nm} {format_state(b)}" for nm, b in zip(names, self.bgas,
+                                                                    strict=True))
+        return f"SARJ {format_state(self.sarj)}; {bgas}; score {self.score}"
+
+
+@dataclass(frozen=True)
+class _ArrayData:
+    """What the optimizer keeps of one array: keys with illegal states at INF."""
+
+    ff: np.ndarray  # (n, n) colour key of both joints fixed at (α, β); INF if P/L/S red
+    sarj_lock: np.ndarray  # (n, n) bool: with both fixed, the SARJ must be locked
+    bga_latch: np.ndarray  # (n,) bool: with both fixed, the BGA must be latched (row α)
+    af: np.ndarray  # (n,) SARJ autotracking, BGA fixed at β
+    fa: np.ndarray  # (n,) SARJ fixed at α, BGA autotracking
+    aa: int  # both autotracking
+
+
+def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec) -> _ArrayData:
+    o = array_options(t, contingency)
+
+    def masked(legal: np.ndarray, c: np.ndarray) -> np.ndarray:
+        return np.where(legal, codec.colour_keys(c), INF).astype(np.int64)
+
+    return _ArrayData(
+        ff=masked(o.ff_legal, o.ff_colours),
+        sarj_lock=np.asarray(o.ff_need_sarj) == LOCK,
+        bga_latch=np.asarray(o.ff_need_bga)[:, 0] == LOCK,
+        af=masked(o.af_legal, o.af_colours),
+        fa=masked(o.fa_legal, o.fa_colours),
+        aa=int(codec.colour_keys(o.aa_colours)) if o.aa_legal else INF,
+    )
+
+
+def _circular(n: int, current: int | None) -> np.ndarray:
+    """Distance of every state of the layout from ``current`` (autotrack and unknown: 0)."""
+    d = np.zeros(2 * n + 1, dtype=np.int64)
+    if current is not None:
+        a = np.arange(n)
+        diff = np.abs(a - (current % n))
+        ring = np.minimum(diff, n - diff)
+        d[1:n + 1] = ring
+        d[n + 1:] = ring
+    return d
+
+
+@dataclass
+class SideOptimum:
+    """The exact optimum of one side, and everything needed to pick among its optima.
+
+    ``side_keys[s]``: best key of the whole side with the SARJ in state ``s`` (layout index),
+    ``INF`` where no legal side state has that SARJ state. ``best_bga[i, s]``: the same for
+    array ``i`` alone (its BGA's best option under SARJ state ``s``, BGA mode cost included).
+    """
+
+    n: int
+    contingency: bool
+    prefs: Preferences
+    codec: KeyCodec
+    tables: list[ArrayTables]
+    names: tuple[str, ...]
+    side: str | None
+    best_bga: np.ndarray  # (4, 2n+1)
+    side_keys: np.ndarray  # (2n+1,)
+    key: int  # best key (INF when infeasible)
+    infeasible: SideInfeasibility | None
+    _arrays: list[_ArrayData] = field(repr=False)
+    _best: SideChoice | None = field(default=None, repr=False)
+
+    # --- the optimum -------------------------------------------------------------------
+    @property
+    def feasible(self) -> bool:
+        return self.infeasible is None
+
+    @property
+    def best(self) -> SideChoice:
+        """The optimum with ties broken towards angle 0 (``choose`` to break them otherwise)."""
+        if self._best is None:
+            self._best = self.choose()
+        return self._best
+
+    @property
+    def score(self) -> tuple[int, ...]:
+        return self.best.score
+
+    @property
+    def levels(self) -> dict[str, int]:
+        return self.best.levels
+
+    # --- keys for a solver -------------------------------------------------------------
+    @property
+    def sarj_keys(self) -> ModeKeys:
+        """Best side key for each SARJ state (autotrack: one value)."""
+        return ModeKeys.from_layout(self.side_keys, self.n)
+
+    def bga_keys(self, sarj_mode: int, alpha: int | None, i: int) -> ModeKeys:
+        """Keys of BGA ``i``'s options (its array's colour + its own mode cost) given the SARJ
+        state; the SARJ's own mode cost is not included."""
+        s = state_index(sarj_mode, alpha, self.n)
+        return ModeKeys.from_layout(self._option_keys(i, np.array([s]))[0], self.n)
+
+    def _option_keys(self, i: int, states: np.ndarray) -> np.ndarray:
+        """Keys of every option of BGA ``i`` (columns, layout order) under each SARJ state of
+        ``states`` (rows). The one place that applies the SARJ-mode requirement."""
+        n, a = self.n, self._arrays[i]
+        c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
+        out = np.full((len(states), 2 * n + 1), INF, dtype=np.int64)
+        auto = states == 0
+        if auto.any():
+            # SARJ autotracking: the fixed BGA only needs Park (RULINGS §4)
+            out[auto, 0] = a.aa
+            out[auto, 1:n + 1] = a.af + c_park
+            out[auto, n + 1:] = a.af + c_lock
+        fixed = ~auto
+        if fixed.any():
+            s = states[fixed]
+            alpha = np.where(s <= n, s - 1, s - 1 - n)
+            locked = (s > n)[:, None]
+            out[fixed, 0] = a.fa[alpha]  # BGA autotracking: the fixed SARJ only needs Park
+            sarj_ok = locked | ~a.sarj_lock[alpha]
+            ff = a.ff[alpha]
+            out[fixed, 1:n + 1] = np.where(sarj_ok & ~a.bga_latch[alpha][:, None],
+                                           ff + c_park, INF)
+            out[fixed, n + 1:] = np.where(sarj_ok, ff + c_lock, INF)
+        np.minimum(out, INF, out=out)
+        return out
+
+    def _best_option_keys(self, i: int) -> np.ndarray:
+        """``_option_keys(i, every state).min(axis=1)`` without the (2n+1)² array: a fixed
+        BGA is best in the least mode it is allowed (Park costs no more than Latch)."""
+        n, a = self.n, self._arrays[i]
+        c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
+        out = np.empty(2 * n + 1, dtype=np.int64)
+        out[0] = min(a.aa, int(a.af.min()) + c_park)
+        fixed_mode = np.where(a.bga_latch, c_lock, c_park)
+        under_park = np.where(a.sarj_lock, INF, a.ff).min(axis=1) + fixed_mode
+        under_lock = a.ff.min(axis=1) + fixed_mode
+        out[1:n + 1] = np.minimum(a.fa, under_park)
+        out[n + 1:] = np.minimum(a.fa, under_lock)
+        np.minimum(out, INF, out=out)
+        return out
+
+    def _sarj_cost(self) -> np.ndarray:
+        n = self.n
+        c = np.empty(2 * n + 1, dtype=np.int64)
+        c[0] = self.codec.mode_key(AUTO)
+        c[1:n + 1] = self.codec.mode_key(PARK)
+        c[n + 1:] = self.codec.mode_key(LOCK)
+        return c
+
+    # --- materialising choices ---------------------------------------------------------
+    def _currents(self, current: Current | None) -> list[int | None]:
+        if current is None:
+            return [None] * (1 + len(self._arrays))
+        cur = list(current)
+        if len(cur) != 1 + len(self._arrays):
+            raise ValueError(f"current angles: expected SARJ + {len(self._arrays)} BGAs, got "
+                             f"{len(cur)} values")
+        return cur
+
+    def _check(self) -> None:
+        if self.infeasible is not None:
+            raise PlanningError(self.infeasible.message())
+
+    def _tie_distances(self, states: np.ndarray, cur: list[int | None]
+                       ) -> tuple[np.ndarray, list[np.ndarray]]:
+        """For each SARJ state: the least total distance among its optimal BGA options, and
+        each BGA's chosen option (least key, then least distance, then layout order)."""
+        total = _circular(self.n, cur[0])[states].copy()
+        picks = []
+        for i in range(len(self._arrays)):
+            keys = self._option_keys(i, states)
+            d = _circular(self.n, cur[1 + i])
+            best = keys.min(axis=1, keepdims=True)
+            dist = np.where(keys == best, d[None, :], np.iinfo(np.int64).max)
+            pick = dist.argmin(axis=1)
+            picks.append(pick)
+            total += dist[np.arange(len(states)), pick]
+        return total, picks
+
+    def _materialise(self, s: int, options: Sequence[int], distance: int) -> SideChoice:
+        n = self.n
+        sarj = state_of(int(s), n)
+        levels = {name: 0 for name in CONFIG_LEVELS}
+        levels["mode"] += MODE_COST[sarj[0]]
+        bgas, cols = [], []
+        for t, o in zip(self.tables, options, strict=True):
+            bga = state_of(int(o), n)
+            c = colours(t, sarj[0], sarj[1] or 0, bga[0], bga[1] or 0)
+            cc = (c["P"], c["L"], c["S"], c["E"])
+            for name, v in array_colour_levels(*cc).items():
+                levels[name] += v
+            levels["mode"] += MODE_COST[bga[0]]
+            bgas.append(bga)
+            cols.append(cc)
+        return SideChoice(sarj=sarj, bgas=tuple(bgas), colours=tuple(cols), levels=levels,
+                          score=self.prefs.score(levels), key=self.codec.encode(levels),
+                          distance=int(distance))
+
+    def choose(self, current: Current | None = None, sarj: JointState | None = None
+               ) -> SideChoice:
+        """An optimal side state; among ties, the one nearest the current angles.
+
+        ``current``: the SARJ's and the four BGAs' present angles (None where unknown);
+        nearness is the sum of circular distances (in table steps) of the fixed joints, an
+        autotracking joint counting 0; remaining ties go to the layout order (autotrack,
+        then park, then lock, by angle). ``sarj``: optimise with the SARJ in this state.
+        """
+        self._check()
+        cur = self._currents(current)
+        if sarj is None:
+            states = np.flatnonzero(self.side_keys == self.key)
+        else:
+            s = state_index(sarj[0], sarj[1], self.n)
+            if self.side_keys[s] >= INF:
+                raise PlanningError(f"{self._where()}: no legal state with the SARJ "
+                                    f"{format_state(sarj)}")
+            states = np.array([s])
+        total, picks = self._tie_distances(states, cur)
+        j = int(total.argmin())
+        return self._materialise(int(states[j]), [int(p[j]) for p in picks], int(total[j]))
+
+    def k_best(self, k: int, current: Current | None = None, per_sarj: bool = False
+               ) -> list[SideChoice]:
+        """The ``k`` best distinct side states, in order of (score, distance to ``current``).
+
+        Distinct: no two share the SARJ state and all four BGA states (an autotracking joint
+        has no angle, so it is one state). With ``per_sarj``, only the best state for each
+        distinct SARJ state is listed. Exact: a best-first enumeration of the sum of the
+        sorted per-BGA option lists (each state generated once, from a unique parent).
+        """
+        self._check()
+        if k <= 0:
+            return []
+        cur = self._currents(current)
+        feasible = np.flatnonzero(self.side_keys < INF)
+        total, picks = self._tie_distances(feasible, cur)
+        order = np.lexsort((feasible, total, self.side_keys[feasible]))
+        if per_sarj:
+            return [self._materialise(int(feasible[j]), [int(p[j]) for p in picks],
+                                      int(total[j])) for j in order[:k]]
+        d_sarj = _circular(self.n, cur[0])
+        d_bga = [_circular(self.n, c) for c in cur[1:]]
+        heap: list[tuple[int, int, int, tuple[int, ...] | None]] = [
+            (int(self.side_keys[feasible[j]]), int(total[j]), int(feasible[j]), None)
+            for j in order[:k]]  # a state beyond the first k cannot contribute
+        heapq.heapify(heap)
+        lists: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        cost = self._sarj_cost()
+        out: list[SideChoice] = []
+        m = len(self._arrays)
+        while heap and len(out) < k:
+            key, dist, s, idx = heapq.heappop(heap)
+            if idx is None:
+                sorted_lists = []
+                for i in range(m):
+                    keys = self._option_keys(i, np.array([s]))[0]
+                    o = np.lexsort((d_bga[i], keys))
+                    o = o[keys[o] < INF][:k]
+                    sorted_lists.append((o, keys[o], d_bga[i][o]))
+                lists[s] = sorted_lists
+                idx = (0,) * m
+            ls = lists[s]
+            out.append(self._materialise(s, [int(ls[i][0][idx[i]]) for i in range(m)], dist))
+            last = max((p for p in range(m) if idx[p] > 0), default=0)
+            for p in range(last, m):
+                if idx[p] + 1 < len(ls[p][0]):
+                    child = idx[:p] + (idx[p] + 1,) + idx[p + 1:]
+                    ck = int(cost[s]) + sum(int(ls[i][1][child[i]]) for i in range(m))
+                    cd = int(d_sarj[s]) + sum(int(ls[i][2][child[i]]) for i in range(m))
+                    heapq.heappush(heap, (ck, cd, s, child))
+        return out
+
+    def _where(self) -> str:
+        return f"side {self.side}" if self.side else "side"
+
+
+def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Preferences, *,
+                  codec: KeyCodec | None = None, names: Sequence[str] | None = None,
+                  side: str | None = None) -> SideOptimum:
+    """Exact best state of one side, for square tables of any size n.
+
+    Never raises on infeasibility: the result then carries ``infeasible`` (a report naming
+    the arrays and tables that rule every state out) and ``choose``/``k_best`` raise a
+    ``PlanningError`` with its message.
+    """
+    tables = list(tables)
+    if len(tables) != 4:
+        raise ValueError(f"a side has 4 arrays, got {len(tables)}")
+    n = tables[0].P.cells.shape[0]
+    for t in tables:
+        for x in (t.P, t.L, t.S, t.E):
+            if x.cells.shape != (n, n):
+                raise ValueError(f"tables of one side must all be {n} × {n}, got "
+                                 f"{x.cells.shape}")
+    codec = codec or KeyCodec.build(prefs)
+    names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
+    arrays = [_array_data(t, contingency, codec) for t in tables]
+    opt = SideOptimum(n=n, contingency=contingency, prefs=prefs, codec=codec, tables=tables,
+                      names=names, side=side, best_bga=np.empty((4, 2 * n + 1), np.int64),
+                      side_keys=np.empty(2 * n + 1, np.int64), key=INF, infeasible=None,
+                      _arrays=arrays)
+    for i in range(4):
+        opt.best_bga[i] = opt._best_option_keys(i)
+    side_keys = opt._sarj_cost() + opt.best_bga.sum(axis=0)
+    side_keys[(opt.best_bga >= INF).any(axis=0)] = INF
+    opt.side_keys = side_keys
+    opt.key = int(side_keys.min())
+    if opt.key >= INF:
+        opt.infeasible = diagnose_side(tables, opt.best_bga, names, side)
+    return opt

@@ -19,6 +19,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import initial_state  # noqa: E402
 from sacogen.build import Built, build, distinct_tables, write_instance  # noqa: E402
 from sacogen.model import NO_TURN_EVENTS, fmt_time  # noqa: E402
 from sacogen.scenarios import SCENARIOS, Scenario  # noqa: E402
@@ -124,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
                 f"{sc.summary} Times GMT (DDD/HH:MM); a single time is a latest start.")
         write_instance(args.out, name, b, title="ISS Solar Array Planning - Input Timelines",
                        note=note, readme=readme(sc, info), style=sc.style, wildcard=sc.wildcard)
+        # the state the previous plan left: only where the default is not legal at the start
+        initial_state.main([str(args.out / name)])
         size = _dir_size(args.out / name)
         print(f"{name}: {info['events']} events ({info['flexible']} flexible), "
               f"{info['configs']} configs, {info['tables']} tables {info['by_type']} "

@@ -84,5 +84,13 @@ class Timeline:
         return self.events[0].sarj_rate
 
     def nominal_boundaries(self) -> list[int]:
-        """Start of each event at its nominal (fixed or latest) time, then the horizon end."""
-        return [e.nominal_start for e in self.events] + [self.horizon_end]
+        """Start of each event at its nominal time, then the horizon end.
+
+        Nominal is the latest start the timeline allows (``windows``, once computed): a
+        flexible event right after a fixed stop is pinned to that stop, whatever its row says.
+        """
+        if self.windows:
+            starts = [hi for _, hi in self.windows]
+        else:
+            starts = [e.nominal_start for e in self.events]
+        return starts + [self.horizon_end]

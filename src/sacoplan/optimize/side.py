@@ -164,6 +164,7 @@ class SideOptimum:
     infeasible: SideInfeasibility | None
     _arrays: list[_ArrayData] = field(repr=False)
     _best: SideChoice | None = field(default=None, repr=False)
+    _tie_memo: dict = field(default_factory=dict, repr=False)
 
     # --- the optimum -------------------------------------------------------------------
     @property
@@ -263,7 +264,20 @@ class SideOptimum:
     def _tie_distances(self, states: np.ndarray, cur: list[int | None]
                        ) -> tuple[np.ndarray, list[np.ndarray]]:
         """For each SARJ state: the least total distance among its optimal BGA options, and
-        each BGA's chosen option (least key, then least distance, then layout order)."""
+        each BGA's chosen option (least key, then least distance, then layout order).
+
+        Memoised by (states, current angles): the horizon solver asks the same optimum for
+        its k best and its per-SARJ best from the same joints' angles, stage after stage."""
+        memo_key = (states.tobytes(), tuple(cur))
+        hit = self._tie_memo.get(memo_key)
+        if hit is None:
+            hit = self._tie_memo[memo_key] = self._tie_distances_uncached(states, cur)
+            if len(self._tie_memo) > 64:
+                self._tie_memo.pop(next(iter(self._tie_memo)))
+        return hit
+
+    def _tie_distances_uncached(self, states: np.ndarray, cur: list[int | None]
+                                ) -> tuple[np.ndarray, list[np.ndarray]]:
         total = _circular(self.n, cur[0])[states].copy()
         picks = []
         for i in range(len(self._arrays)):

@@ -35,12 +35,20 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
             memo[sig] = opt
         return opt
 
+    listed: dict[tuple, list[Candidate]] = {}
+
     def candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
                    ) -> list[Candidate]:
         opt = optimum(cfg, side)
         if not opt.feasible:
             return []
         current = [None if lab.mode == A else lab.angle for lab in labels] if labels else None
+        key = (id(opt), tuple(current) if current else None)
+        if key not in listed:
+            listed[key] = _list(opt, current)
+        return listed[key]
+
+    def _list(opt: SideOptimum, current: list[int | None] | None) -> list[Candidate]:
         choices = opt.k_best(k, current) + opt.k_best(k, current, per_sarj=True)
         out, seen = [], set()
         for ch in sorted(choices, key=lambda c: (c.key, c.distance)):

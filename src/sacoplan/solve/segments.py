@@ -9,7 +9,7 @@ from sacoplan.plan.actions import Action
 def nominal_event_starts(inst: Instance) -> list[int]:
     """Each event's start in seconds from the horizon start, flexible ones at their latest."""
     h0 = inst.horizon_start
-    return [(e.nominal_start - h0) * 60 for e in inst.timeline.events]
+    return [(b - h0) * 60 for b in inst.timeline.nominal_boundaries()[:-1]]
 
 
 def segment_actions(inst: Instance, starts: list[int]) -> list[Action]:

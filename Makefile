@@ -10,8 +10,12 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e '.[dev]'
 	touch $(STAMP)
 
+RUN_INSTANCE ?= instances/medium-1
+RUN_OUT ?= out/medium-1
+
 run: $(STAMP)
-	$(VENV)/bin/sacoplan inspect instances/medium-1
+	$(VENV)/bin/sacoplan solve $(RUN_INSTANCE) --planner builtin -o $(RUN_OUT)
+	$(VENV)/bin/sacoplan validate $(RUN_INSTANCE) $(RUN_OUT)/plan.pddl --limit 20
 
 test: $(STAMP)
 	$(VENV)/bin/pytest -q
@@ -21,6 +25,7 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/load.py
+	$(PY) bench/solve.py
 
 clean:
 	rm -rf $(VENV)

@@ -9,6 +9,9 @@ angles, not only different BGA tie-breaks.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+from sacoplan.errors import PlanningError
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.instance import Instance
 from sacoplan.model.vocabulary import SIDES, TABLE_TYPES
@@ -18,6 +21,7 @@ from sacoplan.rules.colours import A
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.horizon import Candidate, CandidateFn
 from sacoplan.solve.transition import JointLabel, Target
+from sacoplan.timefmt import format_minutes
 
 
 def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn:
@@ -41,7 +45,9 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
                    ) -> list[Candidate]:
         opt = optimum(cfg, side)
         if not opt.feasible:
-            return []
+            where = f"configuration {cfg.index} ({cfg.event.id} {cfg.event.name}, " \
+                    f"{format_minutes(cfg.start)})"
+            raise PlanningError(replace(opt.infeasible, where=where).message())
         current = [None if lab.mode == A else lab.angle for lab in labels] if labels else None
         key = (id(opt), tuple(current) if current else None)
         if key not in listed:

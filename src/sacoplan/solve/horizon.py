@@ -42,6 +42,7 @@ class Node:
     score: tuple[int, ...]
     parent: Node | None
     actions: list[Action] = field(default_factory=list)
+    t: int = 0  # start of this node's configuration, as chosen (flexible events move)
 
 
 CandidateFn = Callable[[Configuration, str, list[JointLabel] | None], list[Candidate]]
@@ -53,6 +54,7 @@ class SideSolution:
     actions: list[Action]
     levels: dict[str, int]
     states: list[Candidate]  # planned state per configuration
+    starts: list[int] = field(default_factory=list)  # chosen start of each configuration
 
 
 def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> dict[str, int]:
@@ -66,9 +68,39 @@ def no_turn_windows(configs: list[Configuration]) -> list[tuple[int, int]]:
     return [(c.start_s, c.end_s) for c in configs if c.event.no_turn]
 
 
+def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int]]:
+    """Start times the solver may choose for each configuration, nominal first.
+
+    A flexible event may start anywhere in its window (RULINGS §1). The score does not depend
+    on durations, so moving a boundary only matters for what transitions fit: the latest
+    start gives the transition into the event the most time, an earlier one leaves more to
+    the transition after it; the midpoint of the window is offered as that alternative.
+    Boundaries next to a no-turn event stay nominal, so no-turn windows are fixed for the
+    search (docs/decisions.md).
+    """
+    h0 = inst.horizon_start
+    events = inst.timeline.events
+    out = []
+    for ci, cfg in enumerate(configs):
+        opts = [cfg.start_s]
+        first_of_event = ci == 0 or configs[ci - 1].event is not cfg.event
+        i = cfg.event.number - 1
+        if first_of_event and i > 0:
+            lo, hi = inst.timeline.windows[i]
+            if lo < hi and not cfg.event.no_turn and not events[i - 1].no_turn:
+                mid = ((lo + hi) // 2 - h0) * 60
+                if mid != cfg.start_s:
+                    opts.append(mid)
+        out.append(opts)
+    return out
+
+
 def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
                candidate_fn: CandidateFn, *, greedy: bool = False,
-               max_states: int = 10) -> SideSolution:
+               max_states: int = 10, starts: list[list[int]] | None = None) -> SideSolution:
+    """``starts``: allowed start times per configuration (``start_options``); default the
+    configurations' own."""
+    starts = starts or [[c.start_s] for c in configs]
     joints = [sarj_of(side), *side_bgas(side)]
     rates = [inst.timeline.sarj_rate] + [BGA_RATE] * 4
     windows = no_turn_windows(configs)
@@ -81,26 +113,28 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
     for ci, cfg in enumerate(configs):
-        lo = configs[ci - 1].start_s if ci else 0
-        deadline = cfg.start_s
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states)
-        best: dict[tuple[Target, ...], Node] = {}
+        best: dict[tuple[tuple[Target, ...], int], Node] = {}
         sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
         for cand in cands:
-            for node in sources:
-                plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, deadline,
-                                 windows, cfg.start_s)
-                if plan is None:
-                    continue
-                levels = _add(_add(node.levels, cand.levels),
-                              {"direction-changes": plan.direction_changes,
-                               "turn-distance": plan.distance, "lock-cycles": plan.locks})
-                score = prefs.score(levels)
-                old = best.get(cand.targets)
-                if old is None or score < old.score:
-                    best[cand.targets] = Node(cand, plan.labels, levels, score, node,
-                                              plan.actions)
+            for t in starts[ci]:
+                for node in sources:
+                    lo = node.t
+                    if ci and t < lo + 60:
+                        continue
+                    plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, t,
+                                     windows, t)
+                    if plan is None:
+                        continue
+                    levels = _add(_add(node.levels, cand.levels),
+                                  {"direction-changes": plan.direction_changes,
+                                   "turn-distance": plan.distance, "lock-cycles": plan.locks})
+                    score = prefs.score(levels)
+                    old = best.get((cand.targets, t))
+                    if old is None or score < old.score:
+                        best[(cand.targets, t)] = Node(cand, plan.labels, levels, score, node,
+                                                       plan.actions, t)
             if greedy and best:
                 break  # the first feasible state in score order, as SACE does
         if not best:
@@ -121,14 +155,17 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     _, node, tail = min(finals, key=lambda f: f[0])
     levels = node.levels
     actions = list(tail)
-    states = []
+    states, times = [], []
     n: Node | None = node
     while n is not None and n.parent is not None:
         actions.extend(n.actions)
         states.append(n.cand)
+        times.append(n.t)
         n = n.parent
     states.reverse()
-    return SideSolution(side=side, actions=actions, levels=levels, states=states)
+    times.reverse()
+    return SideSolution(side=side, actions=actions, levels=levels, states=states,
+                        starts=times)
 
 
 def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],

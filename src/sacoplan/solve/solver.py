@@ -14,8 +14,8 @@ from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.candidates import make_candidate_fn
-from sacoplan.solve.horizon import SideSolution, solve_side
-from sacoplan.solve.segments import nominal_event_starts, segment_actions
+from sacoplan.solve.horizon import SideSolution, solve_side, start_options
+from sacoplan.solve.segments import segment_actions
 
 
 @dataclass
@@ -31,15 +31,40 @@ class Solution:
         return self.report.score  # type: ignore[attr-defined]
 
 
+def _solve_sides(inst: Instance, configs, prefs: Preferences, cand_fn, greedy: bool
+                 ) -> list[SideSolution]:
+    """Both sides share the event times: the port side chooses the flexible boundaries, the
+    starboard side plans with them; should it find no plan there, both sides fall back to the
+    nominal times."""
+    options = start_options(inst, configs)
+    port = solve_side(inst, "port", configs, prefs, cand_fn, greedy=greedy, starts=options)
+    try:
+        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, greedy=greedy,
+                          starts=[[t] for t in port.starts])
+    except PlanningError:
+        if all(len(o) == 1 for o in options):
+            raise
+        port = solve_side(inst, "port", configs, prefs, cand_fn, greedy=greedy)
+        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, greedy=greedy)
+    return [port, stbd]
+
+
+def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
+    """Each event's start: the chosen start of its first configuration."""
+    first: dict[int, int] = {}
+    for cfg, t in zip(configs, starts, strict=True):
+        first.setdefault(cfg.event.number, t)
+    return [first[e.number] for e in inst.timeline.events]
+
+
 def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6) -> Solution:
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
     configs = inst.configurations
     cand_fn = make_candidate_fn(inst, prefs, k)
-    sides = [solve_side(inst, side, configs, prefs, cand_fn, greedy=greedy)
-             for side in ("port", "stbd")]
-    actions = segment_actions(inst, nominal_event_starts(inst))
+    sides = _solve_sides(inst, configs, prefs, cand_fn, greedy)
+    actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
     for s in sides:
         actions.extend(s.actions)
     actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))

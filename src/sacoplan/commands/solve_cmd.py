@@ -1,4 +1,9 @@
-"""``sacoplan solve INSTANCE --planner builtin -o OUT [--greedy]``: plan, validate, write."""
+"""``sacoplan solve INSTANCE [--planner NAME] [--timeout S] [--windows] -o OUT``: plan,
+validate, write.
+
+``builtin`` is sacoplan's own solver; any other NAME is an external engine
+(``sacoplan.planners``, docs/planners.md) or ``portfolio``. An external plan is converted,
+validated and compared with the built-in plan's score before anything is written."""
 
 from __future__ import annotations
 
@@ -6,11 +11,12 @@ import argparse
 import sys
 from pathlib import Path
 
+from sacoplan.errors import InputError, PlanningError
 from sacoplan.model.instance import load_instance
 from sacoplan.progress import table_progress
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 
-PLANNERS = ("builtin",)
+PLANNERS = ("builtin", "aries", "lpg", "tamer", "kairos", "optic", "popf", "portfolio")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,7 +28,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "2 on unreadable input.")
     p.add_argument("instance", help="instance folder")
     p.add_argument("--planner", default="builtin", choices=PLANNERS,
-                   help="planner (default: builtin)")
+                   help="builtin, a planning engine (aries, lpg, tamer, kairos; optic, popf "
+                   "when on PATH) or portfolio: several engines in parallel, the best valid "
+                   "plan wins (default: builtin)")
+    p.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="seconds per engine run (per window with --windows); the engine is "
+                   "killed at S (default: 60)")
+    p.add_argument("--windows", action="store_true",
+                   help="external planners: one PDDL problem per transition window, stitched "
+                   "into one horizon plan (default: the whole horizon as one problem)")
+    p.add_argument("--fallback", action="store_true",
+                   help="with --windows: use the built-in plan's actions for a window the "
+                   "engine cannot solve (said in the output) instead of failing")
+    p.add_argument("--engines", metavar="A,B,...",
+                   help="portfolio: the engines to run (default: every installed one)")
     p.add_argument("-o", "--output", required=True, help="output folder")
     p.add_argument("--greedy", action="store_true",
                    help="baseline: best state per configuration independently, as SACE does")
@@ -38,8 +57,16 @@ def run(args: argparse.Namespace) -> int:
     from sacoplan.solve.solver import solve
 
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
+    if args.planner == "builtin" and (args.windows or args.fallback or args.engines
+                                      or args.timeout is not None):
+        raise InputError("--timeout, --windows, --fallback and --engines are options of the "
+                         "external planners (--planner NAME)")
+    if args.timeout is not None and args.timeout <= 0:
+        raise InputError(f"--timeout must be positive, got {args.timeout:g}")
     with table_progress("reading tables") as prog:
         inst = load_instance(args.instance, progress=prog)
+    if args.planner != "builtin":
+        return run_external(args, inst, prefs)
     mode = "greedy" if args.greedy else "whole horizon"
     print(f"{inst.name}: {len(inst.configurations)} configurations, {len(inst.tables)} tables, "
           f"loaded in {inst.load_seconds:.2f} s; solving ({mode})", file=sys.stderr)
@@ -51,6 +78,78 @@ def run(args: argparse.Namespace) -> int:
     states = [[row[0], row[5], *row[1:5], *row[6:10]] for row in states]
     out = Path(args.output)
     write_solution(out, inst, planner, sol.actions, sol.report, sol.seconds, states)
+    if not args.quiet:
+        print((out / "summary.txt").read_text(encoding="utf-8"), end="")
+    print(f"wrote {out / 'plan.pddl'}, {out / 'plan.json'}, {out / 'summary.txt'}",
+          file=sys.stderr)
+    return 0
+
+
+def _states(inst, report) -> list[list[tuple[int, int]]]:
+    """Planned (mode, angle) of every joint (JOINTS order) at each configuration start, as the
+    validator judged them."""
+    from sacoplan.model.joints import JOINTS
+    from sacoplan.rules.colours import MODE_CODE
+
+    rows = []
+    for cfg in report.configurations:
+        rows.append([(MODE_CODE.get(cfg.joints[j].mode, 0), cfg.joints[j].angle)
+                     if j in cfg.joints else (0, 0) for j in JOINTS])
+    while len(rows) < len(inst.configurations):
+        rows.append([(0, 0)] * len(JOINTS))
+    return rows
+
+
+def run_external(args: argparse.Namespace, inst, prefs) -> int:
+    """An external engine or the portfolio: plan, validate, compare with the built-in plan,
+    write. Any failure raises PlanningError (exit 1) before anything is written."""
+    from sacoplan.planners.engines import ENGINES
+    from sacoplan.planners.plans import compare_text
+    from sacoplan.planners.run import (
+        DEFAULT_TIMEOUT_S,
+        plan_external,
+        plan_portfolio,
+        stderr_progress,
+    )
+    from sacoplan.solve.output import write_solution
+    from sacoplan.solve.solver import solve
+
+    timeout = args.timeout if args.timeout is not None else DEFAULT_TIMEOUT_S
+    print(f"{inst.name}: {len(inst.configurations)} configurations; built-in plan for the "
+          "score comparison", file=sys.stderr)
+    try:
+        builtin = solve(inst, prefs, k=args.k)
+    except PlanningError as exc:
+        builtin = None
+        print(f"built-in solver: {str(exc).splitlines()[0]} (no comparison)", file=sys.stderr)
+    common = dict(windows=args.windows, timeout=timeout, fallback=args.fallback,
+                  builtin_actions=builtin.actions if builtin else None,
+                  jobs=1, progress=stderr_progress)
+    if args.fallback and builtin is None:
+        raise PlanningError("--fallback needs the built-in plan, which failed")
+    if args.planner == "portfolio":
+        engines = None
+        if args.engines:
+            engines = [e.strip() for e in args.engines.split(",") if e.strip()]
+            unknown = [e for e in engines if e not in ENGINES]
+            if unknown:
+                raise InputError(f"--engines: unknown engine(s) {', '.join(unknown)} "
+                                 f"(known: {', '.join(ENGINES)})")
+        sol = plan_portfolio(inst, prefs, engines=engines, **common)
+    else:
+        if args.engines:
+            raise InputError("--engines is an option of --planner portfolio")
+        sol = plan_external(inst, args.planner, prefs, **common)
+    report = sol.report
+    if sol.fallbacks:
+        print(f"note: window(s) {', '.join(map(str, sol.fallbacks))} use the built-in "
+              "plan's actions (--fallback)", file=sys.stderr)
+    if builtin is not None:
+        print(f"score: {compare_text(sol.score, builtin.score, list(report.tiers))}",
+              file=sys.stderr)
+    out = Path(args.output)
+    write_solution(out, inst, sol.label(), sol.actions, report, sol.seconds,
+                   _states(inst, report))
     if not args.quiet:
         print((out / "summary.txt").read_text(encoding="utf-8"), end="")
     print(f"wrote {out / 'plan.pddl'}, {out / 'plan.json'}, {out / 'summary.txt'}",

@@ -1,0 +1,190 @@
+"""Which planning engines sacoplan can run, and ``run_engine``: one engine on one PDDL
+domain/problem text, in a child process that is killed hard at the timeout.
+
+Why a child process: TAMER ignores timeouts, some engines overshoot them, and a crash in a
+native engine must not take sacoplan down. The child (``python -m sacoplan.planners.worker``)
+runs in a session of its own; at the deadline its whole process tree is frozen and killed
+(``proc.kill_tree``), so no engine binary outlives the call. The plan crosses the process
+boundary as text lines ``START: (ACTION ARGS) [DUR]`` (RULINGS §8 form, times as the engine gave
+them), which ``sacoplan.plan.actions.parse_plan`` and the compiler's ``to_plan_actions`` read.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sacoplan.planners import proc
+
+# result statuses
+SOLVED = "solved"
+UNSOLVABLE = "unsolvable"
+TIMEOUT = "timeout"
+ERROR = "error"  # crash, internal error, unreadable output
+UNSUPPORTED = "unsupported"  # the engine rejects the problem's features
+UNAVAILABLE = "unavailable"  # not installed
+STATUSES = (SOLVED, UNSOLVABLE, TIMEOUT, ERROR, UNSUPPORTED, UNAVAILABLE)
+
+# time the child gets past the deadline to report its own timeout before it is killed
+KILL_GRACE_S = 1.0
+
+
+@dataclass(frozen=True)
+class EngineSpec:
+    """How to run one engine.
+
+    ``kind``: ``up`` — a UP ``OneshotPlanner(name=up_name)`` on the problem read by UP's
+    ``PDDLReader``; ``lpg`` — the LPG binary of up-lpg run on our text (``planners/lpg.py``);
+    ``command`` — a command-line PDDL planner on PATH (``executables``), through UP's
+    ``PDDLPlanner`` interface (``planners/cmdline.py``).
+    """
+
+    name: str
+    kind: str
+    description: str
+    module: str | None = None  # Python module that must be importable
+    up_name: str | None = None
+    executables: tuple[str, ...] = ()
+    honours_timeout: bool = True  # documentation: the hard kill is there either way
+
+    def executable(self) -> str | None:
+        for exe in self.executables:
+            path = shutil.which(exe)
+            if path:
+                return path
+        return None
+
+    def available(self) -> bool:
+        if self.module and importlib.util.find_spec(self.module) is None:
+            return False
+        if self.kind == "lpg":
+            from sacoplan.planners.lpg import lpg_binary
+
+            return lpg_binary() is not None
+        if self.kind == "command":
+            return self.executable() is not None
+        return True
+
+
+ENGINES: dict[str, EngineSpec] = {
+    spec.name: spec for spec in (
+        EngineSpec("tamer", "up", "TAMER (up-tamer): temporal forward search; ignores timeouts",
+                   module="up_tamer", up_name="tamer", honours_timeout=False),
+        EngineSpec("aries", "up", "Aries (up-aries): constraint-based temporal planner",
+                   module="up_aries", up_name="aries"),
+        EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
+                   module="up_lpg"),
+        EngineSpec("kairos", "up", "Kairos (up-kairos / kairos-planner): temporal and numeric "
+                   "planner, anytime with a metric", module="up_kairos", up_name="kairos"),
+        EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
+                   executables=("optic-clp", "optic")),
+        EngineSpec("popf", "command", "POPF (popf on PATH), through UP's PDDLPlanner",
+                   executables=("popf", "popf2", "popf3")),
+    )
+}
+# engines the portfolio tries, best first (measured: docs/planners.md)
+PORTFOLIO_ORDER = ("aries", "lpg", "tamer", "kairos", "optic", "popf")
+
+
+def engine_names() -> list[str]:
+    return list(ENGINES)
+
+
+def available_engines() -> list[str]:
+    """Registered engines that are installed here."""
+    return [n for n, s in ENGINES.items() if s.available()]
+
+
+@dataclass
+class EngineResult:
+    engine: str
+    status: str  # one of STATUSES
+    plan_lines: list[str] = field(default_factory=list)
+    seconds: float = 0.0  # wall time of the whole call, child start-up included
+    message: str = ""
+    pid: int | None = None  # the child's pid (tests check it is gone)
+
+    @property
+    def solved(self) -> bool:
+        return self.status == SOLVED
+
+    def plan_text(self) -> str:
+        return "\n".join(self.plan_lines) + ("\n" if self.plan_lines else "")
+
+    def describe(self) -> str:
+        text = f"{self.engine}: {self.status} after {self.seconds:.1f} s"
+        return f"{text} ({self.message})" if self.message else text
+
+
+def run_engine(name: str, domain_text: str, problem_text: str, timeout: float,
+               *, options: dict | None = None, workdir: Path | None = None) -> EngineResult:
+    """Run engine ``name`` on the PDDL text; return within ``timeout`` + ``KILL_GRACE_S``
+    seconds whatever the engine does. Never raises for an engine failure: that is a status."""
+    spec = ENGINES.get(name)
+    if spec is None:
+        return EngineResult(name, ERROR, message=f"unknown engine {name!r} (known: "
+                            f"{', '.join(ENGINES)})")
+    if not spec.available():
+        what = (f"none of {', '.join(spec.executables)} is on PATH" if spec.kind == "command"
+                else f"Python package {spec.module} is not installed")
+        return EngineResult(name, UNAVAILABLE, message=what)
+    with tempfile.TemporaryDirectory(prefix=f"sacoplan-{name}-", dir=workdir) as tmp:
+        return _run_in_child(spec, Path(tmp), domain_text, problem_text, timeout,
+                             options or {})
+
+
+def _run_in_child(spec: EngineSpec, tmp: Path, domain_text: str, problem_text: str,
+                  timeout: float, options: dict) -> EngineResult:
+    (tmp / "domain.pddl").write_text(domain_text, encoding="utf-8")
+    (tmp / "problem.pddl").write_text(problem_text, encoding="utf-8")
+    t0 = time.monotonic()
+    deadline = t0 + timeout
+    job = {"engine": spec.name, "deadline_in": timeout, "options": options}
+    (tmp / "job.json").write_text(json.dumps(job), encoding="utf-8")
+    env = dict(os.environ)
+    env["TMPDIR"] = str(tmp)  # engines' own temp files (Aries' logs) go away with the folder
+    src = str(Path(__file__).resolve().parents[2])
+    env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    with open(tmp / "stdout.txt", "wb") as out, open(tmp / "stderr.txt", "wb") as err:
+        child = subprocess.Popen([sys.executable, "-m", "sacoplan.planners.worker", str(tmp)],
+                                 stdin=subprocess.DEVNULL, stdout=out, stderr=err, env=env,
+                                 cwd=tmp, start_new_session=True)
+        killed = False
+        while child.poll() is None:
+            if time.monotonic() > deadline + KILL_GRACE_S:
+                proc.kill_tree(child.pid)
+                killed = True
+                break
+            time.sleep(0.05)
+        child.wait()
+    if not killed:
+        proc.kill_tree(child.pid, include_self=False)  # orphans of an engine, if any
+    seconds = time.monotonic() - t0
+    result_file = tmp / "result.json"
+    if killed:
+        return EngineResult(spec.name, TIMEOUT, seconds=seconds, pid=child.pid,
+                            message=f"killed at the {timeout:g} s timeout")
+    if not result_file.is_file():
+        tail = _tail(tmp / "stderr.txt")
+        return EngineResult(spec.name, ERROR, seconds=seconds, pid=child.pid,
+                            message=f"engine process exited {child.returncode} without a "
+                            f"result{': ' + tail if tail else ''}")
+    data = json.loads(result_file.read_text(encoding="utf-8"))
+    return EngineResult(spec.name, data["status"], list(data.get("plan_lines", [])),
+                        seconds=seconds, message=data.get("message", ""), pid=child.pid)
+
+
+def _tail(path: Path, n: int = 3) -> str:
+    try:
+        lines = [ln for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
+    except OSError:
+        return ""
+    return " | ".join(lines[-n:])[:500]

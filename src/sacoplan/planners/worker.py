@@ -1,0 +1,132 @@
+"""The child process of ``run_engine``: ``python -m sacoplan.planners.worker WORKDIR``.
+
+Reads ``WORKDIR/job.json`` (engine, seconds left, options) and the domain/problem files, runs
+the engine in this process and writes ``WORKDIR/result.json`` (status, plan lines, message).
+The parent kills this process (and whatever it spawned) at the deadline, so nothing here needs
+to trust an engine's own timeout. Kept free of sacoplan's heavier imports so it starts fast.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import sys
+import time
+import traceback
+import warnings
+from contextlib import redirect_stdout
+from fractions import Fraction
+from pathlib import Path
+
+
+def number(x) -> str:
+    """A time or duration as a plan-file number: exact when it is a short decimal."""
+    f = Fraction(x)
+    if f.denominator == 1:
+        return str(f.numerator)
+    return repr(float(f))
+
+
+def up_plan_lines(plan) -> list[str]:
+    """``START: (action args) [DUR]`` lines of a UP TimeTriggeredPlan (or SequentialPlan)."""
+    lines = []
+    if hasattr(plan, "timed_actions"):
+        for start, ai, dur in plan.timed_actions:
+            args = " ".join(str(p) for p in ai.actual_parameters)
+            body = f"{ai.action.name} {args}".strip()
+            lines.append(f"{number(start)}: ({body}) [{number(dur or 0)}]")
+    else:
+        for i, ai in enumerate(plan.actions):
+            args = " ".join(str(p) for p in ai.actual_parameters)
+            lines.append(f"{i}: ({ai.action.name} {args}) [0]".replace(" )", ")"))
+    return lines
+
+
+def _status_of(up_status) -> str:
+    name = getattr(up_status, "name", str(up_status))
+    if name.startswith("SOLVED") or name == "INTERMEDIATE":
+        return "solved"
+    if name.startswith("UNSOLVABLE"):
+        return "unsolvable"
+    if name == "TIMEOUT":
+        return "timeout"
+    if name == "UNSUPPORTED_PROBLEM":
+        return "unsupported"
+    return "error"
+
+
+def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: float,
+           options: dict) -> dict:
+    from unified_planning.io import PDDLReader
+    from unified_planning.shortcuts import OneshotPlanner, get_environment
+
+    env = get_environment()
+    env.credits_stream = None
+    if engine == "kairos":
+        import up_kairos
+
+        up_kairos.register(env)
+    pb = PDDLReader(env).parse_problem(str(domain), str(problem))
+    left = max(0.5, seconds - 0.3)
+    with OneshotPlanner(name=up_name, params=options or None) as planner:
+        planner.skip_checks = True  # engines under-declare TILs (UP issue #670); we validate
+        res = planner.solve(pb, timeout=left)
+    status = _status_of(res.status)
+    lines = up_plan_lines(res.plan) if res.plan is not None else []
+    if lines:
+        status = "solved"
+    msgs = [m.message.strip() for m in (res.log_messages or []) if str(m.message).strip()]
+    message = f"{res.status.name}" + (f": {msgs[-1][:300]}" if msgs and not lines else "")
+    return {"status": status, "plan_lines": lines, "message": message}
+
+
+def run_job(workdir: Path) -> dict:
+    job = json.loads((workdir / "job.json").read_text(encoding="utf-8"))
+    engine = job["engine"]
+    seconds = float(job["deadline_in"]) - (time.monotonic() - _T0)
+    domain, problem = workdir / "domain.pddl", workdir / "problem.pddl"
+    from sacoplan.planners.engines import ENGINES
+
+    spec = ENGINES[engine]
+    if spec.kind == "lpg":
+        from sacoplan.planners.lpg import run_lpg
+
+        out = run_lpg(domain, problem, workdir, seconds,
+                      quality=bool(job["options"].get("quality")))
+        return {"status": out.status, "plan_lines": out.plan_lines, "message": out.message}
+    if spec.kind == "command":
+        from sacoplan.planners.cmdline import run_command_planner
+
+        return run_command_planner(spec, domain, problem, seconds)
+    return run_up(engine, spec.up_name or engine, domain, problem, seconds, job["options"])
+
+
+_T0 = time.monotonic()
+
+
+def main(argv: list[str]) -> int:
+    workdir = Path(argv[1])
+    warnings.simplefilter("ignore")
+    chatter = io.StringIO()  # engines print to stdout; keep it for the log only
+    try:
+        with redirect_stdout(chatter):
+            result = run_job(workdir)
+    except Exception as exc:  # an engine's crash is a status for the parent, not a traceback
+        msg = f"{type(exc).__name__}: {exc}".strip()
+        result = {"status": "error", "plan_lines": [], "message": msg.splitlines()[0][:400]
+                  if msg else type(exc).__name__}
+        (workdir / "traceback.txt").write_text(traceback.format_exc(), encoding="utf-8")
+    (workdir / "engine-output.txt").write_text(chatter.getvalue(), encoding="utf-8")
+    tmp = workdir / "result.json.part"
+    tmp.write_text(json.dumps(result), encoding="utf-8")
+    os.replace(tmp, workdir / "result.json")
+    # no engine binary outlives the worker
+    from sacoplan.planners.proc import kill_tree
+
+    kill_tree(os.getpid(), include_self=False)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

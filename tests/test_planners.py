@@ -1,0 +1,335 @@
+"""External planners: the engine child process, LPG's plan lines, the hard kill, window
+stitching and the ``solve --planner`` paths.
+
+Engines run on tiny hand-made temporal problems (a durative domain with a timed initial literal
+and an integer total-cost metric; an unsolvable pigeonhole for the timeout), so these tests do
+not need the PDDL compiler. The tests of the real compiled instances are in
+tests/test_planners_cli.py and skip until the compiler is there. Nothing here needs OPTIC or
+POPF: a stand-in ``popf`` script exercises the command-line path.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import types
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from sacoplan.planners import proc
+from sacoplan.planners.engines import (
+    ENGINES,
+    SOLVED,
+    TIMEOUT,
+    UNAVAILABLE,
+    available_engines,
+    run_engine,
+)
+from sacoplan.planners.lpg import parse_lpg_plan
+from sacoplan.planners.plans import compare_text, lines_to_actions, score_ratio
+
+TOY_DOMAIN = """(define (domain toy)
+  (:requirements :typing :durative-actions :timed-initial-literals :action-costs)
+  (:types place)
+  (:predicates (at ?p - place) (link ?a ?b - place) (open))
+  (:functions (total-cost))
+  (:durative-action go
+    :parameters (?a ?b - place)
+    :duration (= ?duration 10)
+    :condition (and (at start (at ?a)) (at start (link ?a ?b)) (over all (open)))
+    :effect (and (at start (not (at ?a))) (at end (at ?b))
+                 (at end (increase (total-cost) 3)))))
+"""
+TOY_PROBLEM = """(define (problem toy1) (:domain toy)
+  (:objects p0 p1 p2 - place)
+  (:init (at p0) (link p0 p1) (link p1 p2) (open) (at 35 (not (open))) (= (total-cost) 0))
+  (:goal (at p2))
+  (:metric minimize (total-cost)))
+"""
+# the TIL closes the world at 35: the goal needs two 10 s moves before then
+TOY_UNSOLVABLE = TOY_PROBLEM.replace("(at 35 (not (open)))", "(at 5 (not (open)))")
+
+
+def pigeonhole(n: int = 10) -> tuple[str, str]:
+    """n pigeons, n-1 holes: unsolvable, but only an exhaustive search can tell, so every
+    engine runs until it is stopped."""
+    domain = """(define (domain holes)
+  (:requirements :typing :durative-actions)
+  (:types pigeon hole)
+  (:predicates (free ?h - hole) (out ?p - pigeon) (placed ?p - pigeon))
+  (:durative-action put
+    :parameters (?p - pigeon ?h - hole)
+    :duration (= ?duration 1)
+    :condition (and (at start (out ?p)) (at start (free ?h)))
+    :effect (and (at start (not (free ?h))) (at start (not (out ?p)))
+                 (at end (placed ?p)))))
+"""
+    pigeons = " ".join(f"p{i}" for i in range(n))
+    holes = " ".join(f"h{i}" for i in range(n - 1))
+    init = " ".join([f"(out p{i})" for i in range(n)] + [f"(free h{i})" for i in range(n - 1)])
+    goal = " ".join(f"(placed p{i})" for i in range(n))
+    problem = (f"(define (problem holes{n}) (:domain holes)\n"
+               f"  (:objects {pigeons} - pigeon {holes} - hole)\n  (:init {init})\n"
+               f"  (:goal (and {goal})))\n")
+    return domain, problem
+
+
+INSTALLED = available_engines()
+UP_ENGINES = [e for e in ("tamer", "aries", "lpg", "kairos") if e in INSTALLED]
+
+
+def test_registry_names_the_issue_engines():
+    assert {"tamer", "aries", "lpg", "kairos", "optic", "popf"} <= set(ENGINES)
+    assert "tamer" in INSTALLED  # a dependency of sacoplan
+
+
+@pytest.mark.parametrize("engine", UP_ENGINES)
+def test_engine_solves_toy_and_lines_convert(engine):
+    res = run_engine(engine, TOY_DOMAIN, TOY_PROBLEM, timeout=20)
+    assert res.status == SOLVED, res.describe()
+    actions = lines_to_actions(res.plan_lines)
+    assert [(a.name, a.args) for a in actions] == [("go", ("p0", "p1")), ("go", ("p1", "p2"))]
+    first, second = actions
+    assert all(isinstance(a.start, int) and isinstance(a.duration, int) for a in actions)
+    assert first.duration == second.duration == 10
+    assert first.end <= second.start  # rounding up keeps the order of the engine's plan
+    assert not proc.alive(res.pid)
+
+
+def test_engine_reports_unsolvable_or_no_plan():
+    res = run_engine("tamer", TOY_DOMAIN, TOY_UNSOLVABLE, timeout=20)
+    assert res.status != SOLVED and not res.plan_lines
+
+
+# literally what LPG-td 1.4 (up-lpg 0.1.3) writes: .SOL file and standard output
+LPG_SOL = """
+; Version LPG-td-1.4
+; Seed 85773251
+; Command line: lpg -o domain.pddl -f problem.pddl -n 1 -out plan.lpg
+; Problem problem.pddl
+; Time 0.02
+; MetricValue 6.00
+
+0.0002:   (GO P0 P1) [10.0000])
+10.0005:   (GO P1 P2) [10.0000])
+"""
+LPG_STDOUT = """Plan computed:
+   Time: (ACTION) [action Duration; action Cost]
+ 0.0000: (TURN-POS SARJ-PORT A000 A010) [D:120.00; C:10.00]
+ 120.0003: (LOCK SARJ-PORT A010) [D:1200.00; C:1.00]
+
+METRIC_VALUE = 11.00
+"""
+
+
+def test_lpg_lines_with_stray_paren_are_read():
+    assert parse_lpg_plan(LPG_SOL) == ["0.0002: (go p0 p1) [10.0000]",
+                                       "10.0005: (go p1 p2) [10.0000]"]
+    acts = lines_to_actions(parse_lpg_plan(LPG_SOL), offset_s=100)
+    assert [(a.start, a.duration) for a in acts] == [(101, 10), (111, 10)]
+
+
+def test_lpg_stdout_block_is_read():
+    assert parse_lpg_plan(LPG_STDOUT) == [
+        "0.0000: (turn-pos sarj-port a000 a010) [120.00]",
+        "120.0003: (lock sarj-port a010) [1200.00]"]
+
+
+def test_up_lpg_pattern_rejects_the_sample():
+    """The bug we work around: up-lpg 0.1.3's own line pattern fails on LPG's lines."""
+    import re
+
+    pattern = r"^[\d.]+:\s*\(\s*([\w?-]+)((\s+[\w?-]+)*)\s*\)\s*\[([\d.]+)\]$"
+    line = "0.0002:   (GO P0 P1) [10.0000])"
+    assert re.match(pattern, line) is None
+    assert parse_lpg_plan(line)
+
+
+@pytest.mark.parametrize("engine", [e for e in ("tamer", "aries") if e in INSTALLED])
+def test_timeout_kills_the_whole_tree(engine):
+    """TAMER ignores timeouts; Aries runs a server binary of its own. Both are stopped at the
+    deadline and leave no process behind."""
+    domain, problem = pigeonhole(10)
+    res = run_engine(engine, domain, problem, timeout=1.5)
+    assert res.status == TIMEOUT, res.describe()
+    assert res.seconds < 30  # not a timing test: only that it did come back
+    assert res.pid is not None and not proc.alive(res.pid)
+    assert proc.descendants(os.getpid()) == []
+
+
+def test_unknown_and_unavailable_engines(monkeypatch, tmp_path):
+    assert run_engine("nope", TOY_DOMAIN, TOY_PROBLEM, 5).status == "error"
+    monkeypatch.setenv("PATH", str(tmp_path))  # no optic-clp here
+    res = run_engine("optic", TOY_DOMAIN, TOY_PROBLEM, 5)
+    assert res.status == UNAVAILABLE and "PATH" in res.message
+
+
+def test_broken_pddl_is_an_error_not_a_crash():
+    res = run_engine("tamer", TOY_DOMAIN, "(define (problem broken", timeout=20)
+    assert res.status == "error" and res.message
+
+
+def test_command_line_planner_through_up(monkeypatch, tmp_path):
+    """A stand-in ``popf`` that prints a POPF-style output: the PDDLPlanner path reads the last
+    plan of it."""
+    fake = tmp_path / "popf"
+    fake.write_text("#!/bin/sh\n"
+                    "echo '; Plan found with metric 9.000'\n"
+                    "echo '0.000: (go p0 p1)  [10.000]'\n"
+                    "echo '; Plan found with metric 6.000'\n"
+                    "echo '0.000: (go p0 p1)  [10.000]'\n"
+                    "echo '10.001: (go p1 p2)  [10.000]'\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{tmp_path}{os.pathsep}{os.environ['PATH']}")
+    res = run_engine("popf", TOY_DOMAIN, TOY_PROBLEM, timeout=20)
+    assert res.status == SOLVED, res.describe()
+    assert [a.args for a in lines_to_actions(res.plan_lines)] == [("p0", "p1"), ("p1", "p2")]
+
+
+def test_lines_to_actions_drops_bookkeeping_and_rounds_up():
+    lines = ["0: (sc-start w1) [1]", "10.01: (turn-pos bga-p1 a000 a010) [34]",
+             "44.02: (segment e02) [100.5]"]
+    acts = lines_to_actions(lines, offset_s=1000)
+    assert [(a.start, a.name, a.duration) for a in acts] == [
+        (1011, "turn-pos", 34), (1045, "segment", 101)]
+    with pytest.raises(ValueError):
+        lines_to_actions(["garbage"])
+
+
+def test_score_comparison_text():
+    tiers = ["a", "b"]
+    assert score_ratio((0, 5), (0, 5), tiers) is None
+    assert score_ratio((0, 4), (0, 5), tiers) is None
+    assert score_ratio((0, 10), (0, 5), tiers) == ("b", 2.0)
+    assert score_ratio((1, 0), (0, 5), tiers) == ("a", None)
+    assert "equal" in compare_text((0, 5), (0, 5), tiers)
+    assert "better" in compare_text((0, 4), (0, 5), tiers)
+    assert "2.00x" in compare_text((0, 10), (0, 5), tiers)
+
+
+# ---- window stitching and the CLI, with a stand-in compiler ----------------------------------
+
+
+@dataclass
+class FakeProblem:
+    name: str
+    domain_text: str
+    problem_text: str
+    offset_s: int
+    window: int | None
+    configuration: int | None
+
+
+def fake_compiler(builtin_actions, horizon_s: int, problem_text: str = TOY_PROBLEM):
+    """A ``sacoplan.pddl.compile`` stand-in: two windows, each the toy problem; its
+    ``to_plan_actions`` returns the built-in plan's actions of the window, so the stitched plan
+    is valid exactly when both engine runs succeed."""
+    mod = types.ModuleType("sacoplan.pddl.compile")
+    cut = horizon_s // 2
+    ranges = {0: (0, cut), 1: (cut, horizon_s)}
+
+    def compile_windows(inst, prefs=None, k=4):
+        return [FakeProblem(f"w{i}", TOY_DOMAIN, problem_text, ranges[i][0], i, i + 1)
+                for i in (0, 1)]
+
+    def compile_horizon(inst, prefs=None, k=4):
+        return FakeProblem("horizon", TOY_DOMAIN, problem_text, 0, None, None)
+
+    def to_plan_actions(problem, actions):
+        assert [a.name for a in actions] == ["go", "go"]  # the engine's plan arrives
+        if problem.window is None:
+            return [a for a in builtin_actions if a.name != "segment"]
+        lo, hi = ranges[problem.window]
+        return [a for a in builtin_actions if a.name != "segment" and lo <= a.start < hi]
+
+    mod.compile_windows = compile_windows
+    mod.compile_horizon = compile_horizon
+    mod.to_plan_actions = to_plan_actions
+    return mod
+
+
+@pytest.fixture(scope="module")
+def easy1():
+    from conftest import INSTANCES
+
+    from sacoplan.model.instance import load_instance
+    from sacoplan.rules.preferences import DEFAULT
+    from sacoplan.solve.solver import solve
+
+    inst = load_instance(INSTANCES / "easy-1")
+    return inst, solve(inst, DEFAULT)
+
+
+def _install_fake(monkeypatch, easy1, problem_text=TOY_PROBLEM):
+    inst, builtin = easy1
+    horizon_s = (inst.horizon_end - inst.horizon_start) * 60
+    mod = fake_compiler(builtin.actions, horizon_s, problem_text)
+    monkeypatch.setitem(sys.modules, "sacoplan.pddl.compile", mod)
+    return mod
+
+
+def test_windows_are_stitched_and_validated(monkeypatch, easy1):
+    from sacoplan.planners.run import plan_external
+
+    _install_fake(monkeypatch, easy1)
+    inst, builtin = easy1
+    messages: list[str] = []
+    sol = plan_external(inst, "tamer", windows=True, timeout=20, progress=messages.append)
+    assert sol.report.valid and sol.windows_solved == 2
+    assert sol.score == builtin.score
+    assert any("window 1" in m and "tamer" in m for m in messages)  # progress names both
+
+
+def test_window_failure_names_the_window_and_fallback_fills_it(monkeypatch, easy1):
+    from sacoplan.errors import PlanningError
+    from sacoplan.planners.run import plan_external
+
+    _install_fake(monkeypatch, easy1, TOY_UNSOLVABLE)
+    inst, builtin = easy1
+    with pytest.raises(PlanningError, match="window 0"):
+        plan_external(inst, "tamer", windows=True, timeout=20)
+    sol = plan_external(inst, "tamer", windows=True, timeout=20, fallback=True,
+                        builtin_actions=builtin.actions)
+    assert sol.fallbacks == [0, 1] and sol.report.valid and "built-in" in sol.label()
+
+
+def test_cli_writes_a_plan_validate_accepts(monkeypatch, easy1, tmp_path, capsys):
+    from conftest import INSTANCES
+
+    from sacoplan.cli import main
+
+    _install_fake(monkeypatch, easy1)
+    out = tmp_path / "out"
+    assert main(["solve", str(INSTANCES / "easy-1"), "--planner", "tamer", "--windows",
+                 "--timeout", "20", "-o", str(out), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "equal to the built-in plan's score" in err
+    assert "(tamer (windows))" in (out / "plan.pddl").read_text()
+    assert main(["validate", str(INSTANCES / "easy-1"), str(out / "plan.pddl")]) == 0
+
+
+def test_cli_planner_failure_writes_nothing(monkeypatch, easy1, tmp_path, capsys):
+    from conftest import INSTANCES
+
+    from sacoplan.cli import main
+
+    _install_fake(monkeypatch, easy1, TOY_UNSOLVABLE)
+    out = tmp_path / "out"
+    code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "tamer", "--windows",
+                 "--timeout", "20", "-o", str(out), "--quiet"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "window 0" in err and "nothing written" in err
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_cli_rejects_engine_options_for_builtin(tmp_path, capsys):
+    from conftest import INSTANCES
+
+    from sacoplan.cli import main
+
+    assert main(["solve", str(INSTANCES / "easy-1"), "--windows", "-o",
+                 str(tmp_path / "o")]) == 2
+    assert not Path(tmp_path / "o").exists()

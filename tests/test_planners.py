@@ -333,3 +333,17 @@ def test_cli_rejects_engine_options_for_builtin(tmp_path, capsys):
     assert main(["solve", str(INSTANCES / "easy-1"), "--windows", "-o",
                  str(tmp_path / "o")]) == 2
     assert not Path(tmp_path / "o").exists()
+
+
+def test_portfolio_takes_a_valid_plan_and_reports_failures(monkeypatch, easy1):
+    from sacoplan.errors import PlanningError
+    from sacoplan.planners.run import plan_portfolio
+
+    _install_fake(monkeypatch, easy1)
+    inst, builtin = easy1
+    engines = [e for e in ("tamer", "lpg") if e in INSTALLED]
+    sol = plan_portfolio(inst, engines=engines, windows=True, timeout=20)
+    assert sol.engine.startswith("portfolio:") and sol.report.valid
+    _install_fake(monkeypatch, easy1, TOY_UNSOLVABLE)
+    with pytest.raises(PlanningError, match="no engine found a valid plan"):
+        plan_portfolio(inst, engines=engines, windows=True, timeout=3)

@@ -41,6 +41,16 @@ def quiet(message: str) -> None:
     pass
 
 
+class ExternalPlanningError(PlanningError):
+    """No valid plan from an engine; carries what each window gave (the benchmark counts the
+    windows solved)."""
+
+    def __init__(self, message: str, outcomes: list | None = None, stage: str = "engine"):
+        super().__init__(message)
+        self.outcomes = outcomes or []
+        self.stage = stage  # engine (a window unsolved) | validation (stitched plan invalid)
+
+
 @dataclass
 class WindowOutcome:
     """What one engine made of one compiled problem (a window, or the whole horizon)."""
@@ -204,8 +214,8 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
     if failed:
         lines = "\n".join(f"  {w.error}" for w in failed)
         total = len(outcomes)
-        raise PlanningError(f"{engine} found no plan for {len(failed)} of {total} "
-                            f"problem(s); nothing written:\n{lines}")
+        raise ExternalPlanningError(f"{engine} found no plan for {len(failed)} of {total} "
+                                    f"problem(s); nothing written:\n{lines}", outcomes)
     actions = stitch(inst, outcomes)
     report = validate_plan(inst, actions, prefs)
     seconds = time.perf_counter() - t0
@@ -213,9 +223,9 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
         shown = "\n".join(f"  {v}" for v in report.violations[:10])
         more = (f"\n  ... and {len(report.violations) - 10} more"
                 if len(report.violations) > 10 else "")
-        raise PlanningError(f"the plan from {engine} ({mode}) breaks "
-                            f"{len(report.violations)} rule(s); nothing written:\n"
-                            f"{shown}{more}")
+        raise ExternalPlanningError(f"the plan from {engine} ({mode}) breaks "
+                                    f"{len(report.violations)} rule(s); nothing written:\n"
+                                    f"{shown}{more}", outcomes, stage="validation")
     return ExternalSolution(engine, mode, actions, report, seconds, outcomes, fallbacks)
 
 

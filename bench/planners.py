@@ -1,0 +1,106 @@
+"""Benchmark (not a test): every bundled instance × engine × mode.
+
+    python bench/planners.py [--instances easy-1,medium-1] [--engines aries,lpg]
+                             [--modes windows,horizon] [--timeout S] [--markdown]
+
+Prints per row: windows solved / total, seconds (compile + engines + validation), the plan's
+score vector, the built-in plan's, and — where the external plan is worse — the first tier
+where they differ with the ratio of the two values there. "invalid" means every window was
+solved but the stitched plan failed ``validate_plan`` (the first violation is shown). Target
+(issue 4): at least two UP engines solve every window of easy-* and medium-*.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from sacoplan.model.instance import load_instance
+from sacoplan.planners.engines import available_engines
+from sacoplan.planners.plans import score_ratio
+from sacoplan.planners.run import ExternalPlanningError, plan_external
+from sacoplan.rules.preferences import DEFAULT
+from sacoplan.solve.solver import solve
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_INSTANCES = ["easy-1", "easy-2", "medium-1", "medium-2"]
+DEFAULT_ENGINES = ["aries", "lpg", "tamer", "kairos"]
+
+
+def short(score) -> str:
+    return "[" + ",".join(str(v) for v in score) + "]"
+
+
+def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
+    t0 = time.perf_counter()
+    try:
+        sol = plan_external(inst, engine, DEFAULT, windows=(mode == "windows"),
+                            timeout=timeout)
+    except ExternalPlanningError as exc:
+        outs = exc.outcomes
+        solved = sum(1 for w in outs if w.solved)
+        first = str(exc).splitlines()[1].strip() if len(str(exc).splitlines()) > 1 else ""
+        return {"solved": f"{solved}/{len(outs)}", "seconds": time.perf_counter() - t0,
+                "score": "invalid" if exc.stage == "validation" else "-",
+                "note": first[:110]}
+    except Exception as exc:  # noqa: BLE001 — a benchmark row, not a crash of the bench
+        return {"solved": "0/?", "seconds": time.perf_counter() - t0, "score": "-",
+                "note": f"{type(exc).__name__}: {exc}"[:110]}
+    note = ""
+    worse = score_ratio(sol.score, builtin.score, list(sol.report.tiers))
+    if worse is not None:
+        tier, ratio = worse
+        i = list(sol.report.tiers).index(tier)
+        note = (f"worse: {tier} {sol.score[i]}/{builtin.score[i]}"
+                + (f" = {ratio:.2f}" if ratio is not None else ""))
+    elif sol.score < builtin.score:
+        note = "better than built-in"
+    else:
+        note = "equal"
+    return {"solved": f"{sol.windows_solved}/{len(sol.windows)}", "seconds": sol.seconds,
+            "score": short(sol.score), "note": note}
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--instances", default=",".join(DEFAULT_INSTANCES))
+    ap.add_argument("--engines", default=",".join(DEFAULT_ENGINES))
+    ap.add_argument("--modes", default="windows,horizon")
+    ap.add_argument("--timeout", type=float, default=30.0, help="seconds per engine run")
+    ap.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    args = ap.parse_args(argv)
+    have = set(available_engines())
+    engines = [e for e in args.engines.split(",") if e]
+    missing = [e for e in engines if e not in have]
+    if missing:
+        print(f"not installed, skipped: {', '.join(missing)}", file=sys.stderr)
+    engines = [e for e in engines if e in have]
+    cols = ("instance", "engine", "mode", "solved", "seconds", "score", "built-in", "note")
+    if args.markdown:
+        print("| " + " | ".join(cols) + " |")
+        print("|" + "|".join("---" for _ in cols) + "|")
+    else:
+        print(f"{'instance':<9} {'engine':<7} {'mode':<8} {'solved':>7} {'s':>7}  "
+              "score | built-in | note")
+    for name in args.instances.split(","):
+        inst = load_instance(ROOT / "instances" / name)
+        builtin = solve(inst, DEFAULT)
+        for engine in engines:
+            for mode in args.modes.split(","):
+                r = run_row(inst, engine, mode, args.timeout, builtin)
+                if args.markdown:
+                    print(f"| {name} | {engine} | {mode} | {r['solved']} | "
+                          f"{r['seconds']:.1f} | {r['score']} | {short(builtin.score)} | "
+                          f"{r['note']} |", flush=True)
+                else:
+                    print(f"{name:<9} {engine:<7} {mode:<8} {r['solved']:>7} "
+                          f"{r['seconds']:7.1f}  {r['score']} | {short(builtin.score)} | "
+                          f"{r['note']}", flush=True)
+    print("score tiers: " + ", ".join(DEFAULT.tier_names()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

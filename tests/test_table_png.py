@@ -9,7 +9,7 @@ from PIL import Image
 
 from sacoplan.errors import InputError
 from sacoplan.parse.table_png import classes_to_text, decode_table
-from sacoplan.reduce.cache import TableCache, decode_rle, encode_rle
+from sacoplan.reduce.cache import TableCache, decode, encode
 from sacoplan.reduce.loader import load_one
 
 RGB = np.array([[0, 255, 0], [255, 255, 0], [255, 0, 0]], dtype=np.uint8)  # G, Y, R
@@ -89,10 +89,16 @@ def test_png2txt_text_form() -> None:
     assert lines[10][20] == "GYR"[classes[10, 20]]
 
 
-def test_rle_round_trip() -> None:
+def test_cache_blob_round_trip() -> None:
+    from sacoplan.reduce.tables import ReducedTable
+
     c = random_classes(6)
-    assert np.array_equal(decode_rle(encode_rle(c)), c)
-    assert decode_rle(b"garbage") is None
+    back = decode(encode(ReducedTable.from_cells(c)))
+    assert np.array_equal(back.row_worst, c.max(axis=1))
+    assert np.array_equal(back.col_worst, c.max(axis=0))
+    assert back.worst == c.max()
+    assert np.array_equal(back.cells, c)
+    assert decode(b"garbage") is None
 
 
 def test_cache_hits_and_changed_file_is_reread(tmp_path) -> None:
@@ -124,3 +130,28 @@ def test_reductions_are_worst_of_rows_columns_table() -> None:
         assert r.row_worst[i] == max(c[i, :])
         assert r.col_worst[i] == max(c[:, i])
     assert r.worst == c.max()
+
+
+def test_cache_packs_merge_and_a_corrupt_pack_only_costs_a_decode(tmp_path) -> None:
+    from sacoplan.reduce.cache import MAX_PACKS
+    from sacoplan.reduce.loader import load_tables
+
+    cache_dir = tmp_path / "cache"
+    paths = []
+    for i in range(MAX_PACKS + 3):  # one run per table: one pack each, until they merge
+        p = tmp_path / f"t{i}.png"
+        cv2.imwrite(str(p), cv2.cvtColor(RGB[random_classes(100 + i)], cv2.COLOR_RGB2BGR))
+        paths.append(p)
+        load_tables([(p.name, p, "test")], TableCache(cache_dir))
+    assert len(list(cache_dir.glob("*.pack"))) <= MAX_PACKS
+    warm = TableCache(cache_dir)
+    tables = load_tables([(p.name, p, "test") for p in paths], warm)
+    assert (warm.hits, warm.misses) == (len(paths), 0)
+    for i, p in enumerate(paths):
+        assert np.array_equal(tables[p.name].cells, random_classes(100 + i))
+    for pack in cache_dir.glob("*.pack"):
+        pack.write_bytes(b"SCPPACK1 truncated")
+    again = TableCache(cache_dir)
+    tables = load_tables([(p.name, p, "test") for p in paths], again)
+    assert again.misses == len(paths)
+    assert np.array_equal(tables[paths[0].name].cells, random_classes(100))

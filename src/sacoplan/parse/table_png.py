@@ -4,7 +4,8 @@ Each pixel is read as the nearest of pure red, yellow and green (RULINGS §2). F
 the nearest-colour test reduces to two thresholds: red and yellow have R > 127.5, yellow and green
 have G > 127.5 — so a pixel with both low is farther than 127 from all three and always bad.
 The distance to the chosen colour must then be at most ``MAX_DISTANCE``. Greyscale PNGs are read
-as the luminance (ITU-R 601) of the pure colours, what a greyscale export of a table gives.
+as the luminance (ITU-R 601) of the pure colours, what a greyscale export of a table gives
+(greyscale: the PNG's colour type is grey or grey + alpha).
 """
 
 from __future__ import annotations
@@ -36,23 +37,29 @@ def _bad_pixel(name: str, img: np.ndarray, row: int, col: int, why: str) -> Inpu
         file=name, where=f"pixel row {row} (SARJ {row}°), column {col} (BGA {col}°)")
 
 
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_GREY_TYPES = (0, 4)  # PNG colour types: grey, grey + alpha
+
+
 def decode_table(data: bytes, name: str) -> np.ndarray:
     """PNG bytes -> (360, 360) uint8 classes. ``name`` is used in error messages only.
 
-    ``IMREAD_COLOR`` gives 8-bit BGR for every PNG mode (palette expanded, alpha dropped,
-    16-bit scaled, grey replicated), which is also OpenCV's fastest path.
+    The PNG header's colour type says whether the table is greyscale; every other mode is read
+    with ``IMREAD_COLOR`` (8-bit BGR: palette expanded, alpha dropped, 16-bit scaled), which is
+    also OpenCV's fastest path.
     """
     buf = np.frombuffer(data, dtype=np.uint8)
-    img = cv2.imdecode(buf, cv2.IMREAD_COLOR) if buf.size else None
+    grey = data[:8] == _PNG_SIGNATURE and len(data) > 25 and data[25] in _GREY_TYPES
+    flag = cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR
+    img = cv2.imdecode(buf, flag) if buf.size else None
     if img is None:
         raise InputError("unreadable image (not a PNG OpenCV can decode)", file=name)
     if img.shape[:2] != (SIZE, SIZE):
         raise InputError(f"table is {img.shape[1]} × {img.shape[0]} pixels (width × height), "
                          f"expected {SIZE} × {SIZE}", file=name)
+    if grey:
+        return _classify_grey(img, name)
     b, g, r = cv2.split(img)
-    if cv2.countNonZero(cv2.absdiff(b, g)) == 0 and cv2.countNonZero(cv2.absdiff(g, r)) == 0:
-        # a grey PNG (no table in colour has R = G = B everywhere)
-        return _classify_grey(b, name)
     return _classify_bgr(img, b, g, r, name)
 
 

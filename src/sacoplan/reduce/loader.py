@@ -17,23 +17,19 @@ from sacoplan.reduce.cache import TableCache, content_key
 from sacoplan.reduce.tables import ReducedTable
 
 
-def load_one(path: Path, cache: TableCache, named_by: str) -> ReducedTable:
+def read_file(path: Path, named_by: str) -> bytes:
     try:
-        data = path.read_bytes()
+        return path.read_bytes()
     except FileNotFoundError:
         raise InputError(f"file not found (named by {named_by})", file=str(path)) from None
     except OSError as exc:
         raise InputError(f"unreadable ({exc.strerror}; named by {named_by})",
                          file=str(path)) from None
-    key = content_key(data)
-    classes = cache.get(key)
-    if classes is None:
-        cache.misses += 1
-        classes = decode_table(data, str(path))
-        cache.put(key, classes)
-    else:
-        cache.hits += 1
-    return ReducedTable.from_cells(classes)
+
+
+def load_one(path: Path, cache: TableCache, named_by: str) -> ReducedTable:
+    """One table through the cache (``load_tables`` does the same for many at once)."""
+    return load_tables([(str(path), path, named_by)], cache)[str(path)]
 
 
 def load_tables(
@@ -44,15 +40,38 @@ def load_tables(
 ) -> dict[str, ReducedTable]:
     """``files``: (name, path, who names it). Returns name -> reduced table.
 
-    The first bad file (in header order) is the one reported, whatever the thread timing.
+    Files are read and hashed first (cheap), cached tables taken from the cache in one pass,
+    the others decoded in a thread pool and stored back in one pack. The first bad file in
+    header order is the one reported, whatever the thread timing.
     """
     items = list(files)
-    workers = workers or min(4, (os.cpu_count() or 1) + 1)
+    data = [read_file(path, named_by) for _, path, named_by in items]
+    keys = [content_key(d) for d in data]
+    cached = cache.lookup(keys)
     result: dict[str, ReducedTable] = {}
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(load_one, path, cache, named_by) for _, path, named_by in items]
-        for (name, _, _), fut in zip(items, futures, strict=True):
-            result[name] = fut.result()
+    todo = []
+    for (name, path, _), key, blob in zip(items, keys, data, strict=True):
+        if key in cached:
+            result[name] = cached[key]
+            cache.hits += 1
             if progress:
                 progress(1)
+        else:
+            todo.append((name, path, key, blob))
+    if todo:
+        workers = workers or min(3, (os.cpu_count() or 1) + 1)
+        fresh: dict[str, ReducedTable] = {}
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_decode, blob, str(path)) for _, path, _, blob in todo]
+            for (name, _, key, _), fut in zip(todo, futures, strict=True):
+                table = fut.result()
+                result[name] = fresh[key] = table
+                cache.misses += 1
+                if progress:
+                    progress(1)
+        cache.store(fresh)
     return result
+
+
+def _decode(data: bytes, name: str) -> ReducedTable:
+    return ReducedTable.from_cells(decode_table(data, name))

@@ -1,30 +1,46 @@
 """What planning needs of one table: its cells and the worst colour of each row, column and of
 the whole table (RULINGS §3). The lock/latch facts ("row has red", "column all green") are read
 off these worst colours, so they are not stored separately.
+
+The worst colours are always at hand; the cells may be held run-length encoded (as the cache
+stores them) and expanded on first use, so that a warm load of thousands of tables costs reads,
+not expansions, and tables that never apply are never expanded.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
 
 import numpy as np
 
 from sacoplan.model.vocabulary import GREEN, RED
 
 
-@dataclass(frozen=True)
 class ReducedTable:
-    cells: np.ndarray  # (360, 360) uint8, row = SARJ angle, column = BGA angle
-    row_worst: np.ndarray  # (360,) worst over each row α: what an autotracking BGA sweeps
-    col_worst: np.ndarray  # (360,) worst over each column β: what an autotracking SARJ sweeps
-    worst: int  # worst of the whole table: both autotracking
+    __slots__ = ("_cells", "_expand", "row_worst", "col_worst", "worst")
+
+    def __init__(self, row_worst: np.ndarray, col_worst: np.ndarray,
+                 cells: np.ndarray | None = None,
+                 expand: Callable[[], np.ndarray] | None = None):
+        if cells is None and expand is None:
+            raise ValueError("a table needs its cells or a way to expand them")
+        self._cells = cells
+        self._expand = expand
+        self.row_worst = row_worst  # (n,) worst of each row α: what a tracking BGA sweeps
+        self.col_worst = col_worst  # (n,) worst of each column β: what a tracking SARJ sweeps
+        self.worst = int(row_worst.max())  # both autotracking
 
     @classmethod
     def from_cells(cls, cells: np.ndarray) -> ReducedTable:
-        row_worst = cells.max(axis=1)
-        col_worst = cells.max(axis=0)
-        return cls(cells=cells, row_worst=row_worst, col_worst=col_worst,
-                   worst=int(row_worst.max()))
+        return cls(cells.max(axis=1), cells.max(axis=0), cells=cells)
+
+    @property
+    def cells(self) -> np.ndarray:
+        """(n, n) uint8, row = SARJ angle, column = BGA angle."""
+        if self._cells is None:
+            self._cells = self._expand()  # type: ignore[misc]
+            self._expand = None
+        return self._cells
 
     def row_has_red(self, alpha: int) -> bool:
         return bool(self.row_worst[alpha] == RED)

@@ -15,10 +15,10 @@ import numpy as np
 import openpyxl
 import pdfplumber
 import pytest
-from conftest import INSTANCES, ROOT
 from sacogen.pdf import write_timeline_pdf
 from sacogen.png import write_table_png
 from sacogen.xlsx import write_headers_xlsx
+from support import INSTANCES, ROOT
 
 from sacoplan.cli import main
 

@@ -7,7 +7,7 @@ import re
 
 import pdfplumber
 import pytest
-from conftest import BUNDLED, INSTANCES, SMALL, load
+from support import BUNDLED, INSTANCES, SMALL, load
 
 from sacoplan.cli import main
 from sacoplan.model.vocabulary import ARRAYS, TABLE_TYPES

@@ -8,8 +8,8 @@ import shutil
 import numpy as np
 import openpyxl
 import pytest
-from conftest import BUNDLED, INSTANCES, load
 from sacogen.png import write_table_png
+from support import BUNDLED, INSTANCES, load
 
 from sacoplan.cli import main
 from sacoplan.plan.actions import Action, format_plan, parse_plan

@@ -1,0 +1,26 @@
+"""Shared test helpers: bundled instances read as a user's files (imported as ``support``;
+``conftest`` names collide between test folders)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+INSTANCES = ROOT / "instances"
+BUNDLED = ["easy-1", "easy-2", "medium-1", "medium-2", "hard-1"]
+SMALL = ["easy-1", "easy-2", "medium-1", "medium-2"]
+# the generator's writers, to craft deliberately broken inputs (the parsers never import them)
+if str(ROOT / "tools") not in sys.path:
+    sys.path.insert(0, str(ROOT / "tools"))
+
+_loaded: dict[str, object] = {}
+
+
+def load(name: str):
+    """A bundled instance, loaded once per test session."""
+    from sacoplan.model.instance import load_instance
+
+    if name not in _loaded:
+        _loaded[name] = load_instance(INSTANCES / name)
+    return _loaded[name]

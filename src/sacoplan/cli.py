@@ -16,6 +16,7 @@ from sacoplan.errors import SacoplanError
 
 # module path -> provides register(subparsers)
 COMMAND_MODULES = [
+    "sacoplan.commands.compile_cmd",
     "sacoplan.commands.inspect_cmd",
     "sacoplan.commands.png2txt_cmd",
     "sacoplan.commands.solve_cmd",

@@ -1,0 +1,297 @@
+"""The one PDDL 2.1 domain of the ISS solar-array problem (docs/pddl.md).
+
+Both compile modes (whole horizon, one window per transition) share it, and
+``domains/iss-solar-arrays/domain.pddl`` is this text, byte for byte. The eight actions of
+RULINGS §8 carry the plan vocabulary's names and parameters, so a planner's plan, once the
+``sc-`` bookkeeping actions are dropped, is a plan file the validator reads. Everything that
+varies per instance (durations, costs, options) is a problem-file fact or function, so the
+domain never changes with the instance or the preferences.
+"""
+
+from __future__ import annotations
+
+JOINT_CONSTANTS = {
+    "sarj": ("sarj-port", "sarj-stbd"),
+    "bga": ("bga-p1", "bga-p2", "bga-p3", "bga-p4", "bga-s1", "bga-s2", "bga-s3", "bga-s4"),
+}
+SIDE_JOINTS = {
+    "port": ("sarj-port", "bga-p1", "bga-p2", "bga-p3", "bga-p4"),
+    "stbd": ("sarj-stbd", "bga-s1", "bga-s2", "bga-s3", "bga-s4"),
+}
+BOOKKEEPING_PREFIX = "sc-"
+
+
+def _turn(name: str, sign: str) -> str:
+    return f"""
+  ;; RULINGS §8 ({name} J FROM TO) [d]: a parked joint turns the {sign} way round; d is the
+  ;; angular distance over the joint's rate, rounded up (a problem function).
+  (:durative-action {name}
+    :parameters (?j - joint ?from - angle ?to - angle)
+    :duration (= ?duration ({name}-seconds ?j ?from ?to))
+    :condition (and (at start (can-{name} ?j ?from ?to))
+                    (at start (parked ?j ?from))
+                    (over all (turn-allowed))
+                    (over all (may-turn ?j))
+                    (at end (dir-{sign[:3]} ?j)))
+    :effect (and (at start (not (parked ?j ?from)))
+                 (at start (increase (total-cost) ({name}-cost ?j ?from ?to)))
+                 (at end (parked ?j ?to))))
+"""
+
+
+def _lock(name: str, kind: str) -> str:
+    return f"""
+  ;; ({name} J A) [1200]: parked -> locked (SARJ) / latched (BGA).
+  (:durative-action {name}
+    :parameters (?j - {kind} ?a - angle)
+    :duration (= ?duration 1200)
+    :condition (and (at start (can-lock ?j ?a))
+                    (at start (parked ?j ?a)))
+    :effect (and (at start (not (parked ?j ?a)))
+                 (at start (increase (total-cost) (lock-cycle-cost)))
+                 (at end (locked ?j ?a))
+                 (at end (lk-new ?j))
+                 (at end (not (lk-old ?j)))))
+"""
+
+
+def _unlock(name: str, kind: str) -> str:
+    return f"""
+  ;; ({name} J A) [1200]: back to parked. A lock judged in one configuration only, where the
+  ;; loads rules did not need it, must first pay its full mode cost (sc-lone-lock).
+  (:durative-action {name}
+    :parameters (?j - {kind} ?a - angle)
+    :duration (= ?duration 1200)
+    :condition (and (at start (can-lock ?j ?a))
+                    (at start (locked ?j ?a))
+                    (at start (lk-unowed ?j)))
+    :effect (and (at start (not (locked ?j ?a)))
+                 (at end (parked ?j ?a))))
+"""
+
+
+def _choose(side: str) -> str:
+    sarj, *bgas = SIDE_JOINTS[side]
+    bga_off = "\n".join(f"                 (at start (not (may-turn {b})))" for b in bgas)
+    bga_on = "\n".join(f"                 (at start (may-turn {b}))" for b in bgas)
+    return f"""
+  ;; Bookkeeping: the {side} side picks its planned state (a candidate) for configuration ?c,
+  ;; at the configuration's start; pays the candidate's colour cost; a new transition begins
+  ;; (SARJ turns first).
+  (:durative-action sc-choose-{side}
+    :parameters (?c - config ?k - cand)
+    :duration (= ?duration 1)
+    :condition (and (at start (cfg-open ?c))
+                    (at start (cand-{side} ?k ?c))
+                    (at start (unchosen-{side} ?c)))
+    :effect (and (at start (not (unchosen-{side} ?c)))
+                 (at start (chosen ?k))
+                 (at start (increase (total-cost) (cand-cost ?k)))
+                 (at start (may-turn {sarj}))
+{bga_off}))
+
+  ;; Bookkeeping: on the {side} side the SARJ turns of this transition are over; BGAs may turn.
+  (:durative-action sc-bga-turns-{side}
+    :parameters ()
+    :duration (= ?duration 1)
+    :condition (at start (may-turn {sarj}))
+    :effect (and (at start (not (may-turn {sarj})))
+{bga_on}))
+"""
+
+
+def _hold(name: str, state: str, params: str, static: str, extra_cond: str, effects: str,
+          cost: str, comment: str) -> str:
+    cost_line = f"\n                 (at start (increase (total-cost) ({cost})))" if cost else ""
+    return f"""
+  ;; {comment}
+  (:durative-action {name}
+    :parameters (?j - joint ?c - config ?k - cand{params})
+    :duration (= ?duration 1)
+    :condition (and (at start (cfg-open ?c))
+                    (at start (cand-in ?k ?c))
+                    (at start ({static}))
+                    (at end (chosen ?k))
+                    (at end ({state})){extra_cond})
+    :effect (and (at start (held ?j ?c)){cost_line}{effects}))
+"""
+
+
+def _holds() -> str:
+    out = [_hold("sc-hold-park", "parked ?j ?a", " ?a - angle", "cand-park ?k ?j ?a", "", "",
+                 "park-cost", "Bookkeeping: ?j is parked at ?a when configuration ?c starts, "
+                 "as candidate ?k plans (IN-POSITION)."),
+           _hold("sc-hold-track", "tracking ?j", "", "cand-track ?k ?j", "", "", "",
+                 "Bookkeeping: ?j is autotracking when configuration ?c starts.")]
+    # lock runs (preference 5, Park-Lock-Park): lk-new (no configuration judged yet),
+    # lk-lone (judged once, not required: owes one mode unit), lk-old (judged, settled)
+    for req, static, cost in (("", "cand-lock-free ?k ?j ?a", "lock-plp-cost"),
+                              ("-req", "cand-lock-req ?k ?j ?a", "lock-cost")):
+        for run, effects in (
+                ("new", ["(not (lk-new ?j))",
+                         "(lk-lone ?j)" if not req else "(lk-old ?j)",
+                         "(not (lk-unowed ?j))" if not req else None]),
+                ("lone", ["(not (lk-lone ?j))", "(lk-old ?j)", "(lk-unowed ?j)"]),
+                ("old", [])):
+            effs = "".join(f"\n                 (at end {e})" for e in effects if e)
+            what = "required by the loads rules" if req else "not required"
+            out.append(_hold(f"sc-hold-lock{req}-{run}", "locked ?j ?a", " ?a - angle", static,
+                             f"\n                    (at end (lk-{run} ?j))", effs, cost,
+                             f"Bookkeeping: ?j locked/latched at ?a ({what}) when ?c starts; "
+                             f"its lock run was {run}."))
+    return "".join(out)
+
+
+def _direction() -> str:
+    out = []
+    for sign, other in (("pos", "neg"), ("neg", "pos")):
+        out.append(f"""
+  ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost.
+  (:durative-action sc-first-{sign}
+    :parameters (?j - joint)
+    :duration (= ?duration 1)
+    :condition (at start (dir-free ?j))
+    :effect (and (at start (not (dir-free ?j))) (at start (dir-{sign} ?j))))
+
+  ;; Bookkeeping: a change of turning direction (preference 3).
+  (:durative-action sc-reverse-{sign}
+    :parameters (?j - joint)
+    :duration (= ?duration 1)
+    :condition (at start (dir-{other} ?j))
+    :effect (and (at start (not (dir-{other} ?j))) (at start (dir-{sign} ?j))
+                 (at start (increase (total-cost) (reverse-cost)))))
+""")
+    return "".join(out)
+
+
+def _build() -> str:
+    consts = "\n".join(f"    {' '.join(names)} - {kind}" for kind, names in
+                       JOINT_CONSTANTS.items())
+    head = f""";; sacoplan: ISS solar arrays (ICKEPS 2012), PDDL 2.1 temporal domain.
+;; Generated by `sacoplan compile` (src/sacoplan/pddl/domain.py); docs/pddl.md explains it.
+;; Actions without the sc- prefix are the plan vocabulary of RULINGS §8; sc- actions are
+;; bookkeeping and are dropped from plans. Times and durations are integer seconds.
+(define (domain iss-solar-arrays)
+  (:requirements :strips :typing :durative-actions :timed-initial-literals :numeric-fluents)
+  (:types joint angle event config cand - object
+          sarj bga - joint)
+  (:constants
+{consts})
+  (:predicates
+    (parked ?j - joint ?a - angle)
+    (locked ?j - joint ?a - angle)
+    (tracking ?j - joint)
+    (turn-allowed)
+    (may-turn ?j - joint)
+    (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
+    (lk-new ?j - joint) (lk-lone ?j - joint) (lk-old ?j - joint) (lk-unowed ?j - joint)
+    (can-turn-pos ?j - joint ?from - angle ?to - angle)
+    (can-turn-neg ?j - joint ?from - angle ?to - angle)
+    (can-autotrack ?j - joint ?from - angle ?to - angle)
+    (can-lock ?j - joint ?a - angle)
+    (can-track ?j - joint ?from - angle)
+    (can-untrack ?j - joint ?to - angle)
+    (carry ?j - joint)
+    (seg-open ?e - event) (unsegmented ?e - event) (segmented ?e - event)
+    (cfg-open ?c - config)
+    (cand-port ?k - cand ?c - config) (cand-stbd ?k - cand ?c - config)
+    (cand-in ?k - cand ?c - config)
+    (unchosen-port ?c - config) (unchosen-stbd ?c - config)
+    (chosen ?k - cand)
+    (cand-park ?k - cand ?j - joint ?a - angle)
+    (cand-lock-free ?k - cand ?j - joint ?a - angle)
+    (cand-lock-req ?k - cand ?j - joint ?a - angle)
+    (cand-track ?k - cand ?j - joint)
+    (held ?j - joint ?c - config))
+  (:functions
+    (total-cost) - number
+    (turn-pos-seconds ?j - joint ?from - angle ?to - angle) - number
+    (turn-neg-seconds ?j - joint ?from - angle ?to - angle) - number
+    (turn-pos-cost ?j - joint ?from - angle ?to - angle) - number
+    (turn-neg-cost ?j - joint ?from - angle ?to - angle) - number
+    (autotrack-seconds ?j - joint ?from - angle ?to - angle) - number
+    (untrack-seconds ?j - joint ?to - angle) - number
+    (segment-seconds ?e - event) - number
+    (cand-cost ?k - cand) - number
+    (park-cost) - number
+    (lock-cost) - number
+    (lock-plp-cost) - number
+    (reverse-cost) - number
+    (lock-cycle-cost) - number)
+"""
+    body = [_turn("turn-pos", "positive"), _turn("turn-neg", "negative")]
+    body.append("""
+  ;; (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM advanced by rate x d.
+  ;; One grounding per (J, FROM, TO) option, its duration a problem function.
+  (:durative-action autotrack
+    :parameters (?j - joint ?from - angle ?to - angle)
+    :duration (= ?duration (autotrack-seconds ?j ?from ?to))
+    :condition (and (at start (can-autotrack ?j ?from ?to))
+                    (at start (parked ?j ?from)))
+    :effect (and (at start (not (parked ?j ?from)))
+                 (at start (tracking ?j))
+                 (at start (dir-pos ?j))
+                 (at start (not (dir-neg ?j)))
+                 (at start (not (dir-free ?j)))
+                 (at end (not (tracking ?j)))
+                 (at end (parked ?j ?to))))
+""")
+    body += [_lock("lock", "sarj"), _lock("latch", "bga"), _unlock("unlock", "sarj"),
+             _unlock("unlatch", "bga")]
+    body.append("""
+  ;; (segment E) [d]: event E runs from the action's start for d seconds.
+  (:durative-action segment
+    :parameters (?e - event)
+    :duration (= ?duration (segment-seconds ?e))
+    :condition (and (at start (seg-open ?e))
+                    (at start (unsegmented ?e)))
+    :effect (and (at start (not (unsegmented ?e)))
+                 (at end (segmented ?e))))
+""")
+    body += [_choose("port"), _choose("stbd"), _holds()]
+    body.append("""
+  ;; Bookkeeping: a lock judged in one configuration only, not required: full mode cost.
+  (:durative-action sc-lone-lock
+    :parameters (?j - joint)
+    :duration (= ?duration 1)
+    :condition (at start (lk-lone ?j))
+    :effect (and (at start (not (lk-lone ?j))) (at start (lk-old ?j))
+                 (at start (lk-unowed ?j))
+                 (at start (increase (total-cost) (park-cost)))))
+""")
+    body.append(_direction())
+    body.append("""
+  ;; Window problems only: a parked joint starts an autotrack that outlasts the window.
+  (:durative-action sc-track
+    :parameters (?j - joint ?from - angle)
+    :duration (= ?duration 1)
+    :condition (and (at start (can-track ?j ?from))
+                    (at start (parked ?j ?from)))
+    :effect (and (at start (not (parked ?j ?from)))
+                 (at start (tracking ?j))
+                 (at start (dir-pos ?j))
+                 (at start (not (dir-neg ?j)))
+                 (at start (not (dir-free ?j)))))
+
+  ;; Window problems only: the autotrack running at the window start stops at ?to; it is
+  ;; the end of one (autotrack J FROM TO) of the plan, started in an earlier window.
+  (:durative-action sc-untrack
+    :parameters (?j - joint ?to - angle)
+    :duration (= ?duration (untrack-seconds ?j ?to))
+    :condition (and (at start (carry ?j))
+                    (at start (can-untrack ?j ?to))
+                    (at start (tracking ?j)))
+    :effect (and (at start (not (carry ?j)))
+                 (at end (not (tracking ?j)))
+                 (at end (parked ?j ?to))))
+)
+""")
+    return head + "".join(body)
+
+
+DOMAIN = _build()
+
+
+def domain_text() -> str:
+    """The domain file's text (identical for every instance and preference order)."""
+    return DOMAIN

@@ -1,0 +1,123 @@
+"""What a §8 plan does to each joint, read the way the PDDL model reads it.
+
+The compiler needs, for the plans it embeds (the built-in solver's, or any plan a caller
+passes), each joint's rest at every configuration start, the autotrack it is in, its last
+direction of motion and its lock run (preference 5). The same reading completes a plan with
+the ``sc-`` bookkeeping actions (``bookkeeping.py``), so it follows the model's semantics: the
+state at instant T is the one after every action that ends or starts at T has taken effect
+(docs/pddl.md, "When states are judged").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sacoplan.model.joints import JOINTS
+from sacoplan.plan.actions import Action
+from sacoplan.rules.colours import A, K, P
+from sacoplan.rules.timing import distance
+
+Target = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
+
+
+@dataclass(frozen=True)
+class Rest:
+    """A joint's state at an instant: mode, angle (fixed angle; for autotrack the FROM angle),
+    and for autotrack the action's start. ``mode`` is None while the joint turns or locks."""
+
+    mode: int | None
+    angle: int | None
+    since: int = 0
+    action: Action | None = None
+
+    @property
+    def target(self) -> Target | None:
+        if self.mode is None:
+            return None
+        return (A, None) if self.mode == A else (self.mode, self.angle)
+
+
+class JointHistory:
+    """One joint's actions in time order, from its initial state."""
+
+    def __init__(self, joint: str, actions: list[Action], init_mode: int, init_angle: int):
+        self.joint = joint
+        self.actions = sorted((a for a in actions if a.joint == joint),
+                              key=lambda a: (a.start, a.end))
+        self.init_mode = init_mode
+        self.init_angle = init_angle
+
+    def rest_at(self, t: int) -> Rest:
+        """State after every happening at ``t`` (actions starting at t have started)."""
+        mode, angle = (P if self.init_mode == A else self.init_mode), self.init_angle
+        for a in self.actions:
+            if a.start > t:
+                break
+            if a.end > t or (a.start == t and a.duration == 0):
+                if a.name == "autotrack":
+                    return Rest(A, a.from_angle, a.start, a)
+                return Rest(None, None, a.start, a)
+            mode = K if a.name in ("lock", "latch") else P
+            if a.name in ("turn-pos", "turn-neg", "autotrack"):
+                angle = a.to_angle
+            else:
+                angle = a.to_angle
+        if self.init_mode == A and not self.actions:
+            return Rest(A, self.init_angle, 0)
+        return Rest(mode, angle)
+
+    def direction_before(self, t: int) -> int:
+        """+1/-1: the direction of the last motion that started before ``t``; 0 for none (a
+        joint starting parked whose first motion is still to come)."""
+        last = 1 if self.init_mode == A else 0
+        cur = self.init_angle
+        for a in self.actions:
+            if a.start >= t:
+                break
+            if a.name == "autotrack":
+                last, cur = 1, a.to_angle
+            elif a.name in ("turn-pos", "turn-neg"):
+                positive = a.name == "turn-pos"
+                if distance(cur, a.to_angle, positive):
+                    last = 1 if positive else -1
+                cur = a.to_angle
+        return last
+
+
+def histories(actions: list[Action], initial: dict) -> dict[str, JointHistory]:
+    from sacoplan.rules.colours import MODE_CODE
+
+    return {j: JointHistory(j, actions, MODE_CODE[initial[j].mode], initial[j].angle)
+            for j in JOINTS}
+
+
+def lock_runs(states: list[dict[str, Target | None]], required: list[dict[str, bool]],
+              hist: dict[str, JointHistory], starts: list[int]) -> list[dict[str, str]]:
+    """Per configuration and locked joint, the lock-run state *before* its hold: 'new' (no
+    configuration judged in this lock yet), 'lone' (one, not required) or 'old'."""
+    out: list[dict[str, str]] = []
+    run: dict[str, str | None] = dict.fromkeys(JOINTS)
+    for i, st in enumerate(states):
+        row: dict[str, str] = {}
+        for j in JOINTS:
+            tgt = st.get(j)
+            locked = tgt is not None and tgt[0] == K
+            if not locked:
+                run[j] = None
+                continue
+            same = False
+            if i > 0 and run[j] is not None:
+                prev = states[i - 1].get(j)
+                relocked = any(a.name in ("lock", "latch", "unlock", "unlatch")
+                               and starts[i - 1] < a.end <= starts[i]
+                               for a in hist[j].actions)
+                same = prev == tgt and not relocked
+            before = run[j] if same else "new"
+            row[j] = before  # type: ignore[assignment]
+            req = required[i].get(j, False)
+            if before == "new":
+                run[j] = "old" if req else "lone"
+            else:
+                run[j] = "old"
+        out.append(row)
+    return out

@@ -300,6 +300,14 @@ def test_attitude_hold_lets_a_transition_run_on(base):
     assert e10.joints["sarj-port"].angle == 150 and e10.joints["sarj-port"].at_s == 54080
 
 
+def test_autotrack_start(base):
+    # the busy plan's SARJ autotrack starts inside an Attitude Hold (allowed); move it into
+    # the undocking e04 (28800-30600 s), where the SARJ was planned parked
+    plan = busy_plan(base)
+    mutant = replace(plan, is_("autotrack", "sarj-port", 23000), start=28900)
+    assert rejects(base, mutant, "AUTOTRACK-START") == {"AUTOTRACK-START"}
+
+
 def test_overlap(base):
     mutant = replace(busy_plan(base), is_("latch", "bga-p1"), start=7200)  # turn ends 7300
     assert rejects(base, mutant, "OVERLAP") == {"OVERLAP"}

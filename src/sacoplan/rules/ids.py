@@ -17,6 +17,8 @@ RULES: dict[str, str] = {
     "LOCK-DURATION": "lock/latch and unlock/unlatch take 20 minutes",
     "AUTOTRACK-MIN": "autotrack lasts at least 90 minutes",
     "AUTOTRACK-ANGLE": "autotrack ends at its start angle advanced by rate × duration",
+    "AUTOTRACK-START": "an autotrack starts when a configuration starts (or in an Attitude Hold):"
+                       " no joint autotracks through a configuration that planned it fixed",
     "NO-TURN-DOCKING": "no joint turns during a docking",
     "NO-TURN-UNDOCKING": "no joint turns during an undocking",
     "NO-TURN-REBOOST": "no joint turns during a reboost",

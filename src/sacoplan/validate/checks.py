@@ -180,3 +180,25 @@ def check_sarj_before_bga(placement: Placement, timelines: dict[str, JointTimeli
                     f"{last_sarj[1].action.name} ends at {last_sarj[1].end} s"
                     f"{at_line(last_sarj[1].action)} in {into}", m.action.line))
 
+
+
+def check_autotrack_start(placement: Placement, actions: list, out: list[PlanViolation]) -> None:
+    """An autotrack starts at 0, at a configuration start, or inside an Attitude Hold (whose
+    transitions may run on, RULINGS §5); anywhere else the joint would autotrack through the
+    rest of a configuration that planned it fixed (docs/decisions.md)."""
+    configs = placement.configurations
+    starts = [c.start_s for c in configs]
+    for a in actions:
+        if a.name != "autotrack" or a.start <= 0:
+            continue
+        i = bisect.bisect_right(starts, a.start) - 1
+        if i < 0 or i >= len(configs) or configs[i].start_s == a.start:
+            continue
+        c = configs[i]
+        if c.event.name.kind == ATTITUDE_HOLD:
+            continue
+        out.append(PlanViolation(
+            "AUTOTRACK-START", a.args[0], a.start,
+            f"autotrack starts at {a.start} s inside configuration {c.index} ({c.event.id} "
+            f"{c.event.name}, {c.start_s}-{c.end_s} s): start it when the configuration that "
+            f"plans it starts{at_line(a)}", a.line))

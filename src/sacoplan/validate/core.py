@@ -8,7 +8,12 @@ from sacoplan.errors import InputError
 from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action, parse_plan
 from sacoplan.rules.preferences import DEFAULT, Preferences
-from sacoplan.validate.checks import check_no_turn, check_sarj_before_bga, judge_configurations
+from sacoplan.validate.checks import (
+    check_autotrack_start,
+    check_no_turn,
+    check_sarj_before_bga,
+    judge_configurations,
+)
 from sacoplan.validate.report import PlanViolation, ValidationReport
 from sacoplan.validate.score import score_levels
 from sacoplan.validate.segments import place_events
@@ -37,6 +42,7 @@ def validate_plan(instance: Instance, actions: list[Action],
     judged = judge_configurations(instance, placement, timelines, out)
     check_no_turn(instance, placement, timelines, out)
     check_sarj_before_bga(placement, timelines, out)
+    check_autotrack_start(placement, kept, out)
     levels, configs = score_levels(placement, timelines, judged)
     out.sort(key=lambda v: (v.time_s, v.rule, v.joint or ""))
     return ValidationReport(violations=out, levels=levels, score=prefs.score(levels),

@@ -70,7 +70,8 @@ def _print_human(inst: Instance, info: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    con = Console(file=sys.stdout, highlight=False)
+    con = Console(file=sys.stdout, highlight=False,
+                  width=None if sys.stdout.isatty() else 160)
     h, ev = info["horizon"], info["events"]
     con.print(f"[bold]{inst.name}[/bold]  horizon {h['start']} → {h['end']} "
               f"({h['minutes'] / 60:.1f} h), SARJ rate {info['sarj_rate']}°/min")
@@ -79,16 +80,17 @@ def _print_human(inst: Instance, info: dict) -> None:
     con.print(f"configurations: {info['configurations']}; attitudes: "
               f"{', '.join(info['attitudes'])}")
     t = Table(title="events")
-    for col in ("#", "start", "window", "event", "β", "attitude", "thrusters R/P/Y", "cont."):
-        t.add_column(col)
+    for col in ("#", "start", "start window", "event", "β", "attitude", "thrusters R/P/Y",
+                "cont."):
+        t.add_column(col, no_wrap=True)
     windows = inst.timeline.windows
     shown = inst.configurations if len(inst.configurations) <= 40 else inst.configurations[:40]
     for cfg in shown:
         e = cfg.event
         lo, hi = windows[e.number - 1]
-        window = "fixed" if lo == hi else f"{format_minutes(lo)}–{format_minutes(hi)}"
+        window = "fixed" if lo == hi else f"{format_minutes(lo)} – {format_minutes(hi)}"
         t.add_row(e.id, format_minutes(cfg.start), window, str(e.name), str(e.solar_beta),
-                  f"{e.attitude}/{e.frame}", " / ".join(cfg.thrusters),
+                  f"{e.attitude}/{e.frame}", " / ".join(_short(x) for x in cfg.thrusters),
                   "Y" if e.contingency else "")
     con.print(t)
     if len(inst.configurations) > len(shown):
@@ -104,3 +106,9 @@ def _print_human(inst: Instance, info: dict) -> None:
     c = info["cache"]
     con.print(f"loaded in {info['load_seconds']:.2f} s (cache: {c['hits']} hits, "
               f"{c['misses']} decoded)")
+
+
+def _short(thruster: str) -> str:
+    """``Docked Progress DC1`` -> ``Progress@DC1``; ``ISS-SM`` stays."""
+    parts = thruster.split()
+    return f"{parts[1]}@{parts[2]}" if parts[0] == "Docked" else thruster

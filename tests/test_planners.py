@@ -252,7 +252,7 @@ def fake_compiler(builtin_actions, horizon_s: int, problem_text: str = TOY_PROBL
 
 @pytest.fixture(scope="module")
 def easy1():
-    from conftest import INSTANCES
+    from support import INSTANCES
 
     from sacoplan.model.instance import load_instance
     from sacoplan.rules.preferences import DEFAULT
@@ -296,7 +296,7 @@ def test_window_failure_names_the_window_and_fallback_fills_it(monkeypatch, easy
 
 
 def test_cli_writes_a_plan_validate_accepts(monkeypatch, easy1, tmp_path, capsys):
-    from conftest import INSTANCES
+    from support import INSTANCES
 
     from sacoplan.cli import main
 
@@ -311,7 +311,7 @@ def test_cli_writes_a_plan_validate_accepts(monkeypatch, easy1, tmp_path, capsys
 
 
 def test_cli_planner_failure_writes_nothing(monkeypatch, easy1, tmp_path, capsys):
-    from conftest import INSTANCES
+    from support import INSTANCES
 
     from sacoplan.cli import main
 
@@ -326,7 +326,7 @@ def test_cli_planner_failure_writes_nothing(monkeypatch, easy1, tmp_path, capsys
 
 
 def test_cli_rejects_engine_options_for_builtin(tmp_path, capsys):
-    from conftest import INSTANCES
+    from support import INSTANCES
 
     from sacoplan.cli import main
 

@@ -5,7 +5,7 @@ covers the same paths with a stand-in compiler."""
 from __future__ import annotations
 
 import pytest
-from conftest import INSTANCES
+from support import INSTANCES
 
 from sacoplan.cli import main
 from sacoplan.planners.engines import TIMEOUT, EngineResult

@@ -191,10 +191,15 @@ class _Model:
     def rate(self, j: str) -> int:
         return self.sarj_rate if is_sarj(j) else BGA_RATE
 
-    def joint_targets(self, j: str, ci: int) -> set[Target]:
+    def joint_targets(self, j: str, ci: int, top: int | None = None) -> set[Target]:
+        """Joint j's states in the candidates of configuration ci; with ``top``, only in the
+        embedded plans' states and the ``top`` best optimizer candidates."""
         side = "port" if j in SIDE_JOINTS["port"] else "stbd"
         idx = SIDE_JOINTS[side].index(j)
-        return {c.targets[idx] for c in self.cands[(side, ci)]}
+        cands = self.cands[(side, ci)]
+        if top is not None:
+            cands = cands[:len(self.plans) + top]  # plan states come first
+        return {c.targets[idx] for c in cands}
 
     def turn_ok(self, s: int, d: int) -> bool:
         return all(not (s < w1 and s + d > w0) for w0, w1 in self.no_turn)
@@ -262,7 +267,9 @@ class _Model:
         for ci in range(1, C):
             span = self.starts[ci] - self.starts[ci - 1]
             for j in JOINTS:
-                self.fixed_to_fixed(opts, j, self.joint_targets(j, ci - 1),
+                # from the embedded plans' states and the best candidate to every candidate
+                # (all pairs would make the horizon problem too big for UP's reader)
+                self.fixed_to_fixed(opts, j, self.joint_targets(j, ci - 1, top=1),
                                     self.joint_targets(j, ci), span)
         for j in JOINTS:
             init = self.inst.initial_state[j]
@@ -523,9 +530,12 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
         mode = MODE_CODE[st.mode]
         ang = w.angle(st.angle)
         w.fact(f"lk-unowed {j}")
+        w.fact(f"idle-turn {j}")
+        w.fact(f"idle-lock {j}")
+        w.fact(f"idle-track {j}")
         if mode == A:
             w.fact(f"parked {j} {ang}")
-            w.til(1, f"(not (parked {j} {ang}))")  # its first action: autotrack at 0
+            w.til(1, f"(not (idle-track {j}))")  # its first action: autotrack at 0
             w.fact(f"dir-pos {j}")
         elif mode == K:
             w.fact(f"locked {j} {ang}")
@@ -635,6 +645,10 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
         ang = w.angle(st.angle)
         targets = model.joint_targets(j, ci)
         dirs[j] = st.direction
+        w.fact(f"idle-turn {j}")
+        w.fact(f"idle-lock {j}")
+        if st.mode != A:
+            w.fact(f"idle-track {j}")
         w.fact({1: f"dir-pos {j}", -1: f"dir-neg {j}"}.get(st.direction, f"dir-free {j}"))
         if st.mode == A:
             w.fact(f"tracking {j}")

@@ -112,7 +112,8 @@ def convert(problem, lines: list[str]) -> list[Action]:
     if to_plan_actions is not None and hasattr(problem, "domain_text"):
         from sacoplan.planners.plans import read_lines
 
-        return list(to_plan_actions(problem, read_lines(lines)))
+        return list(to_plan_actions(problem, [(float(r.start), r.name, r.args,
+                                               float(r.duration)) for r in read_lines(lines)]))
     return lines_to_actions(lines, int(getattr(problem, "offset_s", 0)))
 
 
@@ -171,6 +172,31 @@ def stitch(inst: Instance, outcomes: list[WindowOutcome]) -> list[Action]:
     return unique
 
 
+def close_tail(inst: Instance, actions: list[Action], problems: list,
+               builtin_actions: list[Action] | None) -> list[Action]:
+    """Windows end at the last configuration's start. A joint still autotracking there (its
+    autotrack was started, or carried in, and never stopped by ``sc-untrack``) tracks on: its
+    ``autotrack`` action is the built-in plan's one from the same start and angle, which runs
+    to where the built-in plan ends it; the built-in plan's actions after the last window are
+    its tail (the windows' start states are the built-in plan's)."""
+    if not problems or builtin_actions is None:
+        return actions
+    last = problems[-1]
+    tail_from = int(last.offset_s) + int(getattr(last, "end_s", 0) or 0)
+    have = {(a.joint, a.start) for a in actions if a.name == "autotrack"}
+    # autotracks begun in some window (sc-track/carried) and not closed by any sc-untrack
+    open_tracks = {}
+    for p in problems:
+        for j, (t0, frm) in (getattr(p, "carried", None) or {}).items():
+            if (j, t0) not in have:
+                open_tracks[(j, t0)] = frm
+    extra = [a for a in builtin_actions
+             if a.name == "autotrack" and (a.joint, a.start) in open_tracks]
+    extra += [a for a in builtin_actions if a.name != "segment" and a.start >= tail_from
+              and (a.joint, a.start) not in have and a not in extra]
+    return sorted(actions + extra, key=lambda a: (a.start, a.name != "segment", a.args))
+
+
 def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
                   windows: bool = False, timeout: float = DEFAULT_TIMEOUT_S,
                   fallback: bool = False, builtin_actions: list[Action] | None = None,
@@ -188,8 +214,9 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
         raise PlanningError(f"unknown planner {engine!r}")
     t0 = time.perf_counter()
     mode = "windows" if windows else "horizon"
-    problems = compile_windows(inst, prefs, k=k) if windows else [compile_horizon(inst, prefs,
-                                                                                  k=k)]
+    plans = [builtin_actions] if builtin_actions is not None else None
+    problems = (compile_windows(inst, prefs, k=k, plans=plans) if windows
+                else [compile_horizon(inst, prefs, k=k, plans=plans)])
     progress(f"{engine}: {len(problems)} problem(s) ({mode})")
     if jobs > 1 and len(problems) > 1:
         with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -217,6 +244,8 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
         raise ExternalPlanningError(f"{engine} found no plan for {len(failed)} of {total} "
                                     f"problem(s); nothing written:\n{lines}", outcomes)
     actions = stitch(inst, outcomes)
+    if windows:
+        actions = close_tail(inst, actions, problems, builtin_actions)
     report = validate_plan(inst, actions, prefs)
     seconds = time.perf_counter() - t0
     if report.violations:

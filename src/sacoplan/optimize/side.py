@@ -346,6 +346,10 @@ class SideOptimum:
             return []
         cur = self._currents(current)
         feasible = np.flatnonzero(self.side_keys < INF)
+        if len(feasible) > k:
+            # only states keyed no worse than the k-th best can be among the first k
+            kth = np.partition(self.side_keys[feasible], k - 1)[k - 1]
+            feasible = feasible[self.side_keys[feasible] <= kth]
         total, picks = self._tie_distances(feasible, cur)
         order = np.lexsort((feasible, total, self.side_keys[feasible]))
         if per_sarj:

@@ -167,6 +167,9 @@ def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
                     return s, a, dist, positive, d
                 s = hit[0] - d
         return None
+    ride = _ride_to(label, b, rate, s_min, end_max)
+    if ride is not None:
+        return ride, b, 0, True, 0
     s = end_max
     while s >= s_min:
         a = label.angle_at(s, rate)
@@ -175,6 +178,30 @@ def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
             if s + d <= end_max and (d == 0 or _overlaps(s, s + d, no_turn) is None):
                 return s, a, dist, positive, d
         s -= SCAN_STEP
+    return None
+
+
+def _ride_to(label: JointLabel, b: int, rate: int, s_min: int, end_max: int) -> int | None:
+    """Latest time in [s_min, end_max] at which the autotracking joint passes angle ``b``.
+
+    Turning the positive way runs at the tracking rate, so stopping early and turning on ends
+    exactly when tracking would have reached ``b``: riding the autotrack there is never worse
+    (no distance, no direction change), and it is found without scanning.
+    """
+    per_rev = 360 * 60 / rate  # seconds per revolution
+    first = label.since + ((b - label.angle) % 360) * 60 / rate
+    if first > end_max:
+        return None
+    k = int((end_max - first) // per_rev)
+    while k >= 0:
+        t = int(round(first + k * per_rev))
+        for cand in (t, t - 1, t + 1):
+            if (s_min <= cand <= end_max
+                    and autotrack_end_angle(label.angle, cand - label.since, rate) == b):
+                return cand
+        if first + k * per_rev < s_min:
+            return None
+        k -= 1
     return None
 
 

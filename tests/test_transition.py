@@ -1,0 +1,53 @@
+"""Hand-worked transition schedules: late placement, riding an autotrack, no-turn windows,
+SARJ before BGA, lock after turn."""
+
+from __future__ import annotations
+
+from sacoplan.rules.colours import A, K, P
+from sacoplan.solve.transition import JointLabel, Target, plan_joint, plan_side
+
+
+def test_autotracking_joint_rides_to_its_target_angle() -> None:
+    # SARJ at 9 deg/min from a000 at t=0 passes a090 at 600 s, then every 2400 s
+    lab = JointLabel(A, 0, 0, 0)
+    plan = plan_joint("sarj-port", lab, Target(P, 90), 9, 0, 9000, 0, [])
+    assert plan is not None and plan.turn is None and plan.distance == 0
+    (track,) = plan.actions
+    assert (track.name, track.start, track.duration, track.args[2]) == ("autotrack", 0, 7800,
+                                                                        "a090")
+
+
+def test_autotrack_too_short_to_stop_is_refused() -> None:
+    lab = JointLabel(A, 0, 0, 0)
+    assert plan_joint("sarj-port", lab, Target(P, 90), 9, 0, 5000, 0, []) is None
+
+
+def test_parked_turn_is_placed_last_and_pushed_before_a_no_turn_window() -> None:
+    lab = JointLabel(P, 0, 0, 0)
+    # 90 deg at 18 deg/min = 300 s, deadline 10000: placed 9700-10000
+    late = plan_joint("bga-p1", lab, Target(P, 90), 18, 0, 10000, 0, [])
+    assert late.turn == (9700, 10000)
+    pushed = plan_joint("bga-p1", lab, Target(P, 90), 18, 0, 10000, 0, [(9000, 9900)])
+    assert pushed.turn == (8700, 9000)
+
+
+def test_lock_follows_the_turn_and_unlock_precedes_it() -> None:
+    lab = JointLabel(K, 10, 0, 0)
+    plan = plan_joint("sarj-port", lab, Target(K, 100), 9, 0, 20000, 0, [])
+    names = [a.name for a in plan.actions]
+    assert names == ["unlock", "turn-pos", "lock"]
+    unlock, turn, lock = plan.actions
+    assert unlock.end == turn.start and turn.end == lock.start and lock.end == 20000
+    assert turn.duration == 600 and plan.locks == 1
+
+
+def test_sarj_turns_end_before_bga_turns_start() -> None:
+    parked = JointLabel(P, 0, 0, 0)
+    joints = ["sarj-port", "bga-p1", "bga-p2", "bga-p3", "bga-p4"]
+    targets = [Target(P, 180), Target(P, 90), Target(P, 0), Target(P, 0), Target(P, 270)]
+    plan = plan_side(joints, [parked] * 5, targets, [9, 18, 18, 18, 18], 0, 10000, [])
+    turns = {a.args[0]: a for a in plan.actions if a.name.startswith("turn")}
+    assert set(turns) == {"sarj-port", "bga-p1", "bga-p4"}
+    assert turns["sarj-port"].end <= min(turns["bga-p1"].start, turns["bga-p4"].start)
+    assert turns["bga-p4"].name == "turn-neg"  # 90 deg the short way
+    assert plan.distance == 180 + 90 + 90

@@ -230,15 +230,15 @@ def fake_compiler(builtin_actions, horizon_s: int, problem_text: str = TOY_PROBL
     cut = horizon_s // 2
     ranges = {0: (0, cut), 1: (cut, horizon_s)}
 
-    def compile_windows(inst, prefs=None, k=4):
+    def compile_windows(inst, prefs=None, k=4, plans=None):
         return [FakeProblem(f"w{i}", TOY_DOMAIN, problem_text, ranges[i][0], i, i + 1)
                 for i in (0, 1)]
 
-    def compile_horizon(inst, prefs=None, k=4):
+    def compile_horizon(inst, prefs=None, k=4, plans=None):
         return FakeProblem("horizon", TOY_DOMAIN, problem_text, 0, None, None)
 
     def to_plan_actions(problem, actions):
-        assert [a.name for a in actions] == ["go", "go"]  # the engine's plan arrives
+        assert [x[1] for x in actions] == ["go", "go"]  # (start, name, args, dur) tuples
         if problem.window is None:
             return [a for a in builtin_actions if a.name != "segment"]
         lo, hi = ranges[problem.window]

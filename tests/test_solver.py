@@ -125,3 +125,23 @@ def test_infeasible_instance_is_reported_and_nothing_written(tmp_path, capsys) -
     assert code == 1
     assert "P3" in err and "no legal orientation" in err and "power" in err
     assert not out.exists()
+
+
+def test_preferences_file_reorders_what_the_solver_optimises(tmp_path) -> None:
+    """With mode first, the plan autotracks at least as much as the default plan (which puts
+    colour first), and the default plan's colours are at least as good."""
+    from sacoplan.rules.preferences import LEVELS, read_preferences
+
+    f = tmp_path / "mode-first.toml"
+    order = ["mode"] + [lvl for lvl in LEVELS if lvl != "mode"]
+    f.write_text("order = [" + ", ".join(f'"{lvl}"' for lvl in order) + "]\n")
+    prefs = read_preferences(f)
+    inst = load("medium-1")
+    mode_first = solve(inst, prefs)
+    default = solution("medium-1")
+    assert validate_plan(inst, mode_first.actions, prefs).valid
+    assert mode_first.report.levels["mode"] <= default.report.levels["mode"]
+    colour = ("yellow-power", "yellow-loads", "yellow-shadow", "red-environment",
+              "yellow-environment", "rank-sum")
+    assert (tuple(default.report.levels[c] for c in colour)
+            <= tuple(mode_first.report.levels[c] for c in colour))

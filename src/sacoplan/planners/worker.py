@@ -105,7 +105,22 @@ def run_job(workdir: Path) -> dict:
 _T0 = time.monotonic()
 
 
+def _die_with_parent() -> None:
+    """Linux: SIGKILL this worker when sacoplan dies, so an engine that ignores timeouts
+    (TAMER) cannot outlive a killed or interrupted sacoplan."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGKILL))  # PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def main(argv: list[str]) -> int:
+    _die_with_parent()
     workdir = Path(argv[1])
     warnings.simplefilter("ignore")
     chatter = io.StringIO()  # engines print to stdout; keep it for the log only

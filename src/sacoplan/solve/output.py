@@ -37,7 +37,7 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
         lines.append(f"  {tier:<40} {value}")
     lines.append("")
     lines.append("planned states at each configuration start "
-                 "(A autotrack, P@a park, K@a lock/latch)")
+                 "(A autotrack, P@a park, L@a lock/latch)")
     lines.append(f"{'time':<13} {'event':<34} " + " ".join(f"{j[-4:]:>6}" for j in JOINTS))
     for cfg, row in zip(inst.configurations, states, strict=True):
         cells = [("A" if m == 0 else f"{MODE_NAME[m][0].upper()}@{a}") for m, a in row]

@@ -97,6 +97,7 @@ class _Options:
         self.track: set[tuple[str, int]] = set()
         self.lock: set[tuple[str, int]] = set()
         self.collisions = 0
+        self.plan_collisions = 0  # embedded plans' own autotracks that could not be kept
 
     def add_turn(self, sign: str, j: str, a: int, b: int, d: int) -> None:
         self.turn.setdefault((sign, j, a, b), d)
@@ -263,6 +264,7 @@ class _Model:
         opts = _Options()
         for p in self.plans:
             self.add_plan_actions(opts, p, 0, self.end + 1, window=False)
+        opts.plan_collisions = opts.collisions
         C = len(self.cfgs)
         for ci in range(1, C):
             span = self.starts[ci] - self.starts[ci - 1]
@@ -483,7 +485,7 @@ def _stats(w: _Writer, opts: _Options, model: _Model, configs: Sequence[int]) ->
             "candidates": n_cands, "turns": len(opts.turn), "autotracks": len(opts.autotrack),
             "lock_angles": len(opts.lock), "untracks": len(opts.untrack),
             "tracks": len(opts.track), "ground_actions": ground,
-            "collisions": opts.collisions}
+            "collisions": opts.collisions, "collisions_in_plans": opts.plan_collisions}
 
 
 def _header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> list[str]:

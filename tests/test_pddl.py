@@ -1,0 +1,185 @@
+"""The PDDL compiler (docs/pddl.md): the committed domain, files UP can read, the built-in
+plan valid for the compiled horizon problem under UP's own validator, mutants rejected, and a
+metric that orders plans as the score vector does.
+
+UP's PDDL reader is slow (a few seconds per file), so by default the window files are checked
+on easy-1 in full and on a first/last sample elsewhere; SACOPLAN_PDDL_FULL=1 checks every file
+of easy-1, easy-2 and medium-1 and adds hard-1 to the validity test.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("unified_planning")
+
+from unified_planning.shortcuts import get_environment  # noqa: E402
+
+from sacoplan.model.instance import load_instance  # noqa: E402
+from sacoplan.pddl.bookkeeping import complete_plan, read_up, validate_up  # noqa: E402
+from sacoplan.pddl.compile import (  # noqa: E402
+    build_model,
+    compile_horizon,
+    compile_windows,
+    domain_text,
+    to_plan_actions,
+    write_compiled,
+)
+from sacoplan.rules.preferences import DEFAULT  # noqa: E402
+from sacoplan.validate import validate_plan  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+FULL = os.environ.get("SACOPLAN_PDDL_FULL") == "1"
+get_environment().credits_stream = None
+warnings.filterwarnings("ignore", message="We cannot establish")
+
+_cache: dict[str, tuple] = {}
+
+
+def compiled(name: str):
+    if name not in _cache:
+        inst = load_instance(ROOT / "instances" / name)
+        model = build_model(inst, DEFAULT, 4)
+        horizon = compile_horizon(inst, DEFAULT, 4, model=model)
+        _cache[name] = (inst, model, horizon)
+        _up[name] = read_up(horizon)
+    return _cache[name]
+
+
+_up: dict[str, object] = {}
+
+
+def _valid(result) -> bool:
+    return result.status.name == "VALID"
+
+
+def test_committed_domain_is_what_compile_writes(tmp_path):
+    committed = (ROOT / "domains" / "iss-solar-arrays" / "domain.pddl").read_bytes()
+    assert domain_text().encode("utf-8") == committed
+    inst, model, horizon = compiled("easy-1")
+    write_compiled(tmp_path, horizon, [])
+    assert (tmp_path / "domain.pddl").read_bytes() == committed
+
+
+@pytest.mark.parametrize("name", ["easy-1", "easy-2", "medium-1"])
+def test_every_emitted_file_parses(name, tmp_path):
+    from unified_planning.io import PDDLReader
+
+    inst, model, horizon = compiled(name)
+    windows = compile_windows(inst, DEFAULT, 4, model=model)
+    assert [w.window for w in windows] == list(range(1, len(inst.configurations)))
+    paths = write_compiled(tmp_path, horizon, windows)
+    reader = PDDLReader()
+    problems = [p for p in paths if p.name == "problem.pddl"]
+    if not (FULL or name == "easy-1"):
+        problems = problems[-1:]  # the horizon is read by compiled(); the last window
+    for p in problems:
+        up = reader.parse_problem(str(tmp_path / "domain.pddl"), str(p))
+        assert up.goals
+
+
+@pytest.mark.parametrize("name", ["easy-1", "easy-2", "medium-1", "medium-2"]
+                         + (["hard-1"] if FULL else []))
+def test_builtin_plan_is_valid_for_the_compiled_horizon(name):
+    inst, model, horizon = compiled(name)
+    if horizon.stats["collisions_in_plans"]:
+        pytest.xfail("the built-in plan repeats an (autotrack J FROM TO) grounding with two "
+                     "durations; one fixed duration per grounding cannot express both "
+                     "(docs/pddl.md, known limitation)")
+    plan = model.plans[0]
+    items = complete_plan(horizon, plan, inst.initial_state)
+    result = validate_up(horizon, items, _up[name])
+    assert _valid(result), (result.reason, result.inapplicable_action, result.log_messages)
+    # the metric is the scalarised score
+    report = validate_plan(inst, plan)
+    (cost,) = result.metric_evaluations.values()
+    assert cost == horizon.scalarisation.cost(report.levels)
+    # and a planner's plan maps back: dropping bookkeeping gives the plan again
+    back = to_plan_actions(horizon, items)
+    assert sorted(a.text() for a in back) == sorted(a.text() for a in plan)
+
+
+def _first_turn_into(inst, plan, kind_ok):
+    starts = [c.start_s for c in inst.configurations]
+    for a in sorted(plan, key=lambda a: a.start):
+        if a.name.startswith("turn") and kind_ok(a, starts):
+            return a
+    return None
+
+
+def test_turn_running_at_a_configuration_start_is_rejected():
+    inst, model, horizon = compiled("medium-1")
+    plan = model.plans[0]
+    starts = [c.start_s for c in inst.configurations]
+
+    def ends_just_before(a, s):
+        nxt = [c for c in inst.configurations if c.start_s >= a.end]
+        return (bool(nxt) and nxt[0].start_s - a.end < 600
+                and nxt[0].event.name.kind != "Attitude Hold")  # AH lets transitions run on
+
+    turn = _first_turn_into(inst, plan, ends_just_before)
+    assert turn is not None
+    nxt = min(t for t in starts if t >= turn.end)
+    moved = replace(turn, start=turn.start + (nxt - turn.end) + 30)
+    mutant = [moved if a is turn else a for a in plan]
+    assert validate_plan(inst, mutant).violations  # our validator rejects it ...
+    result = validate_up(horizon, complete_plan(horizon, mutant, inst.initial_state),
+                         _up["medium-1"])
+    assert not _valid(result)  # ... and so does UP's, on the compiled model
+
+
+def test_turn_during_a_no_turn_event_is_rejected():
+    inst, model, horizon = compiled("medium-1")
+    plan = model.plans[0]
+    spans = [(c.start_s, c.end_s) for c in inst.configurations if c.event.no_turn]
+    turn = next(a for a in sorted(plan, key=lambda a: a.start) if a.name.startswith("turn"))
+    lo, hi = next((s0, s1) for s0, s1 in spans if s0 > turn.end)
+    # keep the joint's timing otherwise intact: move only the turn into the no-turn event,
+    # dropping what would overlap it; UP must reject it (turn-allowed is false there)
+    moved = replace(turn, start=lo + 1)
+    items = [x for x in complete_plan(horizon, plan, inst.initial_state)]
+    items = [(moved.start, x[1], x[2], x[3]) if (x[1], x[2], x[0]) ==
+             (turn.name, turn.args, turn.start) else x for x in items]
+    result = validate_up(horizon, items, _up["medium-1"])
+    assert not _valid(result)
+    assert any(v.rule.startswith("NO-TURN") or v.rule for v in
+               validate_plan(inst, [moved if a is turn else a for a in plan]).violations)
+    assert hi > lo
+
+
+def test_metric_orders_plans_as_the_score_vector():
+    from sacoplan.solve.solver import solve
+
+    inst = load_instance(ROOT / "instances" / "easy-2")
+    best = solve(inst, DEFAULT).actions
+    greedy = solve(inst, DEFAULT, greedy=True).actions
+    model = build_model(inst, DEFAULT, 4, plans=[best, greedy])
+    horizon = compile_horizon(inst, DEFAULT, 4, model=model)
+    up = read_up(horizon)
+    costs, scores = [], []
+    for plan in (best, greedy):
+        result = validate_up(horizon, complete_plan(horizon, plan, inst.initial_state), up)
+        assert _valid(result), result.reason
+        (cost,) = result.metric_evaluations.values()
+        costs.append(cost)
+        scores.append(validate_plan(inst, plan).score)
+    assert (costs[0] < costs[1]) == (scores[0] < scores[1])
+    assert (costs[0] == costs[1]) == (scores[0] == scores[1])
+    # the scalarisation itself: one unit of a tier outweighs everything below it
+    sc = horizon.scalarisation
+    assert all(w > 0 for w in sc.tier_weights)
+    assert list(sc.tier_weights) == sorted(sc.tier_weights, reverse=True)
+
+
+def test_window_problems_are_small_and_relative():
+    inst, model, horizon = compiled("easy-2")
+    windows = compile_windows(inst, DEFAULT, 4, model=model)
+    for w in windows:
+        assert w.offset_s == inst.configurations[w.window - 1].start_s
+        assert f"offset_s {w.offset_s}" in w.problem_text
+        assert w.stats["ground_actions"] < horizon.stats["ground_actions"]

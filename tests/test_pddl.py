@@ -87,10 +87,6 @@ def test_every_emitted_file_parses(name, tmp_path):
                          + (["hard-1"] if FULL else []))
 def test_builtin_plan_is_valid_for_the_compiled_horizon(name):
     inst, model, horizon = compiled(name)
-    if horizon.stats["collisions_in_plans"]:
-        pytest.xfail("the built-in plan repeats an (autotrack J FROM TO) grounding with two "
-                     "durations; one fixed duration per grounding cannot express both "
-                     "(docs/pddl.md, known limitation)")
     plan = model.plans[0]
     items = complete_plan(horizon, plan, inst.initial_state)
     result = validate_up(horizon, items, _up[name])

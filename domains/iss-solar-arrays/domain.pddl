@@ -8,12 +8,12 @@
 ;; actions from overlapping).
 (define (domain iss-solar-arrays)
   (:requirements :strips :typing :durative-actions :timed-initial-literals :numeric-fluents)
-  (:types joint angle event config cand - object
-          sarj bga - joint)
+  (:types joint angle event config cand span - object)
   (:constants
-    sarj-port sarj-stbd - sarj
-    bga-p1 bga-p2 bga-p3 bga-p4 bga-s1 bga-s2 bga-s3 bga-s4 - bga)
+    sarj-port sarj-stbd - joint
+    bga-p1 bga-p2 bga-p3 bga-p4 bga-s1 bga-s2 bga-s3 bga-s4 - joint)
   (:predicates
+    (is-sarj ?j - joint) (is-bga ?j - joint)
     (parked ?j - joint ?a - angle)
     (locked ?j - joint ?a - angle)
     (tracking ?j - joint)
@@ -25,6 +25,7 @@
     (can-turn-pos ?j - joint ?from - angle ?to - angle)
     (can-turn-neg ?j - joint ?from - angle ?to - angle)
     (can-autotrack ?j - joint ?from - angle ?to - angle)
+    (span-of ?o - span ?j - joint ?from - angle ?to - angle)
     (can-lock ?j - joint ?a - angle)
     (can-track ?j - joint ?from - angle)
     (can-untrack ?j - joint ?to - angle)
@@ -47,6 +48,7 @@
     (turn-pos-cost ?j - joint ?from - angle ?to - angle) - number
     (turn-neg-cost ?j - joint ?from - angle ?to - angle) - number
     (autotrack-seconds ?j - joint ?from - angle ?to - angle) - number
+    (span-seconds ?o - span) - number
     (untrack-seconds ?j - joint ?to - angle) - number
     (segment-seconds ?e - event) - number
     (cand-cost ?k - cand) - number
@@ -95,7 +97,9 @@
                  (at end (idle-turn ?j))))
 
   ;; (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM advanced by rate x d.
-  ;; One grounding per (J, FROM, TO) option, its duration a problem function.
+  ;; One grounding per (J, FROM, TO) option; d is the fluent (autotrack-seconds J FROM TO),
+  ;; read when the action starts. Durations that differ by whole revolutions share a
+  ;; grounding: sc-autotrack-span switches the fluent between them.
   (:durative-action autotrack
     :parameters (?j - joint ?from - angle ?to - angle)
     :duration (= ?duration (autotrack-seconds ?j ?from ?to))
@@ -116,9 +120,10 @@
 
   ;; (lock J A) [1200]: parked -> locked (SARJ) / latched (BGA).
   (:durative-action lock
-    :parameters (?j - sarj ?a - angle)
+    :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
-    :condition (and (at start (can-lock ?j ?a))
+    :condition (and (at start (is-sarj ?j))
+                    (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (over all (parked ?j ?a))
                     (over all (idle-turn ?j))
@@ -133,9 +138,10 @@
 
   ;; (latch J A) [1200]: parked -> locked (SARJ) / latched (BGA).
   (:durative-action latch
-    :parameters (?j - bga ?a - angle)
+    :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
-    :condition (and (at start (can-lock ?j ?a))
+    :condition (and (at start (is-bga ?j))
+                    (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (over all (parked ?j ?a))
                     (over all (idle-turn ?j))
@@ -151,9 +157,10 @@
   ;; (unlock J A) [1200]: back to parked. A lock judged in one configuration only, where the
   ;; loads rules did not need it, must first pay its full mode cost (sc-lone-lock).
   (:durative-action unlock
-    :parameters (?j - sarj ?a - angle)
+    :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
-    :condition (and (at start (can-lock ?j ?a))
+    :condition (and (at start (is-sarj ?j))
+                    (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (at start (lk-unowed ?j))
                     (over all (locked ?j ?a)))
@@ -165,9 +172,10 @@
   ;; (unlatch J A) [1200]: back to parked. A lock judged in one configuration only, where the
   ;; loads rules did not need it, must first pay its full mode cost (sc-lone-lock).
   (:durative-action unlatch
-    :parameters (?j - bga ?a - angle)
+    :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
-    :condition (and (at start (can-lock ?j ?a))
+    :condition (and (at start (is-bga ?j))
+                    (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (at start (lk-unowed ?j))
                     (over all (locked ?j ?a)))
@@ -402,6 +410,14 @@
     :condition (at start (dir-pos ?j))
     :effect (and (at start (not (dir-pos ?j))) (at start (dir-neg ?j))
                  (at start (increase (total-cost) (reverse-cost)))))
+
+  ;; Bookkeeping: the next (autotrack ?j ?from ?to) lasts (span-seconds ?o), one of the
+  ;; durations with the same end angle (they differ by whole revolutions).
+  (:durative-action sc-autotrack-span
+    :parameters (?o - span ?j - joint ?from - angle ?to - angle)
+    :duration (= ?duration 1)
+    :condition (at start (span-of ?o ?j ?from ?to))
+    :effect (and (at start (assign (autotrack-seconds ?j ?from ?to) (span-seconds ?o)))))
 
   ;; Window problems only: a parked joint starts an autotrack that outlasts the window.
   (:durative-action sc-track

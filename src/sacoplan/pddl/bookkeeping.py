@@ -100,6 +100,16 @@ def complete_plan(problem: CompiledProblem, actions: list[Action], initial: dict
                                       Fraction(1)))
                     d = want
                 cur = a.to_angle
+    # autotrack durations: a grounding used again with another duration (whole revolutions
+    # apart) is switched just before, 1 s ahead of its start
+    current = dict(problem.autotrack_initial)
+    for a in sorted((x for x in actions if x.name == "autotrack"), key=lambda x: x.start):
+        key = (a.args[0], a.args[1], a.args[2])
+        span = problem.autotrack_spans.get(key, {}).get(a.duration)
+        if current.get(key) != a.duration and span is not None:
+            items.append((Fraction(a.start - 1), "sc-autotrack-span", (span, *key),
+                          Fraction(1)))
+            current[key] = a.duration
     # SARJ-before-BGA phase switches
     first_bga: dict[tuple[str, int], int] = {}
     for a in actions:

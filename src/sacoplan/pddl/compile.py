@@ -25,7 +25,7 @@ from sacoplan.atomic import write_text
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.domain import BOOKKEEPING_PREFIX, SIDE_JOINTS, domain_text
+from sacoplan.pddl.domain import BOOKKEEPING_PREFIX, JOINT_CONSTANTS, SIDE_JOINTS, domain_text
 from sacoplan.pddl.plans import Target, histories, lock_runs
 from sacoplan.pddl.weights import Scalarisation, scalarise
 from sacoplan.plan.actions import Action, angle_name
@@ -78,6 +78,10 @@ class CompiledProblem:
     initial_runs: dict[str, str] = field(default_factory=dict)  # window: joint -> lock run
     initial_dirs: dict[str, int] = field(default_factory=dict)  # joint -> +1/-1/0
     events: list[tuple[str, int, int]] = field(default_factory=list)  # (id, start, duration)
+    # (joint, FROM, TO) angle names -> the initial value of (autotrack-seconds J FROM TO) and
+    # {duration: span object} for groundings with several durations (sc-autotrack-span)
+    autotrack_initial: dict[tuple[str, str, str], int] = field(default_factory=dict)
+    autotrack_spans: dict[tuple[str, str, str], dict[int, str]] = field(default_factory=dict)
 
     @property
     def is_window(self) -> bool:
@@ -92,7 +96,10 @@ class _Options:
 
     def __init__(self) -> None:
         self.turn: dict[tuple[str, str, int, int], int] = {}  # (pos|neg, j, from, to) -> s
-        self.autotrack: dict[tuple[str, int, int], int] = {}
+        self.autotrack: dict[tuple[str, int, int], int] = {}  # the first (initial) duration
+        # every duration offered per grounding, when there are several (they differ by whole
+        # revolutions): sc-autotrack-span switches between them
+        self.spans: dict[tuple[str, int, int], list[int]] = {}
         self.untrack: dict[tuple[str, int], int] = {}
         self.track: set[tuple[str, int]] = set()
         self.lock: set[tuple[str, int]] = set()
@@ -103,10 +110,13 @@ class _Options:
         self.turn.setdefault((sign, j, a, b), d)
 
     def add_autotrack(self, j: str, a: int, b: int, d: int) -> bool:
+        """Offer (autotrack j a b) [d]. A grounding may carry several durations (ending at the
+        same angle, whole revolutions apart); the first is the fluent's initial value."""
         old = self.autotrack.setdefault((j, a, b), d)
         if old != d:
-            self.collisions += 1
-            return False
+            ds = self.spans.setdefault((j, a, b), [old])
+            if d not in ds:
+                ds.append(d)
         return True
 
 
@@ -249,7 +259,9 @@ class _Model:
 
     def add_plan_actions(self, opts: _Options, plan: list[Action], lo: int, hi: int,
                          window: bool) -> None:
-        for a in plan:
+        # in time order, so a grounding's first use in the plan gets the fluent's initial
+        # duration (complete_plan switches the others with sc-autotrack-span before them)
+        for a in sorted(plan, key=lambda x: (x.start, x.end)):
             if a.joint is None or not (lo <= a.start < hi):
                 continue
             j = a.joint
@@ -355,8 +367,11 @@ def _merge(spans: list[tuple[int, int]]) -> list[tuple[int, int]]:
 class _Writer:
     def __init__(self) -> None:
         self.objects: dict[str, set[str]] = {"angle": set(), "event": set(), "config": set(),
-                                             "cand": set()}
-        self.init: list[str] = []
+                                             "cand": set(), "span": set()}
+        self.init: list[str] = [f"(is-{kind} {j})" for kind, js in JOINT_CONSTANTS.items()
+                                for j in js]
+        self.autotrack_initial: dict[tuple[str, str, str], int] = {}
+        self.autotrack_spans: dict[tuple[str, str, str], dict[int, str]] = {}
         self.tils: list[tuple[int, str]] = []
         self.goals: list[str] = []
 
@@ -379,7 +394,7 @@ class _Writer:
         lines.append(f"(define (problem {name})")
         lines.append("  (:domain iss-solar-arrays)")
         lines.append("  (:objects")
-        for typ in ("angle", "event", "config", "cand"):
+        for typ in ("angle", "event", "config", "cand", "span"):
             names = sorted(self.objects[typ])
             for i in range(0, len(names), 12):
                 lines.append(f"    {' '.join(names[i:i + 12])} - {typ}")
@@ -409,6 +424,13 @@ def _write_options(w: _Writer, opts: _Options, sc: Scalarisation) -> None:
         fa, fb = w.angle(a), w.angle(b)
         w.fact(f"can-autotrack {j} {fa} {fb}")
         w.value(f"autotrack-seconds {j} {fa} {fb}", d)
+        w.autotrack_initial[(j, fa, fb)] = d
+        for dd in opts.spans.get((j, a, b), []):
+            o = f"o{len(w.objects['span']):03d}"
+            w.objects["span"].add(o)
+            w.fact(f"span-of {o} {j} {fa} {fb}")
+            w.value(f"span-seconds {o}", dd)
+            w.autotrack_spans.setdefault((j, fa, fb), {})[dd] = o
     for j, a in sorted(opts.lock):
         w.fact(f"can-lock {j} {w.angle(a)}")
     for j, a in sorted(opts.track):
@@ -484,6 +506,7 @@ def _stats(w: _Writer, opts: _Options, model: _Model, configs: Sequence[int]) ->
     return {"angles": len(w.objects["angle"]), "configurations": len(configs),
             "candidates": n_cands, "turns": len(opts.turn), "autotracks": len(opts.autotrack),
             "lock_angles": len(opts.lock), "untracks": len(opts.untrack),
+            "spans": len(w.objects["span"]),
             "tracks": len(opts.track), "ground_actions": ground,
             "collisions": opts.collisions, "collisions_in_plans": opts.plan_collisions}
 
@@ -583,7 +606,9 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
                            stats=stats,
                            candidates={key: v for key, v in model.cands.items()},
                            config_starts={ci: bounds[ci] for ci in configs},
-                           initial_dirs={}, events=events)
+                           initial_dirs={}, events=events,
+                           autotrack_initial=w.autotrack_initial,
+                           autotrack_spans=w.autotrack_spans)
 
 
 # ---------------------------------------------------------------------------------- windows

@@ -6,7 +6,9 @@
 Prints per row: windows solved / total, seconds (compile + engines + validation), the plan's
 score vector, the built-in plan's, and — where the external plan is worse — the first tier
 where they differ with the ratio of the two values there. "invalid" means every window was
-solved but the stitched plan failed ``validate_plan`` (the first violation is shown). Target
+solved but the stitched plan failed ``validate_plan`` (the first violation is shown). Windows
+are solved in order, each from the engine's own state, so the first unsolved window ends the
+row (the windows after it count as unsolved). Target
 (issue 4): at least two UP engines solve every window of easy-* and medium-*.
 """
 
@@ -37,12 +39,13 @@ def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
     t0 = time.perf_counter()
     try:
         sol = plan_external(inst, engine, DEFAULT, windows=(mode == "windows"),
-                            timeout=timeout)
+                            timeout=timeout, builtin_actions=builtin.actions)
     except ExternalPlanningError as exc:
         outs = exc.outcomes
         solved = sum(1 for w in outs if w.solved)
         first = str(exc).splitlines()[1].strip() if len(str(exc).splitlines()) > 1 else ""
-        return {"solved": f"{solved}/{len(outs)}", "seconds": time.perf_counter() - t0,
+        # chained windows stop at the first failure: count against every window
+        return {"solved": f"{solved}/{exc.total}", "seconds": time.perf_counter() - t0,
                 "score": "invalid" if exc.stage == "validation" else "-",
                 "note": first[:110]}
     except Exception as exc:  # noqa: BLE001 — a benchmark row, not a crash of the bench

@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import sys
 import types
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
@@ -128,7 +128,7 @@ def test_lpg_lines_with_stray_paren_are_read():
     assert parse_lpg_plan(LPG_SOL) == ["0.0002: (go p0 p1) [10.0000]",
                                        "10.0005: (go p1 p2) [10.0000]"]
     acts = lines_to_actions(parse_lpg_plan(LPG_SOL), offset_s=100)
-    assert [(a.start, a.duration) for a in acts] == [(101, 10), (111, 10)]
+    assert [(a.start, a.duration) for a in acts] == [(100, 10), (110, 10)]  # epsilons snapped
 
 
 def test_lpg_stdout_block_is_read():
@@ -220,33 +220,59 @@ class FakeProblem:
     offset_s: int
     window: int | None
     configuration: int | None
+    carried: dict = field(default_factory=dict)
+    start: dict = field(default_factory=dict)
 
 
-def fake_compiler(builtin_actions, horizon_s: int, problem_text: str = TOY_PROBLEM):
-    """A ``sacoplan.pddl.compile`` stand-in: two windows, each the toy problem; its
-    ``to_plan_actions`` returns the built-in plan's actions of the window, so the stitched plan
-    is valid exactly when both engine runs succeed."""
+def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
+    """A ``sacoplan.pddl.compile`` stand-in: every window is the toy problem; its
+    ``to_plan_actions`` returns the built-in plan's actions of the window (the autotracks it
+    starts and that run on are open tracks, as an engine's ``sc-track``), so the stitched plan
+    is valid exactly when every engine run succeeds. ``calls`` records the windows compiled,
+    in order, with the start states they were given."""
+    from sacoplan.pddl.compile import JointStart
+    from sacoplan.planners.run import fallback_window
+    from sacoplan.rules.colours import A
+
     mod = types.ModuleType("sacoplan.pddl.compile")
-    cut = horizon_s // 2
-    ranges = {0: (0, cut), 1: (cut, horizon_s)}
+    starts = [c.start_s for c in inst.configurations]
+    horizon_s = (inst.horizon_end - inst.horizon_start) * 60
+    mod.calls = []
+    mod.JointStart = JointStart
 
-    def compile_windows(inst, prefs=None, k=4, plans=None):
-        return [FakeProblem(f"w{i}", TOY_DOMAIN, problem_text, ranges[i][0], i, i + 1)
-                for i in (0, 1)]
+    def bounds(problem):
+        i = problem.window
+        return (0, horizon_s) if i is None else (starts[i - 1], starts[i])
+
+    def build_model(inst, prefs=None, k=4, plans=None):
+        return types.SimpleNamespace()  # no ``find``: no required locks
+
+    def compile_window(inst, index, start, prefs=None, k=4, *, plans=None, model=None):
+        mod.calls.append((index, dict(start)))
+        carried = {j: (s.since, s.angle) for j, s in start.items() if s.mode == A}
+        return FakeProblem(f"w{index}", TOY_DOMAIN, problem_text, starts[index - 1], index,
+                           index, carried, dict(start))
 
     def compile_horizon(inst, prefs=None, k=4, plans=None):
         return FakeProblem("horizon", TOY_DOMAIN, problem_text, 0, None, None)
 
     def to_plan_actions(problem, actions):
         assert [x[1] for x in actions] == ["go", "go"]  # (start, name, args, dur) tuples
+        assert all(isinstance(x[0], int) for x in actions)  # snapped to whole seconds
         if problem.window is None:
             return [a for a in builtin_actions if a.name != "segment"]
-        lo, hi = ranges[problem.window]
-        return [a for a in builtin_actions if a.name != "segment" and lo <= a.start < hi]
+        lo, hi = bounds(problem)
+        return fallback_window(builtin_actions, lo, hi, problem.carried)[0]
 
-    mod.compile_windows = compile_windows
+    def open_after(problem, lines):
+        lo, hi = bounds(problem)
+        return fallback_window(builtin_actions, lo, hi, problem.carried)[1]
+
+    mod.build_model = build_model
+    mod.compile_window = compile_window
     mod.compile_horizon = compile_horizon
     mod.to_plan_actions = to_plan_actions
+    mod.open_after = open_after
     return mod
 
 
@@ -264,9 +290,9 @@ def easy1():
 
 def _install_fake(monkeypatch, easy1, problem_text=TOY_PROBLEM):
     inst, builtin = easy1
-    horizon_s = (inst.horizon_end - inst.horizon_start) * 60
-    mod = fake_compiler(builtin.actions, horizon_s, problem_text)
+    mod = fake_compiler(inst, builtin.actions, problem_text)
     monkeypatch.setitem(sys.modules, "sacoplan.pddl.compile", mod)
+    monkeypatch.setattr("sacoplan.planners.run.open_after", mod.open_after)
     return mod
 
 
@@ -277,9 +303,66 @@ def test_windows_are_stitched_and_validated(monkeypatch, easy1):
     inst, builtin = easy1
     messages: list[str] = []
     sol = plan_external(inst, "tamer", windows=True, timeout=20, progress=messages.append)
-    assert sol.report.valid and sol.windows_solved == 2
+    assert sol.report.valid and sol.windows_solved == len(inst.configurations) - 1
     assert sol.score == builtin.score
     assert any("window 1" in m and "tamer" in m for m in messages)  # progress names both
+
+
+def test_windows_are_chained_in_order_from_the_engine_states(monkeypatch, easy1):
+    """Window i is compiled after window i-1 is solved, from the state the engine's plan of
+    windows 1..i-1 leaves (here the stand-in's plan, read back through ``chained_start``)."""
+    from sacoplan.planners.chain import chained_start
+    from sacoplan.planners.run import plan_external
+
+    mod = _install_fake(monkeypatch, easy1)
+    inst, builtin = easy1
+    plan_external(inst, "lpg" if "lpg" in INSTALLED else "tamer", windows=True, timeout=20)
+    assert [i for i, _ in mod.calls] == list(range(1, len(inst.configurations)))
+    for i, start in mod.calls:
+        assert start == chained_start(inst, None, builtin.actions, {}, i - 1)
+
+
+def test_chained_start_reads_the_given_plan_not_the_builtin_one(easy1):
+    """easy-1's built-in plan autotracks every joint all day; a plan that stops the port SARJ
+    at 600 s leaves it parked at configuration 1, and open tracks read as autotracking."""
+    from sacoplan.model.joints import JOINTS
+    from sacoplan.plan.actions import Action
+    from sacoplan.planners.chain import chained_start, close_open_tracks
+    from sacoplan.rules.colours import A, P
+    from sacoplan.rules.timing import autotrack_end_angle
+
+    inst, _ = easy1
+    to = autotrack_end_angle(0, 600, inst.timeline.sarj_rate)
+    stop = Action(0, "autotrack", ("sarj-port", "a000", f"a{to:03d}"), 600)
+    others = {j: (0, 0) for j in JOINTS if j != "sarj-port"}
+    st = chained_start(inst, None, [stop], others, 1)
+    assert (st["sarj-port"].mode, st["sarj-port"].angle) == (P, to)
+    assert all(st[j].mode == A and st[j].since == 0 for j in others)
+    closed = close_open_tracks(inst, others)
+    assert {a.joint for a in closed} == set(others)
+    assert all(a.end == (inst.horizon_end - inst.horizon_start) * 60 for a in closed)
+
+
+def test_snap_seconds_rounds_epsilons_and_ceils_fractions():
+    from fractions import Fraction
+
+    from sacoplan.planners.plans import snap_seconds
+
+    assert snap_seconds(Fraction("0.0005")) == 0  # LPG's epsilon: not a second late
+    assert snap_seconds(Fraction("8099.9998")) == 8100
+    assert snap_seconds(Fraction("12.5")) == 13  # a real fraction: never faster
+    assert snap_seconds(Fraction("10.01")) == 11
+
+
+def test_window_plan_past_the_window_end_is_rejected():
+    from sacoplan.plan.actions import Action
+    from sacoplan.planners.run import outside_window
+
+    ok = [Action(0, "autotrack", ("sarj-port", "a000", "a010"), 500),  # carried in
+          Action(1000, "turn-pos", ("sarj-port", "a010", "a020"), 67)]
+    assert outside_window(ok, 100, 2000) == ""
+    late = ok + [Action(1990, "turn-pos", ("bga-p1", "a000", "a090"), 300)]
+    assert "runs past the window's end at 2000 s" in outside_window(late, 100, 2000)
 
 
 def test_window_failure_names_the_window_and_fallback_fills_it(monkeypatch, easy1):
@@ -288,11 +371,12 @@ def test_window_failure_names_the_window_and_fallback_fills_it(monkeypatch, easy
 
     _install_fake(monkeypatch, easy1, TOY_UNSOLVABLE)
     inst, builtin = easy1
-    with pytest.raises(PlanningError, match="window 0"):
+    with pytest.raises(PlanningError, match="window 1 .*not tried"):
         plan_external(inst, "tamer", windows=True, timeout=20)
     sol = plan_external(inst, "tamer", windows=True, timeout=20, fallback=True,
                         builtin_actions=builtin.actions)
-    assert sol.fallbacks == [0, 1] and sol.report.valid and "built-in" in sol.label()
+    assert sol.fallbacks == list(range(1, len(inst.configurations)))
+    assert sol.report.valid and "built-in" in sol.label()
 
 
 def test_cli_writes_a_plan_validate_accepts(monkeypatch, easy1, tmp_path, capsys):
@@ -321,7 +405,7 @@ def test_cli_planner_failure_writes_nothing(monkeypatch, easy1, tmp_path, capsys
                  "--timeout", "20", "-o", str(out), "--quiet"])
     assert code == 1
     err = capsys.readouterr().err
-    assert "window 0" in err and "nothing written" in err
+    assert "window 1" in err and "nothing written" in err
     assert not out.exists() or not any(out.iterdir())
 
 

@@ -8,15 +8,14 @@ import pytest
 from support import INSTANCES
 
 from sacoplan.cli import main
-from sacoplan.planners.engines import TIMEOUT, EngineResult
+from sacoplan.planners.engines import TIMEOUT, EngineResult, available_engines
 
 pytest.importorskip("sacoplan.pddl.compile", reason="the PDDL compiler has not landed")
 
 
 @pytest.mark.xfail(reason="pytamer rejects the compiled domain's typed constants (sarj-port - "
-                   "sarj used where a joint is expected); and window plans are stitched from "
-                   "windows built on the built-in plan's states (docs/planners.md, open "
-                   "issues)", strict=False)
+                   "sarj used where a joint is expected): a compiler blocker (docs/planners.md, "
+                   "open issues)", strict=False)
 def test_tamer_windows_plan_is_valid(tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "tamer", "--windows",
@@ -39,3 +38,17 @@ def test_engine_failure_exits_1_and_writes_nothing(tmp_path, monkeypatch, capsys
     assert code == 1
     assert "timeout" in err and "nothing written" in err
     assert not (out / "plan.pddl").exists()
+
+
+@pytest.mark.skipif("lpg" not in available_engines(), reason="up-lpg is not installed")
+def test_lpg_windows_are_chained_and_the_plan_is_valid(tmp_path, capsys):
+    """LPG on easy-1 window by window: each window from LPG's own previous state (LPG picks
+    other candidates than the built-in solver), epsilon times snapped, the stitched plan
+    valid."""
+    out = tmp_path / "out"
+    code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "lpg", "--windows",
+                 "--timeout", "20", "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert "solved in order, each from the engine's own state" in err
+    assert main(["validate", str(INSTANCES / "easy-1"), str(out / "plan.pddl")]) == 0

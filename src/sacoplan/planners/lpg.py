@@ -67,16 +67,19 @@ class LpgOutcome:
 
 
 def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,
-            quality: bool = False) -> LpgOutcome:
+            quality: bool = False, seed: int | None = None) -> LpgOutcome:
     """Run LPG once; the caller's process tree kill is the hard limit, ``-cputime`` the soft
     one. ``quality`` asks for LPG's anytime improvement within the time (``-n 3``) instead of
-    its first plan."""
+    its first plan. ``seed``: LPG's local search is randomised; another seed is another try
+    (the window chain retries a plan that misses a window deadline)."""
     exe = lpg_binary()
     if exe is None:
         return LpgOutcome("error", [], "up-lpg is not installed (no LPG binary)")
     out_base = workdir / "lpg-plan"
     cmd = [str(exe), "-o", str(domain), "-f", str(problem), "-out", str(out_base),
            "-n", "3" if quality else "1", "-cputime", str(max(1, int(timeout)))]
+    if seed is not None:
+        cmd += ["-seed", str(int(seed))]
     t0 = time.monotonic()
     try:
         proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True,

@@ -1,10 +1,10 @@
 """Engine plan lines → plan actions, stitching window plans, and comparing scores.
 
 The compiler's ``to_plan_actions`` knows its bookkeeping actions; when it is given our lines
-it gets them as ``RawAction`` records. ``lines_to_actions`` is the reading used when no compiled
-problem is at hand (tests, hand-made toys): times rounded up to whole seconds, which keeps every
-"ends before starts" relation of a plan whose durations are whole seconds (ceil is monotone and
-ceil(s) + d = ceil(s + d)), then shifted by the problem's offset.
+it gets them as ``(start, name, args, duration)`` tuples with times already snapped to whole
+seconds (``snap_seconds``: an engine's epsilon separations rounded to the nearest second, real
+fractions rounded up). ``lines_to_actions`` is the reading used when no compiled problem is at
+hand (tests, hand-made toys): the same snapping, then the problem's offset.
 """
 
 from __future__ import annotations
@@ -57,10 +57,30 @@ def ceil_seconds(x: Fraction) -> int:
     return math.ceil(x)
 
 
+SNAP_S = Fraction(1, 100)
+
+
+def snap_seconds(x: Fraction | float) -> int:
+    """An engine time in whole seconds: the nearest integer when the engine is less than
+    ``SNAP_S`` away from it, else rounded up.
+
+    Why: the compiled problems have integer durations and TILs, so an engine's fractions are
+    only its epsilon separations (LPG starts at 0.0002, 10.0005, ...). Rounding those up
+    moves an action a whole second late; for ``sc-untrack`` at 0.0005 that makes the rebuilt
+    autotrack one second longer than the carried one and its TO angle wrong
+    (AUTOTRACK-ANGLE). A real fraction (a plan that needs 12.5 s) is still rounded up: a plan
+    never runs faster than its physics."""
+    f = Fraction(x)
+    near = round(f)
+    if abs(f - near) < SNAP_S:
+        return int(near)
+    return math.ceil(f)
+
+
 def lines_to_actions(lines: list[str], offset_s: int = 0) -> list[Action]:
-    """Plan actions of an engine plan: bookkeeping ``sc-`` actions dropped, times rounded up
-    to whole seconds and shifted by ``offset_s``."""
-    return [Action(offset_s + ceil_seconds(r.start), r.name, r.args, ceil_seconds(r.duration))
+    """Plan actions of an engine plan: bookkeeping ``sc-`` actions dropped, times snapped to
+    whole seconds (``snap_seconds``) and shifted by ``offset_s``."""
+    return [Action(offset_s + snap_seconds(r.start), r.name, r.args, snap_seconds(r.duration))
             for r in read_lines(lines) if not r.name.startswith(BOOKKEEPING_PREFIX)]
 
 

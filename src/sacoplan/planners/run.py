@@ -18,6 +18,11 @@ from dataclasses import dataclass, field
 from sacoplan.errors import PlanningError
 from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
+from sacoplan.planners.chain import (
+    OpenTracks,
+    chained_start,
+    close_open_tracks,
+)
 from sacoplan.planners.engines import (
     ENGINES,
     PORTFOLIO_ORDER,
@@ -26,7 +31,7 @@ from sacoplan.planners.engines import (
     available_engines,
     run_engine,
 )
-from sacoplan.planners.plans import lines_to_actions
+from sacoplan.planners.plans import lines_to_actions, read_lines, snap_seconds
 from sacoplan.rules.preferences import DEFAULT, Preferences
 
 Progress = Callable[[str], None]
@@ -45,10 +50,14 @@ class ExternalPlanningError(PlanningError):
     """No valid plan from an engine; carries what each window gave (the benchmark counts the
     windows solved)."""
 
-    def __init__(self, message: str, outcomes: list | None = None, stage: str = "engine"):
+    def __init__(self, message: str, outcomes: list | None = None, stage: str = "engine",
+                 total: int | None = None):
         super().__init__(message)
         self.outcomes = outcomes or []
         self.stage = stage  # engine (a window unsolved) | validation (stitched plan invalid)
+        # problems there were to solve: chained windows stop at the first failure, so
+        # ``outcomes`` may be shorter
+        self.total = total if total is not None else len(self.outcomes)
 
 
 @dataclass
@@ -104,17 +113,33 @@ def _where(problem) -> str:
 
 def convert(problem, lines: list[str]) -> list[Action]:
     """Engine lines → plan actions on the horizon's clock, through the compiler's
-    ``to_plan_actions`` when there is one (it knows its bookkeeping actions)."""
+    ``to_plan_actions`` when there is one (it knows its bookkeeping actions). Times are
+    snapped to whole seconds first (``snap_seconds``): the compiler rounds up, which turns an
+    engine's epsilon (LPG: 0.0005) into a whole second."""
     try:
         from sacoplan.pddl.compile import to_plan_actions
     except ImportError:
         to_plan_actions = None
     if to_plan_actions is not None and hasattr(problem, "domain_text"):
-        from sacoplan.planners.plans import read_lines
-
-        return list(to_plan_actions(problem, [(float(r.start), r.name, r.args,
-                                               float(r.duration)) for r in read_lines(lines)]))
+        return list(to_plan_actions(problem, [(snap_seconds(r.start), r.name, r.args,
+                                               snap_seconds(r.duration))
+                                              for r in read_lines(lines)]))
     return lines_to_actions(lines, int(getattr(problem, "offset_s", 0)))
+
+
+def open_after(problem, lines: list[str]) -> OpenTracks:
+    """The autotracks running at the end of a window plan: those carried in and not stopped
+    by ``sc-untrack``, and those the plan starts with ``sc-track`` (absolute start, FROM)."""
+    from sacoplan.plan.actions import angle_value
+
+    tracks: OpenTracks = dict(getattr(problem, "carried", None) or {})
+    offset = int(getattr(problem, "offset_s", 0))
+    for r in sorted(read_lines(lines), key=lambda r: r.start):
+        if r.name == "sc-untrack" and r.args:
+            tracks.pop(r.args[0], None)
+        elif r.name == "sc-track" and len(r.args) == 2:
+            tracks[r.args[0]] = (offset + snap_seconds(r.start), angle_value(r.args[1]))
+    return tracks
 
 
 def solve_problem(engine: str, problem, timeout: float, progress: Progress = quiet,
@@ -140,25 +165,14 @@ def solve_problem(engine: str, problem, timeout: float, progress: Progress = qui
     return out
 
 
-def _window_range(problems: list, i: int, horizon_s: int) -> tuple[int, int]:
-    start = int(problems[i].offset_s)
-    end = int(problems[i + 1].offset_s) if i + 1 < len(problems) else horizon_s
-    return start, end
-
-
-def fallback_actions(builtin_actions: list[Action], start: int, end: int) -> list[Action]:
-    """The built-in plan's joint actions that start in [start, end): what it does in a
-    window."""
-    return [a for a in builtin_actions
-            if a.name != "segment" and start <= a.start < end]
-
-
-def stitch(inst: Instance, outcomes: list[WindowOutcome]) -> list[Action]:
-    """The horizon plan from window plans (already on the horizon's clock): their actions,
-    plus the nominal segments when the windows carry none."""
+def stitch(inst: Instance, outcomes: list[WindowOutcome],
+           extra: list[Action] = ()) -> list[Action]:  # type: ignore[assignment]
+    """The horizon plan from window plans (already on the horizon's clock) and ``extra``
+    actions (the autotracks still open after the last window): their actions, plus the
+    nominal segments when the windows carry none."""
     from sacoplan.solve.segments import nominal_event_starts, segment_actions
 
-    actions = [a for w in outcomes for a in w.actions]
+    actions = [a for w in outcomes for a in w.actions] + list(extra)
     if not any(a.name == "segment" for a in actions):
         actions.extend(segment_actions(inst, nominal_event_starts(inst)))
     seen: set[tuple] = set()
@@ -172,29 +186,129 @@ def stitch(inst: Instance, outcomes: list[WindowOutcome]) -> list[Action]:
     return unique
 
 
-def close_tail(inst: Instance, actions: list[Action], problems: list,
-               builtin_actions: list[Action] | None) -> list[Action]:
-    """Windows end at the last configuration's start. A joint still autotracking there (its
-    autotrack was started, or carried in, and never stopped by ``sc-untrack``) tracks on: its
-    ``autotrack`` action is the built-in plan's one from the same start and angle, which runs
-    to where the built-in plan ends it; the built-in plan's actions after the last window are
-    its tail (the windows' start states are the built-in plan's)."""
-    if not problems or builtin_actions is None:
-        return actions
-    last = problems[-1]
-    tail_from = int(last.offset_s) + int(getattr(last, "end_s", 0) or 0)
-    have = {(a.joint, a.start) for a in actions if a.name == "autotrack"}
-    # autotracks begun in some window (sc-track/carried) and not closed by any sc-untrack
-    open_tracks = {}
-    for p in problems:
-        for j, (t0, frm) in (getattr(p, "carried", None) or {}).items():
-            if (j, t0) not in have:
-                open_tracks[(j, t0)] = frm
-    extra = [a for a in builtin_actions
-             if a.name == "autotrack" and (a.joint, a.start) in open_tracks]
-    extra += [a for a in builtin_actions if a.name != "segment" and a.start >= tail_from
-              and (a.joint, a.start) not in have and a not in extra]
-    return sorted(actions + extra, key=lambda a: (a.start, a.name != "segment", a.args))
+# engines whose search is randomised: a window plan that misses the window's end is tried again
+# with another seed (LPG ignores timed-initial-literal deadlines now and then)
+RETRIES = {"lpg": 5}
+
+
+def outside_window(actions: list[Action], lo: int, hi: int) -> str:
+    """Why a window plan does not fit its window [lo, hi] (empty when it does). The window's
+    TILs close at ``hi`` (the configuration start), but an engine may ignore them (LPG does);
+    an action running past ``hi`` would leave the next window a state the plan only reaches
+    later, so such a plan is no plan of the window."""
+    for a in sorted(actions, key=lambda a: -a.end):
+        if a.name == "segment" or a.name == "autotrack" and a.start < lo:
+            continue  # a carried autotrack starts before lo; it ends inside (sc-untrack)
+        if a.end > hi or a.start < lo:
+            return (f"({a.name} {' '.join(a.args)}) at {a.start}-{a.end} s runs past the "
+                    f"window's end at {hi} s (the configuration start; its deadline TILs "
+                    "were ignored)")
+    for a in actions:
+        if a.name == "autotrack" and a.end > hi:
+            return (f"(autotrack {' '.join(a.args)}) ends at {a.end} s, past the window's end "
+                    f"at {hi} s")
+    return ""
+
+
+def fallback_window(builtin_actions: list[Action], lo: int, hi: int, carried: OpenTracks
+                    ) -> tuple[list[Action], OpenTracks]:
+    """The built-in plan's part of window [lo, hi), for a window whose start state is the
+    built-in plan's: its joint actions starting in the window, the carried autotracks it ends
+    in the window; its autotracks that run on past ``hi`` stay open (a later window or the
+    horizon end closes them, as for an engine's ``sc-track``)."""
+    acts: list[Action] = []
+    still: OpenTracks = {}
+    for j, (t0, frm) in carried.items():
+        mine = [a for a in builtin_actions if a.name == "autotrack" and a.joint == j
+                and a.start == t0]
+        if mine and mine[0].end <= hi:
+            acts.append(mine[0])
+        else:
+            still[j] = (t0, frm)
+    for a in builtin_actions:
+        if a.name == "segment" or not (lo <= a.start < hi):
+            continue
+        if a.name == "autotrack" and a.end > hi:
+            still[a.joint] = (a.start, a.from_angle)  # type: ignore[index]
+        else:
+            acts.append(a)
+    return acts, still
+
+
+def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: float,
+                 fallback: bool, builtin_actions: list[Action] | None, k: int,
+                 progress: Progress, options: dict | None
+                 ) -> tuple[list[WindowOutcome], list[Action], list[int]]:
+    """Windows in order, each compiled (``compile_window``) from the state the engine's plan
+    of the previous windows leaves (``chain.chained_start``). Returns the outcomes, the
+    autotracks still open after the last window (as actions to the horizon end) and the
+    windows taken from the built-in plan. A window without a plan stops the chain (the next
+    window has no start state) unless ``fallback`` can take the built-in plan's actions,
+    which it can only where the chained state is the built-in plan's."""
+    from sacoplan.pddl.compile import build_model, compile_window
+
+    plans = [builtin_actions] if builtin_actions is not None else None
+    model = build_model(inst, prefs, k, plans=plans)
+    C = len(inst.configurations)
+    total = C - 1
+    if total < 1:
+        raise ExternalPlanningError(f"{inst.name} has one configuration: no window to plan; "
+                                    "plan the whole horizon instead (without --windows)")
+    progress(f"{engine}: {total} window(s), solved in order, each from the engine's own "
+             "state")
+    done: list[Action] = []  # materialised actions of the windows so far
+    open_tracks: OpenTracks = {}
+    outcomes: list[WindowOutcome] = []
+    fallbacks: list[int] = []
+    for ci in range(1, C):
+        start = chained_start(inst, model, done, open_tracks, ci - 1)
+        problem = compile_window(inst, ci, start, prefs, k, model=model)
+        lo = int(problem.offset_s)
+        hi = inst.configurations[ci].start_s
+        tries = RETRIES.get(engine, 1)
+        for attempt in range(tries):
+            opts = dict(options or {})
+            if tries > 1:
+                opts.setdefault("seed", attempt + 1)
+            out = solve_problem(engine, problem, timeout, progress, opts or None)
+            if out.solved:
+                late = outside_window(out.actions, lo, hi)
+                if late:
+                    out.error = f"{engine} on {_where(problem)}: {late}"
+                    progress(f"{_where(problem)}: {engine}'s plan rejected: {late}"
+                             + ("; trying another seed" if attempt + 1 < tries else ""))
+            if out.solved or out.result is None or out.result.status != SOLVED:
+                break
+        outcomes.append(out)
+        if out.solved:
+            assert out.result is not None
+            done += out.actions
+            open_tracks = open_after(problem, out.result.plan_lines)
+            continue
+        ref = (chained_start(inst, model, builtin_actions, {}, ci - 1)
+               if builtin_actions is not None else None)
+        if fallback and ref is not None and ref == start:
+            acts, open_tracks = fallback_window(builtin_actions or [], lo, hi,
+                                                dict(getattr(problem, "carried", {}) or {}))
+            out.actions, out.fallback, out.error = acts, True, ""
+            done += acts
+            fallbacks.append(ci)
+            progress(f"{_where(problem)}: using the built-in plan's actions (--fallback)")
+            continue
+        why = ""
+        if fallback and ref is None:
+            why = "\n  --fallback: there is no built-in plan to take the window from"
+        elif fallback:
+            diff = [j for j in start if start[j] != ref[j]]  # type: ignore[index]
+            why = ("\n  --fallback: the built-in plan's actions do not apply, the engine's "
+                   "earlier windows leave " + ", ".join(diff) + " in another state than the "
+                   "built-in plan")
+        later = (f"; window(s) {ci + 1}..{C - 1} not tried (each starts from the state the "
+                 "previous one leaves)" if ci < C - 1 else "")
+        raise ExternalPlanningError(f"{engine} found no plan for {_where(problem)}{later}; "
+                                    f"nothing written:\n  {out.error}{why}", outcomes,
+                                    total=total)
+    return outcomes, close_open_tracks(inst, open_tracks), fallbacks
 
 
 def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
@@ -203,49 +317,34 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
                   k: int = 4, jobs: int = 1, progress: Progress = quiet,
                   options: dict | None = None) -> ExternalSolution:
     """Plan ``inst`` with one engine (``ENGINES``), the whole horizon as one problem or
-    window by window; raises PlanningError with the window and the reason when there is no
-    valid plan. ``fallback`` takes the built-in plan's actions (``builtin_actions``) for a
-    window the engine cannot solve. ``jobs`` > 1 solves windows in parallel: they are
-    independent (each starts from the built-in plan's state at its start)."""
-    from sacoplan.pddl.compile import compile_horizon, compile_windows
+    window by window (``plan_windows``: in order, chained on the engine's own states); raises
+    PlanningError with the window and the reason when there is no valid plan. ``fallback``
+    takes the built-in plan's actions (``builtin_actions``) for a window the engine cannot
+    solve. ``jobs`` is kept for callers; chained windows cannot run in parallel."""
     from sacoplan.validate import validate_plan
 
     if engine not in ENGINES:
         raise PlanningError(f"unknown planner {engine!r}")
     t0 = time.perf_counter()
     mode = "windows" if windows else "horizon"
-    plans = [builtin_actions] if builtin_actions is not None else None
-    problems = (compile_windows(inst, prefs, k=k, plans=plans) if windows
-                else [compile_horizon(inst, prefs, k=k, plans=plans)])
-    progress(f"{engine}: {len(problems)} problem(s) ({mode})")
-    if jobs > 1 and len(problems) > 1:
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
-            outcomes = list(pool.map(
-                lambda p: solve_problem(engine, p, timeout, progress, options), problems))
-    else:
-        outcomes = [solve_problem(engine, p, timeout, progress, options) for p in problems]
-    horizon_s = (inst.horizon_end - inst.horizon_start) * 60
-    failed = [w for w in outcomes if not w.solved]
     fallbacks: list[int] = []
-    if failed and fallback and windows and builtin_actions is not None:
-        for i, w in enumerate(outcomes):
-            if not w.solved:
-                lo, hi = _window_range(problems, i, horizon_s)
-                w.actions = fallback_actions(builtin_actions, lo, hi)
-                w.fallback = True
-                w.error = ""
-                fallbacks.append(w.window if w.window is not None else i)
-                progress(f"{_where(problems[i])}: using the built-in plan's actions "
-                         "(--fallback)")
-        failed = []
-    if failed:
-        lines = "\n".join(f"  {w.error}" for w in failed)
-        total = len(outcomes)
-        raise ExternalPlanningError(f"{engine} found no plan for {len(failed)} of {total} "
-                                    f"problem(s); nothing written:\n{lines}", outcomes)
-    actions = stitch(inst, outcomes)
+    extra: list[Action] = []
     if windows:
-        actions = close_tail(inst, actions, problems, builtin_actions)
+        outcomes, extra, fallbacks = plan_windows(
+            inst, engine, prefs, timeout=timeout, fallback=fallback,
+            builtin_actions=builtin_actions, k=k, progress=progress, options=options)
+    else:
+        from sacoplan.pddl.compile import compile_horizon
+
+        plans = [builtin_actions] if builtin_actions is not None else None
+        problem = compile_horizon(inst, prefs, k=k, plans=plans)
+        progress(f"{engine}: the whole horizon as one problem")
+        outcomes = [solve_problem(engine, problem, timeout, progress, options)]
+        if not outcomes[0].solved:
+            raise ExternalPlanningError(f"{engine} found no plan for the horizon problem; "
+                                        f"nothing written:\n  {outcomes[0].error}", outcomes,
+                                        total=1)
+    actions = stitch(inst, outcomes, extra)
     report = validate_plan(inst, actions, prefs)
     seconds = time.perf_counter() - t0
     if report.violations:
@@ -254,7 +353,8 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
                 if len(report.violations) > 10 else "")
         raise ExternalPlanningError(f"the plan from {engine} ({mode}) breaks "
                                     f"{len(report.violations)} rule(s); nothing written:\n"
-                                    f"{shown}{more}", outcomes, stage="validation")
+                                    f"{shown}{more}", outcomes, stage="validation",
+                                    total=len(outcomes))
     return ExternalSolution(engine, mode, actions, report, seconds, outcomes, fallbacks)
 
 

@@ -93,7 +93,8 @@ def run_job(workdir: Path) -> dict:
         from sacoplan.planners.lpg import run_lpg
 
         out = run_lpg(domain, problem, workdir, seconds,
-                      quality=bool(job["options"].get("quality")))
+                      quality=bool(job["options"].get("quality")),
+                      seed=job["options"].get("seed"))
         return {"status": out.status, "plan_lines": out.plan_lines, "message": out.message}
     if spec.kind == "command":
         from sacoplan.planners.cmdline import run_command_planner

@@ -13,13 +13,12 @@ from sacoplan.planners.engines import TIMEOUT, EngineResult, available_engines
 pytest.importorskip("sacoplan.pddl.compile", reason="the PDDL compiler has not landed")
 
 
-@pytest.mark.xfail(reason="pytamer rejects the compiled domain's typed constants (sarj-port - "
-                   "sarj used where a joint is expected): a compiler blocker (docs/planners.md, "
-                   "open issues)", strict=False)
+@pytest.mark.xfail(reason="TAMER reads the compiled windows now (to_up_problem) but finds no "
+                   "plan for easy-1 window 1 within 20-40 s (docs/planners.md)", strict=False)
 def test_tamer_windows_plan_is_valid(tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "tamer", "--windows",
-                 "--timeout", "60", "-o", str(out), "--quiet"])
+                 "--timeout", "20", "-o", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert code == 0, err
     assert "window" in err and "tamer" in err  # progress says which window/engine runs

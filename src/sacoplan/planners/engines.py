@@ -54,6 +54,9 @@ class EngineSpec:
     up_name: str | None = None
     executables: tuple[str, ...] = ()
     honours_timeout: bool = True  # documentation: the hard kill is there either way
+    # UP engines: read the problem through ``sacoplan.pddl.up.to_up_problem`` with these
+    # settings (``{"integer": bool, "metric": bool}``) instead of UP's plain PDDLReader
+    up_problem: dict | None = None
 
     def executable(self) -> str | None:
         for exe in self.executables:
@@ -76,14 +79,21 @@ class EngineSpec:
 
 ENGINES: dict[str, EngineSpec] = {
     spec.name: spec for spec in (
+        # pytamer fails on fluents over types without objects (KeyError segment-seconds):
+        # the pruned problem; real fluents and the metric as in the PDDL
         EngineSpec("tamer", "up", "TAMER (up-tamer): temporal forward search; ignores timeouts",
-                   module="up_tamer", up_name="tamer", honours_timeout=False),
+                   module="up_tamer", up_name="tamer", honours_timeout=False,
+                   up_problem={"integer": False, "metric": True}),
+        # Aries: "Real types are not supported" and only constant action costs (the turn
+        # costs are fluents), so integer fluents and no metric (satisficing)
         EngineSpec("aries", "up", "Aries (up-aries): constraint-based temporal planner",
-                   module="up_aries", up_name="aries"),
+                   module="up_aries", up_name="aries",
+                   up_problem={"integer": True, "metric": False}),
         EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
                    module="up_lpg"),
         EngineSpec("kairos", "up", "Kairos (up-kairos / kairos-planner): temporal and numeric "
-                   "planner, anytime with a metric", module="up_kairos", up_name="kairos"),
+                   "planner, anytime with a metric", module="up_kairos", up_name="kairos",
+                   up_problem={"integer": False, "metric": True}),
         EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
                    executables=("optic-clp", "optic")),
         EngineSpec("popf", "command", "POPF (popf on PATH), through UP's PDDLPlanner",
@@ -125,9 +135,13 @@ class EngineResult:
 
 
 def run_engine(name: str, domain_text: str, problem_text: str, timeout: float,
-               *, options: dict | None = None, workdir: Path | None = None) -> EngineResult:
+               *, options: dict | None = None, workdir: Path | None = None,
+               up_problem: dict | None = None, end_s: int = 0) -> EngineResult:
     """Run engine ``name`` on the PDDL text; return within ``timeout`` + ``KILL_GRACE_S``
-    seconds whatever the engine does. Never raises for an engine failure: that is a status."""
+    seconds whatever the engine does. Never raises for an engine failure: that is a status.
+    ``up_problem`` overrides the engine's ``EngineSpec.up_problem`` (how UP reads it);
+    ``end_s`` is the compiled problem's end (plan time), which ``to_up_problem`` sizes Aries'
+    planning horizon from."""
     spec = ENGINES.get(name)
     if spec is None:
         return EngineResult(name, ERROR, message=f"unknown engine {name!r} (known: "
@@ -137,17 +151,22 @@ def run_engine(name: str, domain_text: str, problem_text: str, timeout: float,
                 else f"Python package {spec.module} is not installed")
         return EngineResult(name, UNAVAILABLE, message=what)
     with tempfile.TemporaryDirectory(prefix=f"sacoplan-{name}-", dir=workdir) as tmp:
+        up = up_problem if up_problem is not None else spec.up_problem
+        if up is not None:
+            up = {**up, "end_s": int(end_s)}
         return _run_in_child(spec, Path(tmp), domain_text, problem_text, timeout,
-                             options or {})
+                             options or {}, up)
 
 
 def _run_in_child(spec: EngineSpec, tmp: Path, domain_text: str, problem_text: str,
-                  timeout: float, options: dict) -> EngineResult:
+                  timeout: float, options: dict, up_problem: dict | None = None
+                  ) -> EngineResult:
     (tmp / "domain.pddl").write_text(domain_text, encoding="utf-8")
     (tmp / "problem.pddl").write_text(problem_text, encoding="utf-8")
     t0 = time.monotonic()
     deadline = t0 + timeout
-    job = {"engine": spec.name, "deadline_in": timeout, "options": options}
+    job = {"engine": spec.name, "deadline_in": timeout, "options": options,
+           "up_problem": up_problem}
     (tmp / "job.json").write_text(json.dumps(job), encoding="utf-8")
     env = dict(os.environ)
     env["TMPDIR"] = str(tmp)  # engines' own temp files (Aries' logs) go away with the folder

@@ -148,7 +148,7 @@ def solve_problem(engine: str, problem, timeout: float, progress: Progress = qui
     where = _where(problem)
     progress(f"{where}: running {engine} (timeout {timeout:g} s)")
     res = run_engine(engine, problem.domain_text, problem.problem_text, timeout,
-                     options=options)
+                     options=options, end_s=int(getattr(problem, "end_s", 0) or 0))
     out = WindowOutcome(problem.name, problem.window, problem.configuration,
                         int(problem.offset_s), res)
     if res.status != SOLVED:

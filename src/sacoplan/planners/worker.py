@@ -57,7 +57,10 @@ def _status_of(up_status) -> str:
 
 
 def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: float,
-           options: dict) -> dict:
+           options: dict, up_problem: dict | None = None) -> dict:
+    """One UP engine on the problem files. ``up_problem`` (``{"integer": .., "metric": ..}``)
+    asks for ``sacoplan.pddl.up.to_up_problem``'s rebuilt problem instead of the plain
+    ``PDDLReader`` one."""
     from unified_planning.io import PDDLReader
     from unified_planning.shortcuts import OneshotPlanner, get_environment
 
@@ -67,7 +70,26 @@ def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: floa
         import up_kairos
 
         up_kairos.register(env)
-    pb = PDDLReader(env).parse_problem(str(domain), str(problem))
+    if up_problem is not None:
+        # the compiler's rebuilt problem (integer fluents, metric on or off, dead actions
+        # pruned): what Aries needs ("Real types are not supported", constant action costs)
+        from types import SimpleNamespace
+
+        from sacoplan.pddl.up import to_up_problem
+
+        compiled = SimpleNamespace(domain_text=domain.read_text(encoding="utf-8"),
+                                   problem_text=problem.read_text(encoding="utf-8"),
+                                   end_s=int(up_problem.get("end_s", 0)))
+        pb = to_up_problem(compiled, integer=bool(up_problem.get("integer", True)),
+                           metric=bool(up_problem.get("metric", True)))
+        env = pb.environment
+        env.credits_stream = None
+        if engine == "kairos":
+            import up_kairos
+
+            up_kairos.register(env)
+    else:
+        pb = PDDLReader(env).parse_problem(str(domain), str(problem))
     left = max(0.5, seconds - 0.3)
     with OneshotPlanner(name=up_name, params=options or None) as planner:
         planner.skip_checks = True  # engines under-declare TILs (UP issue #670); we validate
@@ -100,7 +122,8 @@ def run_job(workdir: Path) -> dict:
         from sacoplan.planners.cmdline import run_command_planner
 
         return run_command_planner(spec, domain, problem, seconds)
-    return run_up(engine, spec.up_name or engine, domain, problem, seconds, job["options"])
+    return run_up(engine, spec.up_name or engine, domain, problem, seconds, job["options"],
+                  job.get("up_problem"))
 
 
 _T0 = time.monotonic()

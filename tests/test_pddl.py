@@ -179,3 +179,69 @@ def test_window_problems_are_small_and_relative():
         assert w.offset_s == inst.configurations[w.window - 1].start_s
         assert f"offset_s {w.offset_s}" in w.problem_text
         assert w.stats["ground_actions"] < horizon.stats["ground_actions"]
+
+
+def test_to_up_problem_has_integer_fluents_and_optional_metric():
+    from sacoplan.pddl.up import to_up_problem
+
+    inst, model, horizon = compiled("easy-1")
+    window = compile_windows(inst, DEFAULT, 4, model=model)[0]
+    up = to_up_problem(window)
+    numeric = [f for f in up.fluents if not f.type.is_bool_type()]
+    assert numeric and all(f.type.is_int_type() for f in numeric)
+    assert up.quality_metrics
+    kind = up.kind
+    assert not kind.has_real_type_durations() and not kind.has_real_fluents()
+    bare = to_up_problem(window, metric=False)
+    assert not bare.quality_metrics
+    # windows offer no autotrack groundings: the action is pruned (engines ground less)
+    names = {a.name for a in bare.actions}
+    assert "autotrack" not in names and "sc-untrack" in names
+
+
+def test_rebuilt_carried_autotrack_ignores_the_engines_epsilon_start():
+    inst, model, horizon = compiled("easy-1")
+    window = next(w for w in compile_windows(inst, DEFAULT, 4, model=model) if w.carried)
+    j, (t0, frm) = next(iter(window.carried.items()))
+    for eps in (0, 0.0005, 0.1):
+        (a,) = to_plan_actions(window, [(eps, "sc-untrack", (j, "a010"), 600.0)])
+        assert (a.start, a.name, a.duration) == (t0, "autotrack", window.offset_s + 600 - t0)
+
+
+_ARIES = """
+import sys, warnings
+warnings.filterwarnings("ignore")
+from pathlib import Path
+from unified_planning.shortcuts import OneshotPlanner, get_environment
+get_environment().credits_stream = None
+from sacoplan.model.instance import load_instance
+from sacoplan.pddl.compile import build_model, compile_windows, to_plan_actions
+from sacoplan.pddl.up import to_up_problem
+from sacoplan.model.joints import BGA_RATE, is_sarj
+from sacoplan.rules.timing import autotrack_end_angle
+from sacoplan.plan.actions import angle_name
+inst = load_instance(Path(sys.argv[1]))
+window = compile_windows(inst, model=build_model(inst))[0]
+with OneshotPlanner(name="aries") as planner:
+    planner.skip_checks = True
+    result = planner.solve(to_up_problem(window, metric=False), timeout=40)
+assert result.plan is not None, result.status
+actions = to_plan_actions(window, result.plan)
+assert actions and not any(a.name.startswith("sc-") for a in actions)
+for a in actions:
+    if a.name == "autotrack":
+        rate = inst.timeline.sarj_rate if is_sarj(a.joint) else BGA_RATE
+        assert a.args[2] == angle_name(autotrack_end_angle(a.from_angle, a.duration, rate)), a
+print("OK", len(actions))
+"""
+
+
+def test_aries_solves_an_easy_1_window_and_the_plan_converts():
+    import subprocess
+    import sys
+
+    pytest.importorskip("up_aries")
+    proc = subprocess.run(["timeout", "60", sys.executable, "-c", _ARIES,
+                           str(ROOT / "instances" / "easy-1")],
+                          capture_output=True, text=True, timeout=70)
+    assert proc.returncode == 0 and "OK" in proc.stdout, (proc.stdout, proc.stderr[-2000:])

@@ -772,9 +772,13 @@ def to_plan_actions(problem: CompiledProblem, up_plan_or_actions: object) -> lis
         s = math.ceil(start + problem.offset_s)
         d = math.ceil(dur)
         if name == "sc-untrack":
+            # it starts in [0, 1) (the carry TIL) and lasts exactly until the intended stop;
+            # an engine's epsilon start (LPG 0.0005, Aries 0.1) must not lengthen the rebuilt
+            # autotrack by a second (its TO would no longer match)
             j, to = args
             t0, frm = problem.carried[j]
-            out.append(Action(t0, "autotrack", (j, angle_name(frm), to), s + d - t0))
+            end = problem.offset_s + math.floor(start) + round(dur)
+            out.append(Action(t0, "autotrack", (j, angle_name(frm), to), end - t0))
             continue
         if name.startswith(BOOKKEEPING_PREFIX):
             continue

@@ -12,6 +12,7 @@ eagerly see less.
 
 from __future__ import annotations
 
+import os
 from fractions import Fraction
 from typing import TYPE_CHECKING
 
@@ -20,7 +21,16 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from sacoplan.pddl.compile import CompiledProblem
 
-__all__ = ["to_up_problem"]
+__all__ = ["to_up_problem", "engine_env"]
+
+
+def engine_env(problem: CompiledProblem) -> dict[str, str]:
+    """Environment an engine process needs for ``problem``. Aries bounds plan time by its
+    own planning horizon (ARIES_PLANNING_HORIZON): measured here, windows spanning more than
+    about 10 000 s (easy-1 window 2: 18 000 s) were never solved while shorter ones took a few
+    seconds, and with the bound raised they solve. ``to_up_problem`` sets it (unless already
+    set) in its own process, so an Aries started from there inherits it."""
+    return {"ARIES_PLANNING_HORIZON": str(max(100_000, 10 * (int(problem.end_s) + 10)))}
 
 
 def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: bool = True
@@ -34,6 +44,8 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     from unified_planning.model.walkers.identitydag import IdentityDagWalker
 
     src = PDDLReader().parse_problem_string(problem.domain_text, problem.problem_text)
+    for k, v in engine_env(problem).items():
+        os.environ.setdefault(k, v)  # read by the Aries server UP starts from this process
     env = src.environment
     tm, em = env.type_manager, env.expression_manager
 

@@ -21,6 +21,7 @@
     (turn-allowed)
     (may-turn ?j - joint)
     (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
+    (turns ?j - joint)
     (lk-new ?j - joint) (lk-lone ?j - joint) (lk-old ?j - joint) (lk-unowed ?j - joint)
     (can-turn-pos ?j - joint ?from - angle ?to - angle)
     (can-turn-neg ?j - joint ?from - angle ?to - angle)
@@ -382,32 +383,34 @@
                  (at start (increase (total-cost) (park-cost)))))
 
   ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost.
+  ;; (turns ?j): the problem offers ?j a turn (no direction bookkeeping for the others).
   (:durative-action sc-first-pos
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (at start (dir-free ?j))
+    :condition (and (at start (turns ?j)) (at start (dir-free ?j)))
     :effect (and (at start (not (dir-free ?j))) (at start (dir-pos ?j))))
 
   ;; Bookkeeping: a change of turning direction (preference 3).
   (:durative-action sc-reverse-pos
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (at start (dir-neg ?j))
+    :condition (and (at start (turns ?j)) (at start (dir-neg ?j)))
     :effect (and (at start (not (dir-neg ?j))) (at start (dir-pos ?j))
                  (at start (increase (total-cost) (reverse-cost)))))
 
   ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost.
+  ;; (turns ?j): the problem offers ?j a turn (no direction bookkeeping for the others).
   (:durative-action sc-first-neg
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (at start (dir-free ?j))
+    :condition (and (at start (turns ?j)) (at start (dir-free ?j)))
     :effect (and (at start (not (dir-free ?j))) (at start (dir-neg ?j))))
 
   ;; Bookkeeping: a change of turning direction (preference 3).
   (:durative-action sc-reverse-neg
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (at start (dir-pos ?j))
+    :condition (and (at start (turns ?j)) (at start (dir-pos ?j)))
     :effect (and (at start (not (dir-pos ?j))) (at start (dir-neg ?j))
                  (at start (increase (total-cost) (reverse-cost)))))
 

@@ -414,6 +414,8 @@ class _Writer:
 
 def _write_options(w: _Writer, opts: _Options, sc: Scalarisation) -> None:
     td = sc.coefficients["turn-distance"]
+    for j in sorted({j for _, j, _, _ in opts.turn}):
+        w.fact(f"turns {j}")
     for (sign, j, a, b), d in sorted(opts.turn.items()):
         fa, fb = w.angle(a), w.angle(b)
         deg = distance(a, b, sign == "pos")
@@ -452,7 +454,8 @@ def _write_costs(w: _Writer, sc: Scalarisation) -> None:
 
 
 def _write_config(w: _Writer, model: _Model, ci: int, t_rel: int, sc: Scalarisation,
-                  goals: bool = True) -> None:
+                  goals: bool = True, cands: dict[str, list[Candidate]] | None = None
+                  ) -> None:
     cname = f"c{ci:03d}"
     w.objects["config"].add(cname)
     if t_rel == 0:
@@ -463,7 +466,7 @@ def _write_config(w: _Writer, model: _Model, ci: int, t_rel: int, sc: Scalarisat
         w.til(t_rel, f"(not (cfg-open {cname}))")
     for side in SIDES:
         w.fact(f"unchosen-{side} {cname}")
-        for cand in model.cands[(side, ci)]:
+        for cand in (cands[side] if cands is not None else model.cands[(side, ci)]):
             w.objects["cand"].add(cand.name)
             w.fact(f"cand-{side} {cand.name} {cname}")
             w.fact(f"cand-in {cand.name} {cname}")
@@ -497,12 +500,17 @@ def _no_turn(w: _Writer, spans: list[tuple[int, int]], lo: int, hi: int) -> None
         w.fact("turn-allowed")
 
 
-def _stats(w: _Writer, opts: _Options, model: _Model, configs: Sequence[int]) -> dict:
-    n_cands = sum(len(model.cands[(s, ci)]) for ci in configs for s in SIDES)
+def _stats(w: _Writer, opts: _Options, model: _Model, configs: Sequence[int],
+           kept: dict[str, list[Candidate]] | None = None) -> dict:
+    def cands(s: str, ci: int) -> list[Candidate]:
+        return kept[s] if kept is not None else model.cands[(s, ci)]
+
+    n_cands = sum(len(cands(s, ci)) for ci in configs for s in SIDES)
+    movers = len({j for _, j, _, _ in opts.turn})
     ground = (len(opts.turn) + len(opts.autotrack) + 2 * len(opts.lock) + len(opts.track)
               + len(opts.untrack) + len(w.objects["event"]) + n_cands
-              + sum(1 for ci in configs for s in SIDES for c in model.cands[(s, ci)]
-                    for _ in c.targets) + 4 * len(JOINTS) + 2)
+              + sum(1 for ci in configs for s in SIDES for c in cands(s, ci)
+                    for _ in c.targets) + 4 * movers + 2 + len(w.objects["span"]))
     return {"angles": len(w.objects["angle"]), "configurations": len(configs),
             "candidates": n_cands, "turns": len(opts.turn), "autotracks": len(opts.autotrack),
             "lock_angles": len(opts.lock), "untracks": len(opts.untrack),
@@ -722,7 +730,8 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
     for s in ("sarj-port", "sarj-stbd"):
         w.fact(f"may-turn {s}")
     _no_turn(w, model.no_turn, lo, dl)
-    _write_config(w, model, ci, span, sc)
+    kept = _prune_window(model, ci, start, opts)
+    _write_config(w, model, ci, span, sc, cands=kept)
     if ci == len(model.cfgs) - 1:
         w.goals += [f"(lk-unowed {j})" for j in JOINTS]
     _write_options(w, opts, sc)
@@ -730,13 +739,63 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
     cfg = model.cfgs[ci]
     text = w.text(name, _header(inst, f"window {ci}: into configuration {ci} ({cfg.event.id} "
                                 f"{cfg.event.name}), {span} s", lo, sc))
-    stats = _stats(w, opts, model, [ci])
+    stats = _stats(w, opts, model, [ci], kept)
     stats["seconds"] = round(time.perf_counter() - t_start, 3)
+    stats["candidates_pruned"] = sum(len(model.cands[(s, ci)]) - len(kept[s]) for s in SIDES)
     return CompiledProblem(name=name, domain_text=domain_text(), problem_text=text,
                            offset_s=lo, window=ci, configuration=ci, end_s=span, carried=carried,
                            scalarisation=sc, stats=stats,
-                           candidates={(s, ci): model.cands[(s, ci)] for s in SIDES},
+                           candidates={(s, ci): kept[s] for s in SIDES},
                            config_starts={ci: span}, initial_runs=runs, initial_dirs=dirs)
+
+
+def _prune_window(model: _Model, ci: int, start: dict[str, JointStart], opts: _Options
+                  ) -> dict[str, list[Candidate]]:
+    """What window ``ci`` needs: the candidates every joint of which can reach its state from
+    ``start`` with the window's options, then only the turns, stops and lock angles that
+    lead to a state of a kept candidate. Nothing a plan of the window could use is lost (a
+    dropped candidate has a joint no offered action brings into its state in time), and the
+    embedded plans' candidates always stay (their actions are options)."""
+    turns_to: dict[tuple[str, int], set[int]] = {}
+    for _, j, a, b in opts.turn:
+        turns_to.setdefault((j, a), set()).add(b)
+    stops: dict[str, set[int]] = {}
+    for j, a in opts.untrack:
+        stops.setdefault(j, set()).add(a)
+
+    def reachable(j: str, tgt: Target) -> bool:
+        st = start[j]
+        m, b = tgt
+        if st.mode == A:
+            if m == A:
+                return True
+            froms = stops.get(j, set())
+        else:
+            if m == A:
+                return (j, st.angle) in opts.track
+            froms = {st.angle}
+        if m == K and (j, b) not in opts.lock:
+            return False
+        return any(b == a or b in turns_to.get((j, a), ()) for a in froms)
+
+    kept: dict[str, list[Candidate]] = {}
+    for side in SIDES:
+        kept[side] = [c for c in model.cands[(side, ci)]
+                      if all(reachable(j, t) for j, t in zip(SIDE_JOINTS[side], c.targets,
+                                                              strict=True))]
+    want: dict[str, set[int]] = {}
+    for side in SIDES:
+        for c in kept[side]:
+            for j, (m, b) in zip(SIDE_JOINTS[side], c.targets, strict=True):
+                if m != A:
+                    want.setdefault(j, set()).add(b)  # type: ignore[arg-type]
+    opts.turn = {k: d for k, d in opts.turn.items() if k[3] in want.get(k[1], ())}
+    via = {(j, a) for _, j, a, _ in opts.turn}
+    opts.untrack = {k: d for k, d in opts.untrack.items()
+                    if k[1] in want.get(k[0], ()) or k in via}
+    opts.lock = {(j, a) for j, a in opts.lock
+                 if a in want.get(j, ()) or (start[j].mode == K and a == start[j].angle)}
+    return kept
 
 
 def compile_windows(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,

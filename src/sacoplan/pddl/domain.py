@@ -166,17 +166,18 @@ def _direction() -> str:
     for sign, other in (("pos", "neg"), ("neg", "pos")):
         out.append(f"""
   ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost.
+  ;; (turns ?j): the problem offers ?j a turn (no direction bookkeeping for the others).
   (:durative-action sc-first-{sign}
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (at start (dir-free ?j))
+    :condition (and (at start (turns ?j)) (at start (dir-free ?j)))
     :effect (and (at start (not (dir-free ?j))) (at start (dir-{sign} ?j))))
 
   ;; Bookkeeping: a change of turning direction (preference 3).
   (:durative-action sc-reverse-{sign}
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (at start (dir-{other} ?j))
+    :condition (and (at start (turns ?j)) (at start (dir-{other} ?j)))
     :effect (and (at start (not (dir-{other} ?j))) (at start (dir-{sign} ?j))
                  (at start (increase (total-cost) (reverse-cost)))))
 """)
@@ -211,6 +212,7 @@ def _build() -> str:
     (turn-allowed)
     (may-turn ?j - joint)
     (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
+    (turns ?j - joint)
     (lk-new ?j - joint) (lk-lone ?j - joint) (lk-old ?j - joint) (lk-unowed ?j - joint)
     (can-turn-pos ?j - joint ?from - angle ?to - angle)
     (can-turn-neg ?j - joint ?from - angle ?to - angle)

@@ -35,11 +35,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="seconds per engine run (per window with --windows); the engine is "
                    "killed at S (default: 60)")
     p.add_argument("--windows", action="store_true",
-                   help="external planners: one PDDL problem per transition window, stitched "
-                   "into one horizon plan (default: the whole horizon as one problem)")
+                   help="external planners: one PDDL problem per transition window, solved "
+                   "in order, each from the state the engine's previous windows leave, and "
+                   "stitched into one horizon plan (default: the whole horizon as one "
+                   "problem)")
     p.add_argument("--fallback", action="store_true",
                    help="with --windows: use the built-in plan's actions for a window the "
-                   "engine cannot solve (said in the output) instead of failing")
+                   "engine cannot solve (said in the output) instead of failing; possible "
+                   "where the engine's earlier windows leave the built-in plan's state")
     p.add_argument("--engines", metavar="A,B,...",
                    help="portfolio: the engines to run (default: every installed one)")
     p.add_argument("-o", "--output", required=True, help="output folder")

@@ -91,9 +91,10 @@ ENGINES: dict[str, EngineSpec] = {
                    up_problem={"integer": True, "metric": False}),
         EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
                    module="up_lpg"),
+        # Kairos re-writes the UP problem as PDDL for its own parser, which rejects the
+        # rebuilt one (domain.pddl:244: error in durative action); the plain reading parses
         EngineSpec("kairos", "up", "Kairos (up-kairos / kairos-planner): temporal and numeric "
-                   "planner, anytime with a metric", module="up_kairos", up_name="kairos",
-                   up_problem={"integer": False, "metric": True}),
+                   "planner, anytime with a metric", module="up_kairos", up_name="kairos"),
         EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
                    executables=("optic-clp", "optic")),
         EngineSpec("popf", "command", "POPF (popf on PATH), through UP's PDDLPlanner",

@@ -189,6 +189,9 @@ def stitch(inst: Instance, outcomes: list[WindowOutcome],
 # engines whose search is randomised: a window plan that misses the window's end is tried again
 # with another seed (LPG ignores timed-initial-literal deadlines now and then)
 RETRIES = {"lpg": 5}
+# and a window such an engine cannot plan from the state its previous window left sends the
+# chain back to re-plan that window, at most this many times per run
+MAX_BACKTRACKS = 6
 
 
 def outside_window(actions: list[Action], lo: int, hi: int) -> str:
@@ -258,18 +261,23 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
              "state")
     done: list[Action] = []  # materialised actions of the windows so far
     open_tracks: OpenTracks = {}
-    outcomes: list[WindowOutcome] = []
+    by_window: dict[int, WindowOutcome] = {}
     fallbacks: list[int] = []
-    for ci in range(1, C):
+    before: dict[int, tuple[list[Action], OpenTracks]] = {}  # chain state entering window
+    rounds: dict[int, int] = {}  # how often a window was re-planned (another seed range)
+    backtracks = 0
+    tries = RETRIES.get(engine, 1)
+    ci = 1
+    while ci < C:
+        before[ci] = (list(done), dict(open_tracks))
         start = chained_start(inst, model, done, open_tracks, ci - 1)
         problem = compile_window(inst, ci, start, prefs, k, model=model)
         lo = int(problem.offset_s)
         hi = inst.configurations[ci].start_s
-        tries = RETRIES.get(engine, 1)
         for attempt in range(tries):
             opts = dict(options or {})
             if tries > 1:
-                opts.setdefault("seed", attempt + 1)
+                opts.setdefault("seed", 1 + attempt + tries * rounds.get(ci, 0))
             out = solve_problem(engine, problem, timeout, progress, opts or None)
             if out.solved:
                 late = outside_window(out.actions, lo, hi)
@@ -279,11 +287,26 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
                              + ("; trying another seed" if attempt + 1 < tries else ""))
             if out.solved or out.result is None or out.result.status != SOLVED:
                 break
-        outcomes.append(out)
+        by_window[ci] = out
+        outcomes = [by_window[i] for i in sorted(by_window)]
         if out.solved:
             assert out.result is not None
             done += out.actions
             open_tracks = open_after(problem, out.result.plan_lines)
+            ci += 1
+            continue
+        if tries > 1 and ci > 1 and backtracks < MAX_BACKTRACKS:
+            # a randomised engine's earlier choice may be a dead end (medium-1 window 4
+            # from LPG's state): plan the previous window again with other seeds
+            backtracks += 1
+            ci -= 1
+            rounds[ci] = rounds.get(ci, 0) + 1
+            done, open_tracks = before[ci]
+            for i in [i for i in by_window if i > ci]:
+                del by_window[i]
+            progress(f"window {ci + 1}: {engine} has no plan from the state window {ci} "
+                     f"left; planning window {ci} again with other seeds "
+                     f"(backtrack {backtracks} of {MAX_BACKTRACKS})")
             continue
         ref = (chained_start(inst, model, builtin_actions, {}, ci - 1)
                if builtin_actions is not None else None)
@@ -294,6 +317,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
             done += acts
             fallbacks.append(ci)
             progress(f"{_where(problem)}: using the built-in plan's actions (--fallback)")
+            ci += 1
             continue
         why = ""
         if fallback and ref is None:

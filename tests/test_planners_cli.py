@@ -51,3 +51,23 @@ def test_lpg_windows_are_chained_and_the_plan_is_valid(tmp_path, capsys):
     assert code == 0, err
     assert "solved in order, each from the engine's own state" in err
     assert main(["validate", str(INSTANCES / "easy-1"), str(out / "plan.pddl")]) == 0
+
+
+@pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
+def test_aries_solves_a_compiled_window_through_the_integer_problem():
+    """Aries reads ``to_up_problem(integer=True, metric=False)`` (the plain reading has real
+    fluents and fluent action costs, both rejected); window 1 of easy-1 is solved and its
+    plan converts to actions inside the window."""
+    from sacoplan.model.instance import load_instance
+    from sacoplan.pddl.compile import build_model, compile_window
+    from sacoplan.planners.chain import chained_start
+    from sacoplan.planners.engines import ENGINES
+    from sacoplan.planners.run import outside_window, solve_problem
+
+    assert ENGINES["aries"].up_problem == {"integer": True, "metric": False}
+    inst = load_instance(INSTANCES / "easy-1")
+    model = build_model(inst)
+    problem = compile_window(inst, 1, chained_start(inst, model, [], {}, 0), model=model)
+    out = solve_problem("aries", problem, timeout=40)
+    assert out.solved, out.error
+    assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""

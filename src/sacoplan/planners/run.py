@@ -121,10 +121,18 @@ def convert(problem, lines: list[str]) -> list[Action]:
     except ImportError:
         to_plan_actions = None
     if to_plan_actions is not None and hasattr(problem, "domain_text"):
-        return list(to_plan_actions(problem, [(snap_seconds(r.start), r.name, r.args,
-                                               snap_seconds(r.duration))
+        return list(to_plan_actions(problem, [(untrack_start(r.name, snap_seconds(r.start)),
+                                               r.name, r.args, snap_seconds(r.duration))
                                               for r in read_lines(lines)]))
     return lines_to_actions(lines, int(getattr(problem, "offset_s", 0)))
+
+
+def untrack_start(name: str, start: int) -> int:
+    """``sc-untrack`` belongs at the window start: it needs ``carry``, which a TIL deletes at
+    1 s, and its duration is the carried autotrack's stop time from the window start. Aries
+    starts it at the TIL's own instant (1 s) — medium-2 window 1: the rebuilt autotrack ended
+    1 s after the window — so a start at 1 s is read as 0."""
+    return 0 if name == "sc-untrack" and start <= 1 else start
 
 
 def open_after(problem, lines: list[str]) -> OpenTracks:

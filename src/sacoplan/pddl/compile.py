@@ -26,7 +26,7 @@ from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.domain import BOOKKEEPING_PREFIX, JOINT_CONSTANTS, SIDE_JOINTS, domain_text
-from sacoplan.pddl.plans import Target, histories, lock_runs
+from sacoplan.pddl.plans import JointStart, Target, histories, joint_starts_at, lock_runs
 from sacoplan.pddl.weights import Scalarisation, scalarise
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules.colours import MODE_CODE, A, K, required_fixed_modes
@@ -453,17 +453,23 @@ def _write_costs(w: _Writer, sc: Scalarisation) -> None:
     w.value("lock-cycle-cost", c["lock-cycles"])
 
 
+def _open_at(w: _Writer, fact: str, t: int) -> None:
+    """``fact`` holds only around instant ``t`` (a one-second TIL window; at 0 it starts
+    true), so the action needing it happens exactly then."""
+    if t == 0:
+        w.fact(fact)
+        w.til(1, f"(not ({fact}))")
+    else:
+        w.til(t - 1, f"({fact})")
+        w.til(t, f"(not ({fact}))")
+
+
 def _write_config(w: _Writer, model: _Model, ci: int, t_rel: int, sc: Scalarisation,
                   goals: bool = True, cands: dict[str, list[Candidate]] | None = None
                   ) -> None:
     cname = f"c{ci:03d}"
     w.objects["config"].add(cname)
-    if t_rel == 0:
-        w.fact(f"cfg-open {cname}")
-        w.til(1, f"(not (cfg-open {cname}))")
-    else:
-        w.til(t_rel - 1, f"(cfg-open {cname})")
-        w.til(t_rel, f"(not (cfg-open {cname}))")
+    _open_at(w, f"cfg-open {cname}", t_rel)
     for side in SIDES:
         w.fact(f"unchosen-{side} {cname}")
         for cand in (cands[side] if cands is not None else model.cands[(side, ci)]):
@@ -594,12 +600,7 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
         w.objects["event"].add(e)
         w.fact(f"unsegmented {e}")
         w.value(f"segment-seconds {e}", d)
-        if s == 0:
-            w.fact(f"seg-open {e}")
-            w.til(1, f"(not (seg-open {e}))")
-        else:
-            w.til(s - 1, f"(seg-open {e})")
-            w.til(s, f"(not (seg-open {e}))")
+        _open_at(w, f"seg-open {e}", s)
         w.goals.append(f"(segmented {e})")
     for ci in configs:
         _write_config(w, model, ci, bounds[ci], sc)
@@ -622,18 +623,6 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
 # ---------------------------------------------------------------------------------- windows
 
 
-@dataclass(frozen=True)
-class JointStart:
-    """A joint's state at a window start: mode A/P/K, angle (FROM for autotrack), and for an
-    autotrack its start (absolute plan seconds); last direction (+1/-1/0); lock run."""
-
-    mode: int
-    angle: int
-    since: int = 0
-    direction: int = 0
-    run: str | None = None  # 'new' | 'lone' | 'old' for a locked joint
-
-
 def plan_window_starts(model: _Model, plan_index: int = 0) -> list[dict[str, JointStart]]:
     """Each configuration's start state of every joint in one embedded plan, after the
     configuration's hold (the lock run counts it)."""
@@ -641,19 +630,7 @@ def plan_window_starts(model: _Model, plan_index: int = 0) -> list[dict[str, Joi
     states = model.plan_states[plan_index]
     req = model.plan_runs[plan_index]
     runs = lock_runs(states, req, h, model.starts)
-    out = []
-    for ci, t in enumerate(model.starts):
-        row = {}
-        for j in JOINTS:
-            r = h[j].rest_at(t)
-            run = None
-            if r.mode == K:
-                before = runs[ci][j]
-                run = ("old" if req[ci].get(j) else "lone") if before == "new" else "old"
-            row[j] = JointStart(r.mode if r.mode is not None else -1, r.angle or 0, r.since,
-                                h[j].direction_before(t + 1), run)
-        out.append(row)
-    return out
+    return [joint_starts_at(h, runs, req, ci, t) for ci, t in enumerate(model.starts)]
 
 
 def compile_window(inst: Instance, index: int, start: dict[str, JointStart],

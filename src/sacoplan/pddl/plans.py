@@ -121,3 +121,31 @@ def lock_runs(states: list[dict[str, Target | None]], required: list[dict[str, b
                 run[j] = "old"
         out.append(row)
     return out
+
+
+@dataclass(frozen=True)
+class JointStart:
+    """A joint's state at a window start: mode A/P/K, angle (FROM for autotrack), and for an
+    autotrack its start (absolute plan seconds); last direction (+1/-1/0); lock run."""
+
+    mode: int
+    angle: int
+    since: int = 0
+    direction: int = 0
+    run: str | None = None  # 'new' | 'lone' | 'old' for a locked joint
+
+
+def joint_starts_at(hist: dict, runs: list[dict[str, str]], req: list[dict[str, bool]],
+                    ci: int, t: int) -> dict[str, JointStart]:
+    """Every joint's start state at configuration ``ci`` (time ``t``) from its history; the
+    one place that reads the lock-run state, for embedded plans and engine plans alike."""
+    out = {}
+    for j in JOINTS:
+        r = hist[j].rest_at(t)
+        run = None
+        if r.mode == K:
+            before = runs[ci][j]
+            run = ("old" if req[ci].get(j) else "lone") if before == "new" else "old"
+        out[j] = JointStart(r.mode if r.mode is not None else -1, r.angle or 0, r.since,
+                            hist[j].direction_before(t + 1), run)
+    return out

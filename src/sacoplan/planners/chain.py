@@ -60,9 +60,7 @@ def chained_start(inst: Instance, model: object, actions: list[Action],
     ``compile.plan_window_starts`` for a plan that is not embedded in the model; the lock-run
     state needs the configurations' required locks, which ``model.find`` knows for states that
     are candidates (others require none)."""
-    from sacoplan.pddl.compile import JointStart
-    from sacoplan.pddl.plans import histories, lock_runs
-    from sacoplan.rules.colours import K
+    from sacoplan.pddl.plans import histories, joint_starts_at, lock_runs
 
     acts = [a for a in with_open_tracks(inst, actions, open_tracks) if a.name != "segment"]
     hist = histories(acts, inst.initial_state)
@@ -81,14 +79,4 @@ def chained_start(inst: Instance, model: object, actions: list[Action],
                 row.update(cand.required)
         req.append(row)
     runs = lock_runs(states, req, hist, starts)
-    t = starts[ci]
-    out = {}
-    for j in JOINTS:
-        r = hist[j].rest_at(t)
-        run = None
-        if r.mode == K:
-            before = runs[ci][j]
-            run = ("old" if req[ci].get(j) else "lone") if before == "new" else "old"
-        out[j] = JointStart(r.mode if r.mode is not None else -1, r.angle or 0, r.since,
-                            hist[j].direction_before(t + 1), run)
-    return out
+    return joint_starts_at(hist, runs, req, ci, starts[ci])

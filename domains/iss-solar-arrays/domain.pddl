@@ -18,7 +18,7 @@
     (locked ?j - joint ?a - angle)
     (tracking ?j - joint)
     (idle-turn ?j - joint) (idle-track ?j - joint) (idle-lock ?j - joint)
-    (turn-allowed)
+    (turn-allowed) (track-allowed)
     (may-turn ?j - joint)
     (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
     (turns ?j - joint)
@@ -32,7 +32,7 @@
     (can-untrack ?j - joint ?to - angle)
     (carry ?j - joint)
     (seg-open ?e - event) (unsegmented ?e - event) (segmented ?e - event)
-    (cfg-open ?c - config)
+    (cfg-open ?c - config) (cfg-next ?c - config) (cfg-last ?c - config)
     (cand-port ?k - cand ?c - config) (cand-stbd ?k - cand ?c - config)
     (cand-in ?k - cand ?c - config)
     (unchosen-port ?c - config) (unchosen-stbd ?c - config)
@@ -70,6 +70,7 @@
                     (over all (idle-track ?j))
                     (over all (idle-lock ?j))
                     (over all (turn-allowed))
+                    (at end (turn-allowed))
                     (over all (may-turn ?j))
                     (at end (dir-pos ?j)))
     :effect (and (at start (not (idle-turn ?j)))
@@ -89,6 +90,7 @@
                     (over all (idle-track ?j))
                     (over all (idle-lock ?j))
                     (over all (turn-allowed))
+                    (at end (turn-allowed))
                     (over all (may-turn ?j))
                     (at end (dir-neg ?j)))
     :effect (and (at start (not (idle-turn ?j)))
@@ -100,11 +102,13 @@
   ;; (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM advanced by rate x d.
   ;; One grounding per (J, FROM, TO) option; d is the fluent (autotrack-seconds J FROM TO),
   ;; read when the action starts. Durations that differ by whole revolutions share a
-  ;; grounding: sc-autotrack-span switches the fluent between them.
+  ;; grounding: sc-autotrack-span switches the fluent between them. It starts only while
+  ;; (track-allowed) holds: at a configuration start, or in an Attitude Hold (AUTOTRACK-START).
   (:durative-action autotrack
     :parameters (?j - joint ?from - angle ?to - angle)
     :duration (= ?duration (autotrack-seconds ?j ?from ?to))
     :condition (and (at start (can-autotrack ?j ?from ?to))
+                    (at start (track-allowed))
                     (at start (idle-track ?j))
                     (over all (parked ?j ?from))
                     (over all (idle-turn ?j))
@@ -201,6 +205,7 @@
     :parameters (?c - config ?k - cand)
     :duration (= ?duration 1)
     :condition (and (at start (cfg-open ?c))
+                    (at start (cfg-next ?c))
                     (at start (cand-port ?k ?c))
                     (at start (unchosen-port ?c)))
     :effect (and (at start (not (unchosen-port ?c)))
@@ -211,6 +216,20 @@
                  (at start (not (may-turn bga-p2)))
                  (at start (not (may-turn bga-p3)))
                  (at start (not (may-turn bga-p4)))))
+
+  ;; Bookkeeping: the same for the configuration that ends a window problem; no transition
+  ;; follows in the problem. (With sc-choose-port there, LPG, which does not keep the
+  ;; deadline of a timed literal, let the BGA turns follow the choose and overrun the window.)
+  (:durative-action sc-choose-last-port
+    :parameters (?c - config ?k - cand)
+    :duration (= ?duration 1)
+    :condition (and (at start (cfg-open ?c))
+                    (at start (cfg-last ?c))
+                    (at start (cand-port ?k ?c))
+                    (at start (unchosen-port ?c)))
+    :effect (and (at start (not (unchosen-port ?c)))
+                 (at start (chosen ?k))
+                 (at start (increase (total-cost) (cand-cost ?k)))))
 
   ;; Bookkeeping: on the port side the SARJ turns of this transition are over; BGAs may turn.
   (:durative-action sc-bga-turns-port
@@ -230,6 +249,7 @@
     :parameters (?c - config ?k - cand)
     :duration (= ?duration 1)
     :condition (and (at start (cfg-open ?c))
+                    (at start (cfg-next ?c))
                     (at start (cand-stbd ?k ?c))
                     (at start (unchosen-stbd ?c)))
     :effect (and (at start (not (unchosen-stbd ?c)))
@@ -240,6 +260,20 @@
                  (at start (not (may-turn bga-s2)))
                  (at start (not (may-turn bga-s3)))
                  (at start (not (may-turn bga-s4)))))
+
+  ;; Bookkeeping: the same for the configuration that ends a window problem; no transition
+  ;; follows in the problem. (With sc-choose-stbd there, LPG, which does not keep the
+  ;; deadline of a timed literal, let the BGA turns follow the choose and overrun the window.)
+  (:durative-action sc-choose-last-stbd
+    :parameters (?c - config ?k - cand)
+    :duration (= ?duration 1)
+    :condition (and (at start (cfg-open ?c))
+                    (at start (cfg-last ?c))
+                    (at start (cand-stbd ?k ?c))
+                    (at start (unchosen-stbd ?c)))
+    :effect (and (at start (not (unchosen-stbd ?c)))
+                 (at start (chosen ?k))
+                 (at start (increase (total-cost) (cand-cost ?k)))))
 
   ;; Bookkeeping: on the stbd side the SARJ turns of this transition are over; BGAs may turn.
   (:durative-action sc-bga-turns-stbd
@@ -427,6 +461,7 @@
     :parameters (?j - joint ?from - angle)
     :duration (= ?duration 1)
     :condition (and (at start (can-track ?j ?from))
+                    (at start (track-allowed))
                     (at start (idle-track ?j))
                     (over all (parked ?j ?from))
                     (over all (idle-turn ?j))

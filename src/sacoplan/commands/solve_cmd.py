@@ -16,7 +16,8 @@ from sacoplan.model.instance import load_instance
 from sacoplan.progress import table_progress
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 
-PLANNERS = ("builtin", "aries", "lpg", "tamer", "kairos", "optic", "popf", "portfolio")
+PLANNERS = ("builtin", "aries", "aries-anytime", "lpg", "tamer", "kairos", "optic", "popf",
+            "portfolio")
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -26,6 +26,7 @@ from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.domain import BOOKKEEPING_PREFIX, JOINT_CONSTANTS, SIDE_JOINTS, domain_text
+from sacoplan.pddl.lookahead import DEFAULT_DEPTH, filter_goals
 from sacoplan.pddl.plans import JointStart, Target, histories, joint_starts_at, lock_runs
 from sacoplan.pddl.weights import Scalarisation, scalarise
 from sacoplan.plan.actions import Action, angle_name
@@ -45,7 +46,7 @@ TURNS_PER_TRANSITION = 2  # plan-level bound used for the metric weights (docs/p
 
 __all__ = ["CompiledProblem", "compile_horizon", "compile_windows", "compile_window",
            "domain_text", "to_plan_actions", "write_compiled", "Candidate", "build_model",
-           "JointStart", "plan_window_starts"]
+           "JointStart", "plan_window_starts", "track_start"]
 
 
 @dataclass(frozen=True)
@@ -465,10 +466,13 @@ def _open_at(w: _Writer, fact: str, t: int) -> None:
 
 
 def _write_config(w: _Writer, model: _Model, ci: int, t_rel: int, sc: Scalarisation,
-                  goals: bool = True, cands: dict[str, list[Candidate]] | None = None
-                  ) -> None:
+                  goals: bool = True, cands: dict[str, list[Candidate]] | None = None,
+                  last: bool = False) -> None:
+    """``last``: the configuration ends the problem (a window's), chosen by
+    ``sc-choose-last-*``, which starts no transition."""
     cname = f"c{ci:03d}"
     w.objects["config"].add(cname)
+    w.fact(f"cfg-{'last' if last else 'next'} {cname}")
     _open_at(w, f"cfg-open {cname}", t_rel)
     for side in SIDES:
         w.fact(f"unchosen-{side} {cname}")
@@ -490,20 +494,79 @@ def _write_config(w: _Writer, model: _Model, ci: int, t_rel: int, sc: Scalarisat
         w.goals += [f"(held {j} {cname})" for j in JOINTS]
 
 
-def _no_turn(w: _Writer, spans: list[tuple[int, int]], lo: int, hi: int) -> None:
-    """turn-allowed over [lo, hi] (plan times relative to lo), false during no-turn events."""
+ATTITUDE_HOLD = "Attitude Hold"
+
+
+def _track_allowed(w: _Writer, spans: list[tuple[int, int]]) -> None:
+    """(track-allowed) over ``spans`` (plan times, merged here): an autotrack starts only at
+    a configuration start or inside an Attitude Hold (rule AUTOTRACK-START). A span starting
+    at or before 0 is true initially."""
+    for s0, s1 in _merge(spans):
+        if s1 <= 0:
+            continue
+        if s0 <= 0:
+            w.fact("track-allowed")
+        else:
+            w.til(s0, "(track-allowed)")
+        w.til(s1, "(not (track-allowed))")
+
+
+def _horizon_track_spans(model: _Model) -> list[tuple[int, int]]:
+    """Every configuration start's one-second window (as ``_open_at``), and each Attitude
+    Hold configuration whole."""
+    out = [(0, 1)]
+    for c in model.cfgs:
+        t = c.start_s
+        out.append((t - 1, c.end_s if c.event.name.kind == ATTITUDE_HOLD else t))
+    return out
+
+
+def _window_track_spans(model: _Model, ci: int, span: int) -> list[tuple[int, int]]:
+    """In window ``ci`` (plan time 0 = configuration ci-1's start): the window's end, where
+    configuration ci starts, and all of it when configuration ci-1 is an Attitude Hold — but
+    not its start, which belongs to the previous window (a joint tracking from there would
+    autotrack through a configuration that planned it fixed)."""
+    if model.cfgs[ci - 1].event.name.kind == ATTITUDE_HOLD:
+        return [(1, span)]
+    return [(span - 1, span)]
+
+
+def track_start(problem: CompiledProblem, start: int) -> int:
+    """Where an ``sc-track`` the engine starts at plan time ``start`` (whole seconds) puts
+    the autotrack's start, on the horizon's clock: one started in the last second of a window
+    (its (track-allowed) TIL window, like cfg-open's) belongs to the configuration start at
+    the window's end."""
+    if problem.is_window and start >= problem.end_s - 1:
+        start = problem.end_s
+    return problem.offset_s + start
+
+
+def _no_turn(w: _Writer, spans: list[tuple[int, int]], lo: int, hi: int,
+             close: bool = False) -> None:
+    """turn-allowed over [lo, hi] (plan times relative to lo), false during no-turn events.
+    ``close`` (windows): false from hi on as well. The window's goal already needs every
+    turn over by hi, but LPG now and then starts a turn in the last second that runs on past
+    the window (medium-2 window 3); a turn needs turn-allowed over all, which LPG keeps."""
     allowed_at_0 = True
+    end = hi - lo
+    closed = False
     for s0, s1 in spans:
         a, b = s0 - lo, s1 - lo
-        if b <= 0 or a >= hi - lo + 1:
+        if b <= 0 or a >= end + 1:
             continue
         if a <= 0:
             allowed_at_0 = False
         else:
             w.til(a, "(not (turn-allowed))")
+            closed |= a == end
+        if close and b >= end:
+            closed = True
+            continue
         w.til(b, "(turn-allowed)")
     if allowed_at_0:
         w.fact("turn-allowed")
+    if close and not closed:
+        w.til(end, "(not (turn-allowed))")
 
 
 def _stats(w: _Writer, opts: _Options, model: _Model, configs: Sequence[int],
@@ -586,6 +649,7 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
     for s in ("sarj-port", "sarj-stbd"):
         w.fact(f"may-turn {s}")
     _no_turn(w, model.no_turn, 0, model.end)
+    _track_allowed(w, _horizon_track_spans(model))
     events = []
     bounds = [c.start_s for c in model.cfgs]
     ev_starts: dict[str, int] = {}
@@ -636,10 +700,13 @@ def plan_window_starts(model: _Model, plan_index: int = 0) -> list[dict[str, Joi
 def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
                    prefs: Preferences = DEFAULT, k: int = 4, *,
                    plans: Sequence[list[Action]] | None = None,
-                   model: _Model | None = None) -> CompiledProblem:
+                   model: _Model | None = None,
+                   lookahead: int = DEFAULT_DEPTH) -> CompiledProblem:
     """Window ``index`` (1 .. C-1): from the joint states ``start`` at the start of
     configuration index-1 to a candidate of configuration ``index`` at its start. Plan time 0
-    is configuration index-1's start (``offset_s``)."""
+    is configuration index-1's start (``offset_s``). The goal offers only the candidates from
+    which the next ``lookahead`` configurations can still be planned (``pddl.lookahead``;
+    0 offers every reachable one)."""
     model = model or _Model(inst, prefs, k, _default_plans(inst, prefs, plans))
     t_start = time.perf_counter()
     ci = index
@@ -706,9 +773,10 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
                 opts.untrack.setdefault((a.joint, a.to_angle), a.end - lo)
     for s in ("sarj-port", "sarj-stbd"):
         w.fact(f"may-turn {s}")
-    _no_turn(w, model.no_turn, lo, dl)
-    kept = _prune_window(model, ci, start, opts)
-    _write_config(w, model, ci, span, sc, cands=kept)
+    _no_turn(w, model.no_turn, lo, dl, close=True)
+    _track_allowed(w, _window_track_spans(model, ci, span))
+    kept, dropped = _prune_window(model, ci, start, opts, lookahead)
+    _write_config(w, model, ci, span, sc, cands=kept, last=True)
     if ci == len(model.cfgs) - 1:
         w.goals += [f"(lk-unowed {j})" for j in JOINTS]
     _write_options(w, opts, sc)
@@ -719,6 +787,7 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
     stats = _stats(w, opts, model, [ci], kept)
     stats["seconds"] = round(time.perf_counter() - t_start, 3)
     stats["candidates_pruned"] = sum(len(model.cands[(s, ci)]) - len(kept[s]) for s in SIDES)
+    stats["candidates_dead_ends"] = sum(dropped.values())
     return CompiledProblem(name=name, domain_text=domain_text(), problem_text=text,
                            offset_s=lo, window=ci, configuration=ci, end_s=span, carried=carried,
                            scalarisation=sc, stats=stats,
@@ -726,13 +795,15 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
                            config_starts={ci: span}, initial_runs=runs, initial_dirs=dirs)
 
 
-def _prune_window(model: _Model, ci: int, start: dict[str, JointStart], opts: _Options
-                  ) -> dict[str, list[Candidate]]:
+def _prune_window(model: _Model, ci: int, start: dict[str, JointStart], opts: _Options,
+                  lookahead: int = DEFAULT_DEPTH
+                  ) -> tuple[dict[str, list[Candidate]], dict[str, int]]:
     """What window ``ci`` needs: the candidates every joint of which can reach its state from
-    ``start`` with the window's options, then only the turns, stops and lock angles that
-    lead to a state of a kept candidate. Nothing a plan of the window could use is lost (a
-    dropped candidate has a joint no offered action brings into its state in time), and the
-    embedded plans' candidates always stay (their actions are options)."""
+    ``start`` with the window's options and from which the next ``lookahead`` configurations
+    can be planned (``lookahead.filter_goals``), then only the turns, stops and lock angles
+    that lead to a state of a kept candidate. Nothing a plan of the window could use is lost
+    by the first step (a dropped candidate has a joint no offered action brings into its
+    state in time). Returns the kept candidates and the dead ends dropped per side."""
     turns_to: dict[tuple[str, int], set[int]] = {}
     for _, j, a, b in opts.turn:
         turns_to.setdefault((j, a), set()).add(b)
@@ -760,6 +831,7 @@ def _prune_window(model: _Model, ci: int, start: dict[str, JointStart], opts: _O
         kept[side] = [c for c in model.cands[(side, ci)]
                       if all(reachable(j, t) for j, t in zip(SIDE_JOINTS[side], c.targets,
                                                               strict=True))]
+    kept, dropped = filter_goals(model, ci, start, kept, lookahead)
     want: dict[str, set[int]] = {}
     for side in SIDES:
         for c in kept[side]:
@@ -772,7 +844,7 @@ def _prune_window(model: _Model, ci: int, start: dict[str, JointStart], opts: _O
                     if k[1] in want.get(k[0], ()) or k in via}
     opts.lock = {(j, a) for j, a in opts.lock
                  if a in want.get(j, ()) or (start[j].mode == K and a == start[j].angle)}
-    return kept
+    return kept, dropped
 
 
 def compile_windows(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,

@@ -34,6 +34,7 @@ def _turn(name: str, sign: str) -> str:
                     (over all (idle-track ?j))
                     (over all (idle-lock ?j))
                     (over all (turn-allowed))
+                    (at end (turn-allowed))
                     (over all (may-turn ?j))
                     (at end (dir-{sign[:3]} ?j)))
     :effect (and (at start (not (idle-turn ?j)))
@@ -97,6 +98,7 @@ def _choose(side: str) -> str:
     :parameters (?c - config ?k - cand)
     :duration (= ?duration 1)
     :condition (and (at start (cfg-open ?c))
+                    (at start (cfg-next ?c))
                     (at start (cand-{side} ?k ?c))
                     (at start (unchosen-{side} ?c)))
     :effect (and (at start (not (unchosen-{side} ?c)))
@@ -104,6 +106,20 @@ def _choose(side: str) -> str:
                  (at start (increase (total-cost) (cand-cost ?k)))
                  (at start (may-turn {sarj}))
 {bga_off}))
+
+  ;; Bookkeeping: the same for the configuration that ends a window problem; no transition
+  ;; follows in the problem. (With sc-choose-{side} there, LPG, which does not keep the
+  ;; deadline of a timed literal, let the BGA turns follow the choose and overrun the window.)
+  (:durative-action sc-choose-last-{side}
+    :parameters (?c - config ?k - cand)
+    :duration (= ?duration 1)
+    :condition (and (at start (cfg-open ?c))
+                    (at start (cfg-last ?c))
+                    (at start (cand-{side} ?k ?c))
+                    (at start (unchosen-{side} ?c)))
+    :effect (and (at start (not (unchosen-{side} ?c)))
+                 (at start (chosen ?k))
+                 (at start (increase (total-cost) (cand-cost ?k)))))
 
   ;; Bookkeeping: on the {side} side the SARJ turns of this transition are over; BGAs may turn.
   (:durative-action sc-bga-turns-{side}
@@ -209,7 +225,7 @@ def _build() -> str:
     (locked ?j - joint ?a - angle)
     (tracking ?j - joint)
     (idle-turn ?j - joint) (idle-track ?j - joint) (idle-lock ?j - joint)
-    (turn-allowed)
+    (turn-allowed) (track-allowed)
     (may-turn ?j - joint)
     (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
     (turns ?j - joint)
@@ -223,7 +239,7 @@ def _build() -> str:
     (can-untrack ?j - joint ?to - angle)
     (carry ?j - joint)
     (seg-open ?e - event) (unsegmented ?e - event) (segmented ?e - event)
-    (cfg-open ?c - config)
+    (cfg-open ?c - config) (cfg-next ?c - config) (cfg-last ?c - config)
     (cand-port ?k - cand ?c - config) (cand-stbd ?k - cand ?c - config)
     (cand-in ?k - cand ?c - config)
     (unchosen-port ?c - config) (unchosen-stbd ?c - config)
@@ -255,11 +271,13 @@ def _build() -> str:
   ;; (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM advanced by rate x d.
   ;; One grounding per (J, FROM, TO) option; d is the fluent (autotrack-seconds J FROM TO),
   ;; read when the action starts. Durations that differ by whole revolutions share a
-  ;; grounding: sc-autotrack-span switches the fluent between them.
+  ;; grounding: sc-autotrack-span switches the fluent between them. It starts only while
+  ;; (track-allowed) holds: at a configuration start, or in an Attitude Hold (AUTOTRACK-START).
   (:durative-action autotrack
     :parameters (?j - joint ?from - angle ?to - angle)
     :duration (= ?duration (autotrack-seconds ?j ?from ?to))
     :condition (and (at start (can-autotrack ?j ?from ?to))
+                    (at start (track-allowed))
                     (at start (idle-track ?j))
                     (over all (parked ?j ?from))
                     (over all (idle-turn ?j))
@@ -312,6 +330,7 @@ def _build() -> str:
     :parameters (?j - joint ?from - angle)
     :duration (= ?duration 1)
     :condition (and (at start (can-track ?j ?from))
+                    (at start (track-allowed))
                     (at start (idle-track ?j))
                     (over all (parked ?j ?from))
                     (over all (idle-turn ?j))

@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from sacoplan.pddl.compile import CompiledProblem
 
-__all__ = ["to_up_problem", "engine_env"]
+__all__ = ["to_up_problem", "engine_env", "ground_costs"]
 
 
 def engine_env(problem: CompiledProblem) -> dict[str, str]:
@@ -93,6 +93,11 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     fve = env.free_vars_extractor
     exprs = [x for a in actions for x in _action_exprs(a)]
     exprs += [e.fluent for es in src.timed_effects.values() for e in es] + list(src.goals)
+    if metric:  # the reader turned the total-cost increases into action costs
+        names = {a.name for a in actions}
+        exprs += [c for q in src.quality_metrics
+                  if isinstance(q, m.metrics.MinimizeActionCosts)
+                  for a, c in q.costs.items() if c is not None and a.name in names]
     used = {fx.fluent().name for x in exprs for fx in fve.get(x)}
     for f in src.fluents:
         if f.name not in used:
@@ -157,3 +162,33 @@ def _action_exprs(a: object) -> list:
         for e in effs:
             out += [e.fluent, e.value, e.condition]
     return out
+
+
+def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objects
+    """``pb`` grounded by UP's grounder, its action costs made constants: Aries takes only
+    constant action costs, and ours are static fluents of the grounding (turn costs per
+    joint and angles, candidate colour costs, the tier weights). The grounder leaves them as
+    fluent expressions, so each is evaluated on the initial state here. Returns the grounded
+    problem and the function mapping its action instances back to ``pb``'s."""
+    import unified_planning.model as m
+    from unified_planning.engines import CompilationKind
+    from unified_planning.shortcuts import Compiler
+
+    with Compiler(name="up_grounder", problem_kind=pb.kind) as grounder:
+        res = grounder.compile(pb, CompilationKind.GROUNDING)
+    gp = res.problem
+    env = gp.environment
+    init = {str(k): v for k, v in pb.initial_values.items()}
+    fve, simp = env.free_vars_extractor, env.simplifier
+    for q in list(gp.quality_metrics):
+        if not isinstance(q, m.metrics.MinimizeActionCosts):
+            continue
+        costs = {}
+        for a, c in q.costs.items():
+            if c is None:
+                continue
+            subs = {fx: init[str(fx)] for fx in fve.get(c)}
+            costs[a] = simp.simplify(c.substitute(subs))
+        gp.clear_quality_metrics()
+        gp.add_quality_metric(m.metrics.MinimizeActionCosts(costs, environment=env))
+    return gp, res.map_back_action_instance

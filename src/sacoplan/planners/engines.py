@@ -89,6 +89,14 @@ ENGINES: dict[str, EngineSpec] = {
         EngineSpec("aries", "up", "Aries (up-aries): constraint-based temporal planner",
                    module="up_aries", up_name="aries",
                    up_problem={"integer": True, "metric": False}),
+        # the same engine optimising the metric: the grounded problem has constant action
+        # costs (pddl.up.ground_costs), and its anytime mode improves on its first plan
+        # until the timeout, which it always uses
+        EngineSpec("aries-anytime", "up", "Aries optimising the metric (grounded, constant "
+                   "action costs; anytime: uses the whole timeout)", module="up_aries",
+                   up_name="aries",
+                   up_problem={"integer": True, "metric": True, "ground": True,
+                               "anytime": True}),
         EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
                    module="up_lpg"),
         # Kairos re-writes the UP problem as PDDL for its own parser, which rejects the
@@ -190,6 +198,11 @@ def _run_in_child(spec: EngineSpec, tmp: Path, domain_text: str, problem_text: s
     seconds = time.monotonic() - t0
     result_file = tmp / "result.json"
     if killed:
+        best = _read_result(result_file)  # an anytime engine's best plan so far
+        if best is not None and best.get("status") == SOLVED and best.get("plan_lines"):
+            return EngineResult(spec.name, SOLVED, list(best["plan_lines"]), seconds=seconds,
+                                pid=child.pid, message=f"anytime: best plan at the "
+                                f"{timeout:g} s timeout")
         return EngineResult(spec.name, TIMEOUT, seconds=seconds, pid=child.pid,
                             message=f"killed at the {timeout:g} s timeout")
     if not result_file.is_file():
@@ -200,6 +213,13 @@ def _run_in_child(spec: EngineSpec, tmp: Path, domain_text: str, problem_text: s
     data = json.loads(result_file.read_text(encoding="utf-8"))
     return EngineResult(spec.name, data["status"], list(data.get("plan_lines", [])),
                         seconds=seconds, message=data.get("message", ""), pid=child.pid)
+
+
+def _read_result(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
 
 
 def _tail(path: Path, n: int = 3) -> str:

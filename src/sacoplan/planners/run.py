@@ -146,7 +146,14 @@ def open_after(problem, lines: list[str]) -> OpenTracks:
         if r.name == "sc-untrack" and r.args:
             tracks.pop(r.args[0], None)
         elif r.name == "sc-track" and len(r.args) == 2:
-            tracks[r.args[0]] = (offset + snap_seconds(r.start), angle_value(r.args[1]))
+            start = snap_seconds(r.start)
+            if hasattr(problem, "domain_text"):
+                from sacoplan.pddl.compile import track_start
+
+                abs_start = track_start(problem, start)
+            else:
+                abs_start = offset + start
+            tracks[r.args[0]] = (abs_start, angle_value(r.args[1]))
     return tracks
 
 

@@ -60,7 +60,10 @@ def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: floa
            options: dict, up_problem: dict | None = None) -> dict:
     """One UP engine on the problem files. ``up_problem`` (``{"integer": .., "metric": ..}``)
     asks for ``sacoplan.pddl.up.to_up_problem``'s rebuilt problem instead of the plain
-    ``PDDLReader`` one."""
+    ``PDDLReader`` one; ``"ground": True`` grounds it with constant action costs
+    (``pddl.up.ground_costs``), ``"anytime": True`` keeps the engine's plans coming until the
+    time is up and returns the last (best) one."""
+    t_end = time.monotonic() + seconds
     from unified_planning.io import PDDLReader
     from unified_planning.shortcuts import OneshotPlanner, get_environment
 
@@ -90,17 +93,58 @@ def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: floa
             up_kairos.register(env)
     else:
         pb = PDDLReader(env).parse_problem(str(domain), str(problem))
-    left = max(0.5, seconds - 0.3)
-    with OneshotPlanner(name=up_name, params=options or None) as planner:
-        planner.skip_checks = True  # engines under-declare TILs (UP issue #670); we validate
-        res = planner.solve(pb, timeout=left)
+    back = None
+    if up_problem is not None and up_problem.get("ground"):
+        from sacoplan.pddl.up import ground_costs
+
+        pb, back = ground_costs(pb)
+    left = max(0.5, t_end - time.monotonic() - 0.3)  # reading and grounding took some
+    if up_problem is not None and up_problem.get("anytime"):
+        res = _anytime(up_name, pb, left, options, back, domain.parent)
+    else:
+        with OneshotPlanner(name=up_name, params=options or None) as planner:
+            planner.skip_checks = True  # engines under-declare TILs (UP #670); we validate
+            res = planner.solve(pb, timeout=left)
+    plan = res.plan
+    if plan is not None and back is not None:
+        plan = plan.replace_action_instances(back)
     status = _status_of(res.status)
-    lines = up_plan_lines(res.plan) if res.plan is not None else []
+    lines = up_plan_lines(plan) if plan is not None else []
     if lines:
         status = "solved"
     msgs = [m.message.strip() for m in (res.log_messages or []) if str(m.message).strip()]
     message = f"{res.status.name}" + (f": {msgs[-1][:300]}" if msgs and not lines else "")
     return {"status": status, "plan_lines": lines, "message": message}
+
+
+def _anytime(up_name: str, pb, left: float, options: dict, back, workdir: Path):  # noqa: ANN001,ANN202
+    """An anytime engine's plans until ``left`` seconds are over; each better plan is
+    written to ``result.json`` as it comes, so the plan found so far survives the hard kill
+    at the timeout (``engines._run_in_child`` reads it). Returns the last result."""
+    from unified_planning.shortcuts import AnytimePlanner
+
+    best = None
+    with AnytimePlanner(name=up_name, params=options or None) as planner:
+        planner.skip_checks = True
+        for res in planner.get_solutions(pb, timeout=left):
+            if res.plan is not None:
+                best = res
+                plan = res.plan.replace_action_instances(back) if back else res.plan
+                write_result(workdir, {"status": "solved", "plan_lines": up_plan_lines(plan),
+                                       "message": "anytime: best plan so far"})
+            elif best is None:
+                best = res
+    if best is None:
+        from unified_planning.engines import PlanGenerationResult, PlanGenerationResultStatus
+
+        best = PlanGenerationResult(PlanGenerationResultStatus.TIMEOUT, None, up_name)
+    return best
+
+
+def write_result(workdir: Path, result: dict) -> None:
+    tmp = workdir / "result.json.part"
+    tmp.write_text(json.dumps(result), encoding="utf-8")
+    os.replace(tmp, workdir / "result.json")
 
 
 def run_job(workdir: Path) -> dict:
@@ -157,9 +201,7 @@ def main(argv: list[str]) -> int:
                   if msg else type(exc).__name__}
         (workdir / "traceback.txt").write_text(traceback.format_exc(), encoding="utf-8")
     (workdir / "engine-output.txt").write_text(chatter.getvalue(), encoding="utf-8")
-    tmp = workdir / "result.json.part"
-    tmp.write_text(json.dumps(result), encoding="utf-8")
-    os.replace(tmp, workdir / "result.json")
+    write_result(workdir, result)
     # no engine binary outlives the worker
     from sacoplan.planners.proc import kill_tree
 

@@ -53,6 +53,40 @@ def test_lpg_windows_are_chained_and_the_plan_is_valid(tmp_path, capsys):
     assert main(["validate", str(INSTANCES / "easy-1"), str(out / "plan.pddl")]) == 0
 
 
+@pytest.mark.skipif("lpg" not in available_engines(), reason="up-lpg is not installed")
+@pytest.mark.parametrize("name", ["medium-1", "medium-2"])
+def test_lpg_chains_through_no_turn_events_on_medium(name, tmp_path, capsys):
+    """Before the look-ahead goals, LPG's chain stopped at medium-1 window 9 (its docking
+    state forced a turn during the Docking) and medium-2 window 8 or 14; before track-allowed
+    its stitched medium-1 plan broke AUTOTRACK-START; before sc-choose-last LPG's medium-2
+    BGA turns overran window 14. Now every window is solved and the stitched plan is valid
+    under our validator."""
+    out = tmp_path / "out"
+    code = main(["solve", str(INSTANCES / name), "--planner", "lpg", "--windows",
+                 "--timeout", "20", "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert main(["validate", str(INSTANCES / name), str(out / "plan.pddl")]) == 0
+
+
+@pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
+def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
+    """aries-anytime (grounded problem, constant action costs) runs until the timeout; the
+    worker writes each plan as it comes, so the hard kill leaves the best one, read back as
+    solved; it converts to actions inside the window."""
+    from sacoplan.model.instance import load_instance
+    from sacoplan.pddl.compile import build_model, compile_window
+    from sacoplan.planners.chain import chained_start
+    from sacoplan.planners.run import outside_window, solve_problem
+
+    inst = load_instance(INSTANCES / "easy-1")
+    model = build_model(inst)
+    problem = compile_window(inst, 1, chained_start(inst, model, [], {}, 0), model=model)
+    out = solve_problem("aries-anytime", problem, timeout=12)
+    assert out.solved, out.error
+    assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""
+
+
 @pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
 def test_aries_solves_a_compiled_window_through_the_integer_problem():
     """Aries reads ``to_up_problem(integer=True, metric=False)`` (the plain reading has real

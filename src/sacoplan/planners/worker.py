@@ -117,26 +117,46 @@ def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: floa
     return {"status": status, "plan_lines": lines, "message": message}
 
 
+QUIET_S = 5.0  # an anytime engine that has not improved its plan for this long is stopped
+
+
 def _anytime(up_name: str, pb, left: float, options: dict, back, workdir: Path):  # noqa: ANN001,ANN202
-    """An anytime engine's plans until ``left`` seconds are over; each better plan is
+    """An anytime engine's plans until ``left`` seconds are over, or until it has found no
+    better plan for ``QUIET_S`` seconds (Aries improves within a second or two of its first
+    plan, then searches on until the timeout without proving optimality). Each better plan is
     written to ``result.json`` as it comes, so the plan found so far survives the hard kill
     at the timeout (``engines._run_in_child`` reads it). Returns the last result."""
+    import threading
+
+    from unified_planning.engines import PlanGenerationResult, PlanGenerationResultStatus
     from unified_planning.shortcuts import AnytimePlanner
 
-    best = None
-    with AnytimePlanner(name=up_name, params=options or None) as planner:
-        planner.skip_checks = True
-        for res in planner.get_solutions(pb, timeout=left):
-            if res.plan is not None:
-                best = res
-                plan = res.plan.replace_action_instances(back) if back else res.plan
-                write_result(workdir, {"status": "solved", "plan_lines": up_plan_lines(plan),
-                                       "message": "anytime: best plan so far"})
-            elif best is None:
-                best = res
-    if best is None:
-        from unified_planning.engines import PlanGenerationResult, PlanGenerationResultStatus
+    state = {"best": None, "last": None, "at": time.monotonic()}
+    done = threading.Event()
 
+    def consume() -> None:
+        try:
+            with AnytimePlanner(name=up_name, params=options or None) as planner:
+                planner.skip_checks = True
+                for res in planner.get_solutions(pb, timeout=left):
+                    state["last"] = res
+                    if res.plan is not None:
+                        plan = res.plan.replace_action_instances(back) if back else res.plan
+                        write_result(workdir, {"status": "solved",
+                                               "plan_lines": up_plan_lines(plan),
+                                               "message": "anytime: best plan so far"})
+                        state["best"], state["at"] = res, time.monotonic()
+        finally:
+            done.set()
+
+    threading.Thread(target=consume, daemon=True).start()
+    t_end = time.monotonic() + left
+    while not done.wait(0.1):
+        now = time.monotonic()
+        if now > t_end or (state["best"] is not None and now - state["at"] > QUIET_S):
+            break
+    best = state["best"] or state["last"]
+    if best is None:
         best = PlanGenerationResult(PlanGenerationResultStatus.TIMEOUT, None, up_name)
     return best
 
@@ -210,4 +230,7 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    code = main(sys.argv)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)  # an anytime engine's thread may still be inside its gRPC call

@@ -199,6 +199,45 @@ def test_to_up_problem_has_integer_fluents_and_optional_metric():
     assert "autotrack" not in names and "sc-untrack" in names
 
 
+def test_ground_costs_are_the_problem_files_costs():
+    """``ground_costs`` (for Aries' metric): one ground turn per ``can-turn`` fact of the
+    problem text, each costing that text's ``turn-*-cost`` value; a choose costs its
+    candidate's ``cand-cost``; a hold its mode coefficient; every ground action maps back to
+    the lifted action with its arguments. Checked against the text read by regex, not by UP."""
+    import re
+
+    from sacoplan.pddl.up import ground_costs, to_up_problem
+
+    inst, model, _ = compiled("easy-2")
+    window = compile_windows(inst, DEFAULT, 4, model=model)[1]
+    text = window.problem_text
+    values = {" ".join(m.group(1).split()): int(m.group(2))
+              for m in re.finditer(r"\(= \(([^()]+)\) (-?\d+)\)", text)}
+    gp, back = ground_costs(to_up_problem(window, integer=True, metric=True))
+    costs = gp.quality_metrics[0].costs
+    seen_turns = set()
+    for a in gp.actions:
+        ai = back(_instance(a))
+        name, args = ai.action.name, [str(p) for p in ai.actual_parameters]
+        cost = costs[a].constant_value() if a in costs else 0
+        if name in ("turn-pos", "turn-neg"):
+            assert f"({'can-' + name} {' '.join(args)})" in text
+            assert cost == values[f"{name}-cost {' '.join(args)}"]
+            seen_turns.add((name, *args))
+        elif name.startswith("sc-choose-last-"):
+            assert cost == values[f"cand-cost {args[1]}"]
+        elif name == "sc-hold-park":
+            assert cost == values["park-cost"]
+    facts = set(re.findall(r"\((can-turn-(?:pos|neg)) (\S+) (\S+) (\S+)\)", text))
+    assert seen_turns == {(f[0][4:], *f[1:]) for f in facts} and seen_turns
+
+
+def _instance(action):
+    from unified_planning.plans import ActionInstance
+
+    return ActionInstance(action, ())
+
+
 def test_rebuilt_carried_autotrack_ignores_the_engines_epsilon_start():
     inst, model, horizon = compiled("easy-1")
     window = next(w for w in compile_windows(inst, DEFAULT, 4, model=model) if w.carried)

@@ -18,7 +18,7 @@
     (locked ?j - joint ?a - angle)
     (tracking ?j - joint)
     (idle-turn ?j - joint) (idle-track ?j - joint) (idle-lock ?j - joint)
-    (turn-allowed) (track-allowed)
+    (turn-allowed) (track-allowed) (in-window)
     (may-turn ?j - joint)
     (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
     (turns ?j - joint)
@@ -123,7 +123,8 @@
                  (at end (not (parked ?j ?from)))
                  (at end (parked ?j ?to))))
 
-  ;; (lock J A) [1200]: parked -> locked (SARJ) / latched (BGA).
+  ;; (lock J A) [1200]: parked -> locked (SARJ) / latched (BGA). (in-window) is false from
+  ;; a window problem's end on: Aries once started a lock in a window's last second.
   (:durative-action lock
     :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
@@ -132,7 +133,8 @@
                     (at start (idle-lock ?j))
                     (over all (parked ?j ?a))
                     (over all (idle-turn ?j))
-                    (over all (idle-track ?j)))
+                    (over all (idle-track ?j))
+                    (at end (in-window)))
     :effect (and (at start (not (idle-lock ?j)))
                  (at start (increase (total-cost) (lock-cycle-cost)))
                  (at end (not (parked ?j ?a)))
@@ -141,7 +143,8 @@
                  (at end (lk-new ?j))
                  (at end (not (lk-old ?j)))))
 
-  ;; (latch J A) [1200]: parked -> locked (SARJ) / latched (BGA).
+  ;; (latch J A) [1200]: parked -> locked (SARJ) / latched (BGA). (in-window) is false from
+  ;; a window problem's end on: Aries once started a lock in a window's last second.
   (:durative-action latch
     :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
@@ -150,7 +153,8 @@
                     (at start (idle-lock ?j))
                     (over all (parked ?j ?a))
                     (over all (idle-turn ?j))
-                    (over all (idle-track ?j)))
+                    (over all (idle-track ?j))
+                    (at end (in-window)))
     :effect (and (at start (not (idle-lock ?j)))
                  (at start (increase (total-cost) (lock-cycle-cost)))
                  (at end (not (parked ?j ?a)))
@@ -168,7 +172,8 @@
                     (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (at start (lk-unowed ?j))
-                    (over all (locked ?j ?a)))
+                    (over all (locked ?j ?a))
+                    (at end (in-window)))
     :effect (and (at start (not (idle-lock ?j)))
                  (at end (not (locked ?j ?a)))
                  (at end (parked ?j ?a))
@@ -183,7 +188,8 @@
                     (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (at start (lk-unowed ?j))
-                    (over all (locked ?j ?a)))
+                    (over all (locked ?j ?a))
+                    (at end (in-window)))
     :effect (and (at start (not (idle-lock ?j)))
                  (at end (not (locked ?j ?a)))
                  (at end (parked ?j ?a))

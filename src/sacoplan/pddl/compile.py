@@ -650,6 +650,7 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
         w.fact(f"may-turn {s}")
     _no_turn(w, model.no_turn, 0, model.end)
     _track_allowed(w, _horizon_track_spans(model))
+    w.fact("in-window")
     events = []
     bounds = [c.start_s for c in model.cfgs]
     ev_starts: dict[str, int] = {}
@@ -775,6 +776,8 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
         w.fact(f"may-turn {s}")
     _no_turn(w, model.no_turn, lo, dl, close=True)
     _track_allowed(w, _window_track_spans(model, ci, span))
+    w.fact("in-window")
+    w.til(span, "(not (in-window))")  # no lock may run on past the window (Aries did)
     kept, dropped = _prune_window(model, ci, start, opts, lookahead)
     _write_config(w, model, ci, span, sc, cands=kept, last=True)
     if ci == len(model.cfgs) - 1:

@@ -47,7 +47,8 @@ def _turn(name: str, sign: str) -> str:
 
 def _lock(name: str, kind: str) -> str:
     return f"""
-  ;; ({name} J A) [1200]: parked -> locked (SARJ) / latched (BGA).
+  ;; ({name} J A) [1200]: parked -> locked (SARJ) / latched (BGA). (in-window) is false from
+  ;; a window problem's end on: Aries once started a lock in a window's last second.
   (:durative-action {name}
     :parameters (?j - joint ?a - angle)
     :duration (= ?duration 1200)
@@ -56,7 +57,8 @@ def _lock(name: str, kind: str) -> str:
                     (at start (idle-lock ?j))
                     (over all (parked ?j ?a))
                     (over all (idle-turn ?j))
-                    (over all (idle-track ?j)))
+                    (over all (idle-track ?j))
+                    (at end (in-window)))
     :effect (and (at start (not (idle-lock ?j)))
                  (at start (increase (total-cost) (lock-cycle-cost)))
                  (at end (not (parked ?j ?a)))
@@ -78,7 +80,8 @@ def _unlock(name: str, kind: str) -> str:
                     (at start (can-lock ?j ?a))
                     (at start (idle-lock ?j))
                     (at start (lk-unowed ?j))
-                    (over all (locked ?j ?a)))
+                    (over all (locked ?j ?a))
+                    (at end (in-window)))
     :effect (and (at start (not (idle-lock ?j)))
                  (at end (not (locked ?j ?a)))
                  (at end (parked ?j ?a))
@@ -225,7 +228,7 @@ def _build() -> str:
     (locked ?j - joint ?a - angle)
     (tracking ?j - joint)
     (idle-turn ?j - joint) (idle-track ?j - joint) (idle-lock ?j - joint)
-    (turn-allowed) (track-allowed)
+    (turn-allowed) (track-allowed) (in-window)
     (may-turn ?j - joint)
     (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
     (turns ?j - joint)

@@ -186,7 +186,10 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
     env = pb.environment
     em = env.expression_manager
     fve, simp = env.free_vars_extractor, env.simplifier
-    init = {str(k): v for k, v in pb.initial_values.items()}
+    # explicit values only: ``initial_values`` expands every default over every object tuple
+    # (19 s of a 23 s profile on medium-1 window 1)
+    init = {str(k): v for k, v in pb.explicit_initial_values.items()}
+    defaults = {f.name: v for f, v in pb.fluents_defaults.items()}
     costs = {}
     for q in pb.quality_metrics:
         if isinstance(q, m.metrics.MinimizeActionCosts):
@@ -200,23 +203,19 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
             true_facts.setdefault(k.fluent().name, []).append(k.args)
 
     def static(expr):  # noqa: ANN001, ANN202
-        subs = {fx: init[str(fx)] for fx in fve.get(expr)
-                if fx.fluent().name not in written and str(fx) in init}
+        subs = {}
+        for fx in fve.get(expr):
+            name = fx.fluent().name
+            if name in written:
+                continue
+            v = init.get(str(fx), defaults.get(name))
+            if v is not None:
+                subs[fx] = v
         return simp.simplify(expr.substitute(subs)) if subs else expr
 
-    out = m.Problem(pb.name, env)
-    for f in pb.fluents:
-        out.add_fluent(f, default_initial_value=pb.fluents_defaults.get(f))
-    out.add_objects(pb.all_objects)
-    for k, v in pb.explicit_initial_values.items():
-        out.set_initial_value(k, v)
-    for t, effs in pb.timed_effects.items():
-        for e in effs:
-            out.add_timed_effect(t, e.fluent, e.value)
-    for g in pb.goals:
-        out.add_goal(g)
     new_costs = {}
     origin: dict[str, tuple] = {}  # ground name -> (original action, its parameters)
+    ground: list = []
     for a in pb.actions:
         order = [em.ParameterExp(p) for p in a.parameters]
         statics = [cnd for conds in a.conditions.values() for cnd in conds
@@ -253,10 +252,30 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
             ga = _copy(a, name, env, b, static)
             if ga is None:
                 continue
-            out.add_action(ga)
+            ground.append(ga)
             origin[name] = (a, tuple(b[x] for x in order))
             if c is not None:
                 new_costs[ga] = static(c.substitute(b))
+    # only the fluents the ground actions, TILs and goals still read: the static ones are
+    # evaluated away, and sending them all overflowed gRPC's 4 MB message limit (medium-1)
+    exprs = [x for ga in ground for x in _action_exprs(ga)]
+    exprs += [e.fluent for es in pb.timed_effects.values() for e in es] + list(pb.goals)
+    used = {fx.fluent().name for x in exprs for fx in fve.get(x)}
+    out = m.Problem(pb.name, env)
+    for f in pb.fluents:
+        if f.name in used:
+            out.add_fluent(f, default_initial_value=pb.fluents_defaults.get(f))
+    out.add_objects(pb.all_objects)
+    for k, v in pb.explicit_initial_values.items():
+        if k.fluent().name in used:
+            out.set_initial_value(k, v)
+    for t, effs in pb.timed_effects.items():
+        for e in effs:
+            out.add_timed_effect(t, e.fluent, e.value)
+    for g in pb.goals:
+        out.add_goal(g)
+    for ga in ground:
+        out.add_action(ga)
     out.add_quality_metric(m.metrics.MinimizeActionCosts(new_costs, default=em.Int(0),
                                                          environment=env))
 

@@ -62,6 +62,8 @@ def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
         note = "better than built-in"
     else:
         note = "equal"
+    for eng, ws in sol.seconded.items():
+        note += f"; {eng} solved window(s) {','.join(map(str, ws))}"
     return {"solved": f"{sol.windows_solved}/{len(sol.windows)}", "seconds": sol.seconds,
             "score": short(sol.score), "note": note}
 

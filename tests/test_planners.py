@@ -379,6 +379,38 @@ def test_window_failure_names_the_window_and_fallback_fills_it(monkeypatch, easy
     assert sol.report.valid and "built-in" in sol.label()
 
 
+@pytest.mark.skipif("lpg" not in available_engines(), reason="up-lpg is not installed")
+def test_a_window_the_engine_misses_goes_to_its_second_engine(monkeypatch, easy1):
+    """aries-anytime's ``second`` is aries: a window the first finds no plan for is given to
+    the second, and the solution says which windows it solved. (Stand-in: the first always
+    times out; the second is LPG on the toy problem, relabelled.)"""
+    from sacoplan.planners import run as run_mod
+    from sacoplan.planners.engines import EngineResult
+
+    assert ENGINES["aries-anytime"].second == "aries"
+    _install_fake(monkeypatch, easy1)
+    real = run_mod.run_engine
+    calls = []
+
+    def fake(name, domain, problem, timeout, **kw):
+        calls.append(name)
+        if name == "aries-anytime":
+            return EngineResult(name, TIMEOUT, seconds=timeout, message="killed")
+        res = real("lpg", domain, problem, timeout)
+        res.engine = name
+        return res
+
+    monkeypatch.setattr("sacoplan.planners.run.run_engine", fake)
+    monkeypatch.setattr("sacoplan.planners.run.available_engines",
+                        lambda: ["aries", "aries-anytime", "lpg"])
+    inst, _ = easy1
+    sol = run_mod.plan_external(inst, "aries-anytime", windows=True, timeout=20)
+    n = len(inst.configurations) - 1
+    assert calls == ["aries-anytime", "aries"] * n
+    assert sol.report.valid and sol.seconded == {"aries": list(range(1, n + 1))}
+    assert "aries for window(s) 1" in sol.label()
+
+
 def test_cli_writes_a_plan_validate_accepts(monkeypatch, easy1, tmp_path, capsys):
     from support import INSTANCES
 

@@ -29,9 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "2 on unreadable input.")
     p.add_argument("instance", help="instance folder")
     p.add_argument("--planner", default="builtin", choices=PLANNERS,
-                   help="builtin, a planning engine (aries, lpg, tamer, kairos; optic, popf "
-                   "when on PATH) or portfolio: several engines in parallel, the best valid "
-                   "plan wins (default: builtin)")
+                   help="builtin, a planning engine (aries-anytime: Aries optimising the "
+                   "metric; aries: its first plan; lpg, tamer, kairos; optic, popf when on "
+                   "PATH) or portfolio: several engines in parallel, the best valid plan wins "
+                   "(default: builtin)")
     p.add_argument("--timeout", type=float, default=None, metavar="S",
                    help="seconds per engine run (per window with --windows); the engine is "
                    "killed at S (default: 60)")

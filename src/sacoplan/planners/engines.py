@@ -57,6 +57,9 @@ class EngineSpec:
     # UP engines: read the problem through ``sacoplan.pddl.up.to_up_problem`` with these
     # settings (``{"integer": bool, "metric": bool}``) instead of UP's plain PDDLReader
     up_problem: dict | None = None
+    # another engine that gets a window this one finds no plan for (the window's outcome and
+    # the solution's label say so)
+    second: str | None = None
 
     def executable(self) -> str | None:
         for exe in self.executables:
@@ -96,7 +99,10 @@ ENGINES: dict[str, EngineSpec] = {
                    "action costs; anytime: uses the whole timeout)", module="up_aries",
                    up_name="aries",
                    up_problem={"integer": True, "metric": True, "ground": True,
-                               "anytime": True}),
+                               "anytime": True},
+                   # the ground problem is now and then harder for Aries' search than the
+                   # lifted one (medium-1 window 12: no plan in 20 s once in two runs)
+                   second="aries"),
         EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
                    module="up_lpg"),
         # Kairos re-writes the UP problem as PDDL for its own parser, which rejects the
@@ -110,7 +116,7 @@ ENGINES: dict[str, EngineSpec] = {
     )
 }
 # engines the portfolio tries, best first (measured: docs/planners.md)
-PORTFOLIO_ORDER = ("aries", "lpg", "tamer", "kairos", "optic", "popf")
+PORTFOLIO_ORDER = ("aries-anytime", "lpg", "aries", "tamer", "kairos", "optic", "popf")
 
 
 def engine_names() -> list[str]:

@@ -72,6 +72,7 @@ class WindowOutcome:
     actions: list[Action] = field(default_factory=list)  # converted, on the horizon's clock
     fallback: bool = False
     error: str = ""  # why this window has no plan
+    engine: str = ""  # the engine whose plan this is, when not the one asked for (second)
 
     @property
     def solved(self) -> bool:
@@ -96,8 +97,19 @@ class ExternalSolution:
     def windows_solved(self) -> int:
         return sum(1 for w in self.windows if w.solved and not w.fallback)
 
+    @property
+    def seconded(self) -> dict[str, list[int]]:
+        """Windows solved by an engine's ``second`` engine, per engine."""
+        out: dict[str, list[int]] = {}
+        for w in self.windows:
+            if w.engine and w.window is not None:
+                out.setdefault(w.engine, []).append(w.window)
+        return out
+
     def label(self) -> str:
         text = f"{self.engine} ({self.mode})"
+        for eng, ws in self.seconded.items():
+            text += f", {eng} for window(s) {', '.join(map(str, ws))}"
         if self.fallbacks:
             text += f", built-in plan for window(s) {', '.join(map(str, self.fallbacks))}"
         return text
@@ -302,6 +314,19 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
                              + ("; trying another seed" if attempt + 1 < tries else ""))
             if out.solved or out.result is None or out.result.status != SOLVED:
                 break
+        second = ENGINES[engine].second
+        if not out.solved and second is not None and second in available_engines():
+            progress(f"{_where(problem)}: {engine} has no plan; trying {second}")
+            alt = solve_problem(second, problem, timeout, progress)
+            if alt.solved:
+                late = outside_window(alt.actions, lo, hi)
+                if late:
+                    alt.error = f"{second} on {_where(problem)}: {late}"
+            if alt.solved:
+                alt.engine = second
+                out = alt
+            else:
+                out.error += f"; then {alt.error}"
         by_window[ci] = out
         outcomes = [by_window[i] for i in sorted(by_window)]
         if out.solved:

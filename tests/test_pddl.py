@@ -206,7 +206,8 @@ def test_ground_costs_are_the_problem_files_costs():
     the lifted action with its arguments. Checked against the text read by regex, not by UP."""
     import re
 
-    from sacoplan.pddl.up import ground_costs, to_up_problem
+    from sacoplan.pddl.ground import ground_costs
+    from sacoplan.pddl.up import to_up_problem
 
     inst, model, _ = compiled("easy-2")
     window = compile_windows(inst, DEFAULT, 4, model=model)[1]

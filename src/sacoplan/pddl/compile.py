@@ -768,9 +768,11 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
                 opts.lock.add((a.joint, a.to_angle))
             elif a.name == "autotrack" and a.end > dl:
                 opts.track.add((a.joint, a.from_angle))
-        for a in p:  # the carried autotrack's end, if inside this window
-            if (a.name == "autotrack" and a.joint in carried and a.start == carried[a.joint][0]
-                    and lo < a.end <= dl):
+        for a in p:  # the carried autotrack's end, if inside this window (the same autotrack:
+            # same start and FROM; hard-1: LPG's track from a001 was offered the built-in
+            # plan's stop for its track from a000, one degree off — AUTOTRACK-ANGLE)
+            if (a.name == "autotrack" and a.joint in carried
+                    and (a.start, a.from_angle) == carried[a.joint] and lo < a.end <= dl):
                 opts.untrack.setdefault((a.joint, a.to_angle), a.end - lo)
     for s in ("sarj-port", "sarj-stbd"):
         w.fact(f"may-turn {s}")

@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from sacoplan.pddl.compile import CompiledProblem
 
-__all__ = ["to_up_problem", "engine_env", "ground_costs"]
+__all__ = ["to_up_problem", "engine_env", "action_exprs"]
 
 
 def engine_env(problem: CompiledProblem) -> dict[str, str]:
@@ -91,7 +91,7 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     # only the fluents the kept actions, the TILs and the goals mention (pytamer fails on a
     # fluent over a type without objects, e.g. span-seconds in a window)
     fve = env.free_vars_extractor
-    exprs = [x for a in actions for x in _action_exprs(a)]
+    exprs = [x for a in actions for x in action_exprs(a)]
     exprs += [e.fluent for es in src.timed_effects.values() for e in es] + list(src.goals)
     if metric:  # the reader turned the total-cost increases into action costs
         names = {a.name for a in actions}
@@ -152,7 +152,7 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     return out
 
 
-def _action_exprs(a: object) -> list:
+def action_exprs(a: object) -> list:
     """Every expression of a durative action: duration bounds, conditions, effects."""
     d = a.duration  # type: ignore[attr-defined]
     out = [d.lower, d.upper]
@@ -162,164 +162,3 @@ def _action_exprs(a: object) -> list:
         for e in effs:
             out += [e.fluent, e.value, e.condition]
     return out
-
-
-def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objects
-    """``pb`` grounded, with constant action costs, which Aries needs (ours are static
-    functions of the action's parameters: a turn's cost per joint and angles, a candidate's
-    colour cost).
-
-    Each action is instantiated for the parameter bindings its static conditions allow
-    (a join of their true facts, e.g. ``can-turn-pos`` for a turn, ``cand-park`` and
-    ``cand-in`` for a hold), with static fluents evaluated; the cost becomes a constant.
-    Why not UP's grounder: it takes 7 s on easy-2 window 1 (which Aries then solves in
-    1.5 s), this join a fraction of that. Why not only split the cost-bearing actions:
-    Aries' search deepens per action template, and a plan needs ten holds of one lifted
-    template — with the turns ground and the holds lifted it found nothing in 10 s on a
-    window it solves at once either way. Returns the problem and the function mapping its
-    action instances back to ``pb``'s."""
-    import itertools
-
-    import unified_planning.model as m
-    from unified_planning.plans import ActionInstance
-
-    env = pb.environment
-    em = env.expression_manager
-    fve, simp = env.free_vars_extractor, env.simplifier
-    # explicit values only: ``initial_values`` expands every default over every object tuple
-    # (19 s of a 23 s profile on medium-1 window 1)
-    init = {str(k): v for k, v in pb.explicit_initial_values.items()}
-    defaults = {f.name: v for f, v in pb.fluents_defaults.items()}
-    costs = {}
-    for q in pb.quality_metrics:
-        if isinstance(q, m.metrics.MinimizeActionCosts):
-            costs = q.costs
-    written = {e.fluent.fluent().name for a in pb.actions for es in a.effects.values()
-               for e in es} | {e.fluent.fluent().name for es in pb.timed_effects.values()
-                               for e in es}
-    true_facts: dict[str, list] = {}
-    for k, v in pb.explicit_initial_values.items():
-        if v.is_bool_constant() and v.bool_constant_value():
-            true_facts.setdefault(k.fluent().name, []).append(k.args)
-
-    def static(expr):  # noqa: ANN001, ANN202
-        subs = {}
-        for fx in fve.get(expr):
-            name = fx.fluent().name
-            if name in written:
-                continue
-            v = init.get(str(fx), defaults.get(name))
-            if v is not None:
-                subs[fx] = v
-        return simp.simplify(expr.substitute(subs)) if subs else expr
-
-    new_costs = {}
-    origin: dict[str, tuple] = {}  # ground name -> (original action, its parameters)
-    ground: list = []
-    for a in pb.actions:
-        order = [em.ParameterExp(p) for p in a.parameters]
-        statics = [cnd for conds in a.conditions.values() for cnd in conds
-                   if cnd.is_fluent_exp() and cnd.fluent().name not in written
-                   and any(x in order for x in cnd.args)]
-        bindings: list[dict] = [{}]
-        for cnd in sorted(statics, key=lambda x: len(true_facts.get(x.fluent().name, []))):
-            rows = true_facts.get(cnd.fluent().name, [])
-            nxt = []
-            for b in bindings:
-                for row in rows:
-                    ok = True
-                    nb = dict(b)
-                    for x, o in zip(cnd.args, row, strict=True):
-                        if x.is_parameter_exp():
-                            if nb.setdefault(x, o) is not o and nb[x] != o:
-                                ok = False
-                                break
-                        elif x != o:
-                            ok = False
-                            break
-                    if ok:
-                        nxt.append(nb)
-            bindings = nxt
-        free = [x for x in order if all(x not in b for b in bindings[:1])]
-        if free:  # parameters no static fact binds: every object of their type
-            domains = [list(pb.objects(x.parameter().type)) for x in free]
-            bindings = [{**b, **{x: em.ObjectExp(o) for x, o in zip(free, combo,
-                                                                    strict=True)}}
-                        for b in bindings for combo in itertools.product(*domains)]
-        c = costs.get(a)
-        for n, b in enumerate(bindings):
-            name = f"{a.name}-g{n}" if order else a.name
-            ga = _copy(a, name, env, b, static)
-            if ga is None:
-                continue
-            ground.append(ga)
-            origin[name] = (a, tuple(b[x] for x in order))
-            if c is not None:
-                new_costs[ga] = static(c.substitute(b))
-    # only the fluents the ground actions, TILs and goals still read: the static ones are
-    # evaluated away, and sending them all overflowed gRPC's 4 MB message limit (medium-1)
-    exprs = [x for ga in ground for x in _action_exprs(ga)]
-    exprs += [e.fluent for es in pb.timed_effects.values() for e in es] + list(pb.goals)
-    used = {fx.fluent().name for x in exprs for fx in fve.get(x)}
-    out = m.Problem(pb.name, env)
-    for f in pb.fluents:
-        if f.name in used:
-            out.add_fluent(f, default_initial_value=pb.fluents_defaults.get(f))
-    out.add_objects(pb.all_objects)
-    for k, v in pb.explicit_initial_values.items():
-        if k.fluent().name in used:
-            out.set_initial_value(k, v)
-    for t, effs in pb.timed_effects.items():
-        for e in effs:
-            out.add_timed_effect(t, e.fluent, e.value)
-    for g in pb.goals:
-        out.add_goal(g)
-    for ga in ground:
-        out.add_action(ga)
-    out.add_quality_metric(m.metrics.MinimizeActionCosts(new_costs, default=em.Int(0),
-                                                         environment=env))
-
-    def back(ai):  # noqa: ANN001, ANN202
-        act, params = origin[ai.action.name]
-        return ActionInstance(act, params)
-
-    return out, back
-
-
-def _args(fx):  # noqa: ANN001, ANN202
-    return fx.args if fx.is_fluent_exp() else ()
-
-
-def _copy(a, name: str, env, binding: dict, static):  # noqa: ANN001, ANN202
-    """Action ``a`` with its parameters replaced by the objects of ``binding``, static
-    fluents evaluated (``static``) and conditions that became true dropped; None when one
-    became false."""
-    import unified_planning.model as m
-
-    na = m.DurativeAction(name, {}, env)
-
-    def w(x):  # noqa: ANN001, ANN202
-        return static(x.substitute(binding))
-
-    d = a.duration
-    na.set_duration_constraint(m.DurationInterval(w(d.lower), w(d.upper), d.is_left_open(),
-                                                  d.is_right_open()))
-    for interval, conds in a.conditions.items():
-        for cnd in conds:
-            c = w(cnd)
-            if c.is_bool_constant():
-                if not c.bool_constant_value():
-                    return None  # a static condition that never holds: no such action
-                continue
-            na.add_condition(interval, c)
-    for timing, effs in a.effects.items():
-        for e in effs:
-            f = e.fluent.substitute(binding)
-            v, cond = w(e.value), w(e.condition)
-            if e.is_increase():
-                na.add_increase_effect(timing, f, v, cond)
-            elif e.is_decrease():
-                na.add_decrease_effect(timing, f, v, cond)
-            else:
-                na.add_effect(timing, f, v, cond)
-    return na

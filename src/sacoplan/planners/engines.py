@@ -93,7 +93,7 @@ ENGINES: dict[str, EngineSpec] = {
                    module="up_aries", up_name="aries",
                    up_problem={"integer": True, "metric": False}),
         # the same engine optimising the metric: the grounded problem has constant action
-        # costs (pddl.up.ground_costs), and its anytime mode improves on its first plan
+        # costs (pddl.ground.ground_costs), and its anytime mode improves on its first plan
         # until the timeout, which it always uses
         EngineSpec("aries-anytime", "up", "Aries optimising the metric (grounded, constant "
                    "action costs; anytime: uses the whole timeout)", module="up_aries",

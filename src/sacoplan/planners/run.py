@@ -143,8 +143,10 @@ def untrack_start(name: str, start: int) -> int:
     """``sc-untrack`` belongs at the window start: it needs ``carry``, which a TIL deletes at
     1 s, and its duration is the carried autotrack's stop time from the window start. Aries
     starts it at the TIL's own instant (1 s) — medium-2 window 1: the rebuilt autotrack ended
-    1 s after the window — so a start at 1 s is read as 0."""
-    return 0 if name == "sc-untrack" and start <= 1 else start
+    1 s after the window — and LPG ignores TIL deletions, so it may start it later still. It
+    is always read as 0: the stop is at the window start + its duration, as the model means;
+    whatever the engine put after the stop starts no earlier than that, so nothing overlaps."""
+    return 0 if name == "sc-untrack" else start
 
 
 def open_after(problem, lines: list[str]) -> OpenTracks:

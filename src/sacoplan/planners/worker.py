@@ -61,7 +61,7 @@ def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: floa
     """One UP engine on the problem files. ``up_problem`` (``{"integer": .., "metric": ..}``)
     asks for ``sacoplan.pddl.up.to_up_problem``'s rebuilt problem instead of the plain
     ``PDDLReader`` one; ``"ground": True`` grounds it with constant action costs
-    (``pddl.up.ground_costs``), ``"anytime": True`` keeps the engine's plans coming until the
+    (``pddl.ground.ground_costs``), ``"anytime": True`` keeps the engine's plans coming until the
     time is up and returns the last (best) one."""
     t_end = time.monotonic() + seconds
     from unified_planning.io import PDDLReader
@@ -95,7 +95,7 @@ def run_up(engine: str, up_name: str, domain: Path, problem: Path, seconds: floa
         pb = PDDLReader(env).parse_problem(str(domain), str(problem))
     back = None
     if up_problem is not None and up_problem.get("ground"):
-        from sacoplan.pddl.up import ground_costs
+        from sacoplan.pddl.ground import ground_costs
 
         pb, back = ground_costs(pb)
     left = max(0.5, t_end - time.monotonic() - 0.3)  # reading and grounding took some

@@ -285,3 +285,37 @@ def test_aries_solves_an_easy_1_window_and_the_plan_converts():
                            str(ROOT / "instances" / "easy-1")],
                           capture_output=True, text=True, timeout=70)
     assert proc.returncode == 0 and "OK" in proc.stdout, (proc.stdout, proc.stderr[-2000:])
+
+
+def test_every_stop_offered_to_a_carried_autotrack_is_where_tracking_takes_it():
+    """Each ``can-untrack J TO`` with ``untrack-seconds`` d of a window is the angle the
+    carried autotrack (start, FROM) reaches at the window start + d — also when the chained
+    state tracks from another angle than the embedded plan's autotrack of the same start
+    (hard-1, LPG: the built-in plan's stop was offered, one degree off; on medium-1 this test
+    fails without the fix)."""
+    import re
+
+    from sacoplan.model.joints import BGA_RATE, is_sarj
+    from sacoplan.pddl.compile import compile_window, plan_window_starts
+    from sacoplan.pddl.plans import JointStart
+    from sacoplan.rules.colours import A
+    from sacoplan.rules.timing import autotrack_end_angle
+
+    inst, model, _ = compiled("medium-1")
+    starts = plan_window_starts(model)
+    checked = 0
+    for ci in range(1, len(model.cfgs)):
+        start = dict(starts[ci - 1])
+        tracking = [j for j, s in start.items() if s.mode == A]
+        for j in tracking[:1]:  # shift one carried autotrack's FROM by a degree
+            s = start[j]
+            start[j] = JointStart(A, (s.angle + 1) % 360, s.since, s.direction, s.run)
+        p = compile_window(inst, ci, start, model=model)
+        secs = {(m.group(1), m.group(2)): int(m.group(3)) for m in re.finditer(
+            r"\(= \(untrack-seconds (\S+) a(\d{3})\) (\d+)\)", p.problem_text)}
+        for (j, to), d in secs.items():
+            t0, frm = p.carried[j]
+            rate = inst.timeline.sarj_rate if is_sarj(j) else BGA_RATE
+            assert int(to) == autotrack_end_angle(frm, p.offset_s + d - t0, rate), (ci, j)
+            checked += 1
+    assert checked > 0

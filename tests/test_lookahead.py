@@ -16,12 +16,14 @@ from types import SimpleNamespace
 import pytest
 from support import SMALL, load
 
+from sacoplan.model.joints import BGA_RATE, is_sarj
 from sacoplan.pddl.compile import build_model, compile_window, plan_window_starts, track_start
+from sacoplan.pddl.domain import SIDE_JOINTS
 from sacoplan.pddl.lookahead import arrival_labels, filter_goals, viable
 from sacoplan.pddl.plans import JointStart
 from sacoplan.rules.colours import A, P
 
-PORT = ["sarj-port", "bga-p1", "bga-p2", "bga-p3", "bga-p4"]
+PORT = SIDE_JOINTS["port"]
 
 
 @dataclass(frozen=True)
@@ -34,8 +36,13 @@ def _model(no_turn: list[tuple[int, int]], next_states: list[tuple]) -> SimpleNa
     """Three configurations at 0, 1000 and 5000 s, horizon end 20000 s; configuration 2's
     port candidates are ``next_states``."""
     return SimpleNamespace(
-        starts=[0, 1000, 5000], end=20000, sarj_rate=9, no_turn=no_turn,
+        starts=[0, 1000, 5000], end=20000, rate=_rate, no_turn=no_turn,
         cands={("port", 2): [Cand(f"n{i}", s) for i, s in enumerate(next_states)]})
+
+
+def _rate(joint: str) -> int:
+    """The model's ``rate``: SARJ 9 deg/min here, BGAs their fixed rate."""
+    return 9 if is_sarj(joint) else BGA_RATE
 
 
 HERE = ((P, 100), (P, 10), (P, 20), (P, 30), (P, 40))
@@ -72,7 +79,7 @@ def test_filter_goals_drops_dead_ends_but_never_empties_a_side():
 
 def test_an_autotrack_shorter_than_90_minutes_at_the_horizon_end_is_a_dead_end():
     """Tracking from 1000 s to a horizon end at 5000 s is 4000 s < 5400 s."""
-    model = SimpleNamespace(starts=[0, 1000], end=5000, sarj_rate=9, no_turn=[], cands={})
+    model = SimpleNamespace(starts=[0, 1000], end=5000, rate=_rate, no_turn=[], cands={})
     start = {j: JointStart(P, 0) for j in PORT}
     tracking = ((A, None),) + HERE[1:]
     assert not viable(model, "port", 1, arrival_labels(PORT, start, tracking, 1000), 3)
@@ -91,17 +98,11 @@ def test_the_builtin_plans_states_are_never_dropped(name):
     for ci in range(1, len(model.cfgs)):
         p = compile_window(inst, ci, starts[ci - 1], model=model)
         for side in ("port", "stbd"):
-            plan_state = tuple(model.plan_states[0][ci][j] for j in model_side(side))
+            plan_state = tuple(model.plan_states[0][ci][j] for j in SIDE_JOINTS[side])
             assert plan_state in {c.targets for c in p.candidates[(side, ci)]}, (ci, side)
         dropped += p.stats["candidates_dead_ends"]
     if name.startswith("medium"):
         assert dropped > 0
-
-
-def model_side(side: str) -> list[str]:
-    from sacoplan.pddl.domain import SIDE_JOINTS
-
-    return SIDE_JOINTS[side]
 
 
 def _tils(text: str, fact: str) -> list[tuple[int, bool]]:

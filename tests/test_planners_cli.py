@@ -74,17 +74,23 @@ def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
     """aries-anytime (grounded problem, constant action costs) runs until the timeout; the
     worker writes each plan as it comes, so the hard kill leaves the best one, read back as
     solved; it converts to actions inside the window."""
-    from sacoplan.model.instance import load_instance
-    from sacoplan.pddl.compile import build_model, compile_window
-    from sacoplan.planners.chain import chained_start
     from sacoplan.planners.run import outside_window, solve_problem
 
-    inst = load_instance(INSTANCES / "easy-1")
-    model = build_model(inst)
-    problem = compile_window(inst, 1, chained_start(inst, model, [], {}, 0), model=model)
+    inst, problem = _easy1_window1()
     out = solve_problem("aries-anytime", problem, timeout=12)
     assert out.solved, out.error
     assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""
+
+
+def _easy1_window1():
+    """easy-1 and its window 1, compiled from the initial state (as a chain starts)."""
+    from sacoplan.model.instance import load_instance
+    from sacoplan.pddl.compile import build_model, compile_window
+    from sacoplan.planners.chain import chained_start
+
+    inst = load_instance(INSTANCES / "easy-1")
+    model = build_model(inst)
+    return inst, compile_window(inst, 1, chained_start(inst, model, [], {}, 0), model=model)
 
 
 @pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
@@ -92,16 +98,11 @@ def test_aries_solves_a_compiled_window_through_the_integer_problem():
     """Aries reads ``to_up_problem(integer=True, metric=False)`` (the plain reading has real
     fluents and fluent action costs, both rejected); window 1 of easy-1 is solved and its
     plan converts to actions inside the window."""
-    from sacoplan.model.instance import load_instance
-    from sacoplan.pddl.compile import build_model, compile_window
-    from sacoplan.planners.chain import chained_start
     from sacoplan.planners.engines import ENGINES
     from sacoplan.planners.run import outside_window, solve_problem
 
     assert ENGINES["aries"].up_problem == {"integer": True, "metric": False}
-    inst = load_instance(INSTANCES / "easy-1")
-    model = build_model(inst)
-    problem = compile_window(inst, 1, chained_start(inst, model, [], {}, 0), model=model)
+    inst, problem = _easy1_window1()
     out = solve_problem("aries", problem, timeout=40)
     assert out.solved, out.error
     assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""

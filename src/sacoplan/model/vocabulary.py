@@ -39,6 +39,8 @@ EVENT_KINDS: dict[str, tuple[dict[str, str], ...]] = {
     "Attitude Hold": (),
 }
 _KIND_BY_KEY = {name.lower().replace(" ", ""): name for name in EVENT_KINDS}
+# the event in whose configuration a transition may still run (RULINGS §5)
+ATTITUDE_HOLD = "Attitude Hold"
 # events during which no joint may turn (RULINGS §5)
 NO_TURN_KINDS = frozenset({"Docking", "Undocking", "Reboost", "Maneuver"})
 

@@ -24,7 +24,7 @@ from pathlib import Path
 from sacoplan.atomic import write_text
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
-from sacoplan.model.vocabulary import SIDES
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
 from sacoplan.pddl.domain import BOOKKEEPING_PREFIX, JOINT_CONSTANTS, SIDE_JOINTS, domain_text
 from sacoplan.pddl.lookahead import DEFAULT_DEPTH, filter_goals
 from sacoplan.pddl.plans import JointStart, Target, histories, joint_starts_at, lock_runs
@@ -492,9 +492,6 @@ def _write_config(w: _Writer, model: _Model, ci: int, t_rel: int, sc: Scalarisat
                     w.fact(f"cand-park {cand.name} {j} {w.angle(a)}")  # type: ignore
     if goals:
         w.goals += [f"(held {j} {cname})" for j in JOINTS]
-
-
-ATTITUDE_HOLD = "Attitude Hold"
 
 
 def _track_allowed(w: _Writer, spans: list[tuple[int, int]]) -> None:

@@ -89,41 +89,34 @@ def _unlock(name: str, kind: str) -> str:
 """
 
 
+def _choose_action(name: str, side: str, static: str, effects: str) -> str:
+    return f"""  (:durative-action {name}
+    :parameters (?c - config ?k - cand)
+    :duration (= ?duration 1)
+    :condition (and (at start (cfg-open ?c))
+                    (at start ({static} ?c))
+                    (at start (cand-{side} ?k ?c))
+                    (at start (unchosen-{side} ?c)))
+    :effect (and (at start (not (unchosen-{side} ?c)))
+                 (at start (chosen ?k))
+                 (at start (increase (total-cost) (cand-cost ?k))){effects}))
+"""
+
+
 def _choose(side: str) -> str:
     sarj, *bgas = SIDE_JOINTS[side]
-    bga_off = "\n".join(f"                 (at start (not (may-turn {b})))" for b in bgas)
+    bga_off = "".join(f"\n                 (at start (not (may-turn {b})))" for b in bgas)
     bga_on = "\n".join(f"                 (at start (may-turn {b}))" for b in bgas)
+    opens = f"\n                 (at start (may-turn {sarj})){bga_off}"
     return f"""
   ;; Bookkeeping: the {side} side picks its planned state (a candidate) for configuration ?c,
   ;; at the configuration's start; pays the candidate's colour cost; a new transition begins
   ;; (SARJ turns first).
-  (:durative-action sc-choose-{side}
-    :parameters (?c - config ?k - cand)
-    :duration (= ?duration 1)
-    :condition (and (at start (cfg-open ?c))
-                    (at start (cfg-next ?c))
-                    (at start (cand-{side} ?k ?c))
-                    (at start (unchosen-{side} ?c)))
-    :effect (and (at start (not (unchosen-{side} ?c)))
-                 (at start (chosen ?k))
-                 (at start (increase (total-cost) (cand-cost ?k)))
-                 (at start (may-turn {sarj}))
-{bga_off}))
-
+{_choose_action(f"sc-choose-{side}", side, "cfg-next", opens)}
   ;; Bookkeeping: the same for the configuration that ends a window problem; no transition
   ;; follows in the problem. (With sc-choose-{side} there, LPG, which does not keep the
   ;; deadline of a timed literal, let the BGA turns follow the choose and overrun the window.)
-  (:durative-action sc-choose-last-{side}
-    :parameters (?c - config ?k - cand)
-    :duration (= ?duration 1)
-    :condition (and (at start (cfg-open ?c))
-                    (at start (cfg-last ?c))
-                    (at start (cand-{side} ?k ?c))
-                    (at start (unchosen-{side} ?c)))
-    :effect (and (at start (not (unchosen-{side} ?c)))
-                 (at start (chosen ?k))
-                 (at start (increase (total-cost) (cand-cost ?k)))))
-
+{_choose_action(f"sc-choose-last-{side}", side, "cfg-last", "")}
   ;; Bookkeeping: on the {side} side the SARJ turns of this transition are over; BGAs may turn.
   (:durative-action sc-bga-turns-{side}
     :parameters ()

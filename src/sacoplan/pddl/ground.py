@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from sacoplan.pddl.up import action_exprs
+from sacoplan.pddl.up import action_exprs, rebuild_action, written_fluents
 
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
@@ -44,9 +44,7 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
     for q in pb.quality_metrics:
         if isinstance(q, m.metrics.MinimizeActionCosts):
             costs = q.costs
-    written = {e.fluent.fluent().name for a in pb.actions for es in a.effects.values()
-               for e in es} | {e.fluent.fluent().name for es in pb.timed_effects.values()
-                               for e in es}
+    written = written_fluents(pb)
     true_facts: dict[str, list] = {}
     for k, v in pb.explicit_initial_values.items():
         if v.is_bool_constant() and v.bool_constant_value():
@@ -74,23 +72,10 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
         bindings: list[dict] = [{}]
         for cnd in sorted(statics, key=lambda x: len(true_facts.get(x.fluent().name, []))):
             rows = true_facts.get(cnd.fluent().name, [])
-            nxt = []
-            for b in bindings:
-                for row in rows:
-                    ok = True
-                    nb = dict(b)
-                    for x, o in zip(cnd.args, row, strict=True):
-                        if x.is_parameter_exp():
-                            if nb.setdefault(x, o) is not o and nb[x] != o:
-                                ok = False
-                                break
-                        elif x != o:
-                            ok = False
-                            break
-                    if ok:
-                        nxt.append(nb)
-            bindings = nxt
-        free = [x for x in order if all(x not in b for b in bindings[:1])]
+            bindings = [nb for b in bindings for row in rows
+                        if (nb := _extend(b, cnd.args, row)) is not None]
+        bound = bindings[0].keys() if bindings else set()
+        free = [x for x in order if x not in bound]
         if free:  # parameters no static fact binds: every object of their type
             domains = [list(pb.objects(x.parameter().type)) for x in free]
             bindings = [{**b, **{x: em.ObjectExp(o) for x, o in zip(free, combo,
@@ -99,7 +84,8 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
         c = costs.get(a)
         for n, b in enumerate(bindings):
             name = f"{a.name}-g{n}" if order else a.name
-            ga = _copy(a, name, env, b, static)
+            ga = rebuild_action(a, name, {}, lambda x, b=b: static(x.substitute(b)),
+                                lambda x, b=b: x.substitute(b))
             if ga is None:
                 continue
             ground.append(ga)
@@ -136,36 +122,14 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
     return out, back
 
 
-def _copy(a, name: str, env, binding: dict, static):  # noqa: ANN001, ANN202
-    """Action ``a`` with its parameters replaced by the objects of ``binding``, static
-    fluents evaluated (``static``) and conditions that became true dropped; None when one
-    became false."""
-    import unified_planning.model as m
-
-    na = m.DurativeAction(name, {}, env)
-
-    def w(x):  # noqa: ANN001, ANN202
-        return static(x.substitute(binding))
-
-    d = a.duration
-    na.set_duration_constraint(m.DurationInterval(w(d.lower), w(d.upper), d.is_left_open(),
-                                                  d.is_right_open()))
-    for interval, conds in a.conditions.items():
-        for cnd in conds:
-            c = w(cnd)
-            if c.is_bool_constant():
-                if not c.bool_constant_value():
-                    return None  # a static condition that never holds: no such action
-                continue
-            na.add_condition(interval, c)
-    for timing, effs in a.effects.items():
-        for e in effs:
-            f = e.fluent.substitute(binding)
-            v, cond = w(e.value), w(e.condition)
-            if e.is_increase():
-                na.add_increase_effect(timing, f, v, cond)
-            elif e.is_decrease():
-                na.add_decrease_effect(timing, f, v, cond)
-            else:
-                na.add_effect(timing, f, v, cond)
-    return na
+def _extend(binding: dict, args, row) -> dict | None:  # noqa: ANN001
+    """``binding`` extended so that the static fact's ``args`` (parameters or objects) match
+    the true fact ``row``; None when they cannot."""
+    out = dict(binding)
+    for x, o in zip(args, row, strict=True):
+        if x.is_parameter_exp():
+            if out.setdefault(x, o) != o:
+                return None
+        elif x != o:
+            return None
+    return out

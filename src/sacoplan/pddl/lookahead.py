@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sacoplan.model.joints import BGA_RATE, is_sarj
 from sacoplan.pddl.domain import SIDE_JOINTS
 from sacoplan.pddl.plans import JointStart
 from sacoplan.rules.colours import A
@@ -55,7 +54,7 @@ def viable(model, side: str, ci: int, labels: list[JointLabel], depth: int) -> b
     """Whether from ``labels`` at configuration ``ci``'s start some chain of the model's
     candidates of configurations ci+1 .. ci+depth can be planned."""
     joints = SIDE_JOINTS[side]
-    rates = [model.sarj_rate if is_sarj(j) else BGA_RATE for j in joints]
+    rates = [model.rate(j) for j in joints]
     starts = model.starts
     last = min(len(starts) - 1, ci + depth)
     frontier = [labels]

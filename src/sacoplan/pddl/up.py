@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from sacoplan.pddl.compile import CompiledProblem
 
-__all__ = ["to_up_problem", "engine_env", "action_exprs"]
+__all__ = ["to_up_problem", "engine_env", "action_exprs", "rebuild_action", "written_fluents"]
 
 
 def engine_env(problem: CompiledProblem) -> dict[str, str]:
@@ -71,10 +71,7 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     def w(x):  # noqa: ANN001, ANN202 - UP expressions
         return walker.walk(x)
 
-    # static predicates: never written by an action effect or a TIL
-    written = {e.fluent.fluent().name for a in src.actions for es in a.effects.values()
-               for e in es}
-    written |= {e.fluent.fluent().name for es in src.timed_effects.values() for e in es}
+    written = written_fluents(src)  # the others are static
     true_facts = {k.fluent().name for k, v in src.explicit_initial_values.items()
                   if v.is_bool_constant() and v.bool_constant_value()}
     dead_static = {f.name for f in src.fluents if f.type.is_bool_type()
@@ -111,22 +108,8 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     out.add_objects(src.all_objects)
     kept_actions: dict[str, m.DurativeAction] = {}
     for a in actions:
-        na = m.DurativeAction(a.name, {p.name: p.type for p in a.parameters}, env)
-        d = a.duration
-        na.set_duration_constraint(m.DurationInterval(w(d.lower), w(d.upper),
-                                                      d.is_left_open(), d.is_right_open()))
-        for interval, conds in a.conditions.items():
-            for c in conds:
-                na.add_condition(interval, w(c))
-        for timing, effs in a.effects.items():
-            for e in effs:
-                cond = w(e.condition)
-                if e.is_increase():
-                    na.add_increase_effect(timing, w(e.fluent), w(e.value), cond)
-                elif e.is_decrease():
-                    na.add_decrease_effect(timing, w(e.fluent), w(e.value), cond)
-                else:
-                    na.add_effect(timing, w(e.fluent), w(e.value), cond)
+        na = rebuild_action(a, a.name, {p.name: p.type for p in a.parameters}, w)
+        assert na is not None  # retyping turns no condition into a constant
         out.add_action(na)
         kept_actions[a.name] = na
     for k, v in src.explicit_initial_values.items():
@@ -162,3 +145,43 @@ def action_exprs(a: object) -> list:
         for e in effs:
             out += [e.fluent, e.value, e.condition]
     return out
+
+
+def written_fluents(problem: object) -> set[str]:
+    """Names of the fluents an action effect or a TIL writes; every other fluent is static."""
+    names = {e.fluent.fluent().name for a in problem.actions  # type: ignore[attr-defined]
+             for es in a.effects.values() for e in es}
+    return names | {e.fluent.fluent().name
+                    for es in problem.timed_effects.values()  # type: ignore[attr-defined]
+                    for e in es}
+
+
+def rebuild_action(a, name: str, parameters: dict, w, w_fluent=None):  # noqa: ANN001, ANN201
+    """Durative action ``a`` rebuilt as ``name`` with ``parameters``, every expression mapped
+    by ``w`` (an effect's fluent by ``w_fluent``, default ``w``). A condition ``w`` makes true
+    is dropped; None when one becomes false (a grounding that never applies)."""
+    import unified_planning.model as m
+
+    w_fluent = w_fluent or w
+    na = m.DurativeAction(name, parameters, a.environment)
+    d = a.duration
+    na.set_duration_constraint(m.DurationInterval(w(d.lower), w(d.upper), d.is_left_open(),
+                                                  d.is_right_open()))
+    for interval, conds in a.conditions.items():
+        for cnd in conds:
+            c = w(cnd)
+            if c.is_bool_constant():
+                if not c.bool_constant_value():
+                    return None
+                continue
+            na.add_condition(interval, c)
+    for timing, effs in a.effects.items():
+        for e in effs:
+            f, v, cond = w_fluent(e.fluent), w(e.value), w(e.condition)
+            if e.is_increase():
+                na.add_increase_effect(timing, f, v, cond)
+            elif e.is_decrease():
+                na.add_decrease_effect(timing, f, v, cond)
+            else:
+                na.add_effect(timing, f, v, cond)
+    return na

@@ -242,6 +242,21 @@ def outside_window(actions: list[Action], lo: int, hi: int) -> str:
     return ""
 
 
+def solve_in_window(engine: str, problem, lo: int, hi: int, timeout: float,
+                    progress: Progress = quiet, options: dict | None = None,
+                    retry: bool = False) -> WindowOutcome:
+    """``solve_problem`` on a window [lo, hi], its plan rejected (an error) when an action
+    runs past the window (``outside_window``); ``retry`` says another seed follows."""
+    out = solve_problem(engine, problem, timeout, progress, options)
+    if out.solved:
+        late = outside_window(out.actions, lo, hi)
+        if late:
+            out.error = f"{engine} on {_where(problem)}: {late}"
+            progress(f"{_where(problem)}: {engine}'s plan rejected: {late}"
+                     + ("; trying another seed" if retry else ""))
+    return out
+
+
 def fallback_window(builtin_actions: list[Action], lo: int, hi: int, carried: OpenTracks
                     ) -> tuple[list[Action], OpenTracks]:
     """The built-in plan's part of window [lo, hi), for a window whose start state is the
@@ -307,23 +322,14 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
             opts = dict(options or {})
             if tries > 1:
                 opts.setdefault("seed", 1 + attempt + tries * rounds.get(ci, 0))
-            out = solve_problem(engine, problem, timeout, progress, opts or None)
-            if out.solved:
-                late = outside_window(out.actions, lo, hi)
-                if late:
-                    out.error = f"{engine} on {_where(problem)}: {late}"
-                    progress(f"{_where(problem)}: {engine}'s plan rejected: {late}"
-                             + ("; trying another seed" if attempt + 1 < tries else ""))
+            out = solve_in_window(engine, problem, lo, hi, timeout, progress, opts or None,
+                                  retry=attempt + 1 < tries)
             if out.solved or out.result is None or out.result.status != SOLVED:
                 break
         second = ENGINES[engine].second
         if not out.solved and second is not None and second in available_engines():
             progress(f"{_where(problem)}: {engine} has no plan; trying {second}")
-            alt = solve_problem(second, problem, timeout, progress)
-            if alt.solved:
-                late = outside_window(alt.actions, lo, hi)
-                if late:
-                    alt.error = f"{second} on {_where(problem)}: {late}"
+            alt = solve_in_window(second, problem, lo, hi, timeout, progress)
             if alt.solved:
                 alt.engine = second
                 out = alt

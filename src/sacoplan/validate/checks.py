@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS, bga_of, is_sarj, sarj_of, side_of
-from sacoplan.model.vocabulary import NO_TURN_KINDS, SIDES
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules.colours import A, ArrayTables, K, judge, required_fixed_modes
 from sacoplan.rules.ids import NO_TURN_RULE
@@ -27,7 +27,6 @@ from sacoplan.validate.report import PlanViolation
 from sacoplan.validate.segments import Placement
 from sacoplan.validate.simulate import JointTimeline, Rest, at_line
 
-ATTITUDE_HOLD = "Attitude Hold"
 _SARJ_RULES = ("LOADS-LOCK", "LOADS-LOCK-LATCH")
 
 

@@ -1,15 +1,21 @@
-"""PDDL 2.1 compilation of the ISS solar-array problem (docs/pddl.md)."""
+"""PDDL 2.1 compilation of the ISS solar-array problem (docs/pddl.md).
 
-from sacoplan.pddl.compile import (
-    CompiledProblem,
-    compile_horizon,
-    compile_window,
-    compile_windows,
-    domain_text,
-    to_plan_actions,
-    write_compiled,
-)
+Data flows one way: ``candidates`` (the planned states offered) and ``options`` (what a
+joint may do) → ``facts`` / ``horizon`` / ``window`` (a UP ``Problem`` over ``domain``) →
+``writer`` (PDDL 2.1 text) ; ``mapping`` reads a planner's plan back, ``complete`` adds the
+bookkeeping to a §8 plan, ``val`` runs the reference validator.
+"""
+
+from sacoplan.pddl.candidates import Candidate, PlanningModel, build_model, plan_window_starts
+from sacoplan.pddl.complete import complete_plan, plan_text
+from sacoplan.pddl.horizon import compile_horizon
+from sacoplan.pddl.mapping import to_plan_actions, track_start
+from sacoplan.pddl.plans import JointStart
+from sacoplan.pddl.problem import CompiledProblem, domain_text, write_compiled
 from sacoplan.pddl.up import engine_env, to_up_problem
+from sacoplan.pddl.window import compile_window, compile_windows
 
-__all__ = ["CompiledProblem", "compile_horizon", "compile_window", "compile_windows",
-           "domain_text", "to_plan_actions", "write_compiled", "to_up_problem", "engine_env"]
+__all__ = ["Candidate", "PlanningModel", "build_model", "plan_window_starts", "complete_plan",
+           "plan_text", "compile_horizon", "to_plan_actions", "track_start", "JointStart",
+           "CompiledProblem", "domain_text", "write_compiled", "engine_env", "to_up_problem",
+           "compile_window", "compile_windows"]

@@ -1,15 +1,37 @@
-"""The one PDDL 2.1 domain of the ISS solar-array problem (docs/pddl.md).
+"""The one PDDL 2.1 domain of the ISS solar-array problem, built as UP objects (docs/pddl.md).
 
-Both compile modes (whole horizon, one window per transition) share it, and
-``domains/iss-solar-arrays/domain.pddl`` is this text, byte for byte. The eight actions of
-RULINGS §8 carry the plan vocabulary's names and parameters, so a planner's plan, once the
-``sc-`` bookkeeping actions are dropped, is a plan file the validator reads. Everything that
-varies per instance (durations, costs, options) is a problem-file fact or function, so the
-domain never changes with the instance or the preferences.
+Every problem (whole horizon or one window) is a UP ``Problem`` over this domain, and
+``domains/iss-solar-arrays/domain.pddl`` is ``writer.domain_text`` of it, byte for byte. The
+eight actions of RULINGS §8 carry the plan vocabulary's names and parameters; ``sc-`` actions
+are bookkeeping, dropped from plans. Everything that varies per instance is a problem fact or
+function value, so the domain never changes with the instance or the preferences.
+
+The semantics are PDDL 2.1's (VAL's): a condition ``at start``/``at end`` is mutex with a
+change of its fact at the same instant, an ``over all`` condition is not (it holds on the open
+interval). So the plan vocabulary's actions read facts that timed literals change only
+``over all``, or at instants where no timed literal sits: timed literals change at a
+configuration start T only at T ± ``SETTLE`` (a tenth of a second), never at the whole seconds
+where plan actions happen (docs/pddl.md, "Time").
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import lru_cache
+
+import unified_planning.model as up_model
+from unified_planning.model import (
+    DurativeAction,
+    EndTiming,
+    Fluent,
+    OpenTimeInterval,
+    StartTiming,
+)
+from unified_planning.shortcuts import BoolType, IntType, UserType
+
+DOMAIN_NAME = "iss-solar-arrays"
 JOINT_CONSTANTS = {
     "sarj": ("sarj-port", "sarj-stbd"),
     "bga": ("bga-p1", "bga-p2", "bga-p3", "bga-p4", "bga-s1", "bga-s2", "bga-s3", "bga-s4"),
@@ -19,345 +41,337 @@ SIDE_JOINTS = {
     "stbd": ("sarj-stbd", "bga-s1", "bga-s2", "bga-s3", "bga-s4"),
 }
 BOOKKEEPING_PREFIX = "sc-"
+TURN_ACTIONS = ("turn-pos", "turn-neg")
+LOCK_ACTIONS = ("lock", "latch", "unlock", "unlatch")
+# timed literals sit this far from a configuration start (never on a whole second)
+SETTLE = Fraction(1, 10)
+LOCK_RUNS = ("new", "lone", "old")
+
+_TYPES = ("joint", "angle", "event", "config", "cand", "span")
+_PREDICATES = {
+    "is-sarj": ("joint",), "is-bga": ("joint",),
+    "parked": ("joint", "angle"), "locked": ("joint", "angle"), "tracking": ("joint",),
+    "idle-turn": ("joint",), "idle-track": ("joint",), "idle-lock": ("joint",),
+    "released": ("joint",), "due": ("joint",), "may-turn": ("joint",),
+    "turn-allowed": (), "track-allowed": (),
+    "dir-free": ("joint",), "dir-pos": ("joint",), "dir-neg": ("joint",), "turns": ("joint",),
+    "lk-new": ("joint",), "lk-lone": ("joint",), "lk-old": ("joint",),
+    "lk-unowed": ("joint",),
+    "can-turn-pos": ("joint", "angle", "angle"), "can-turn-neg": ("joint", "angle", "angle"),
+    "can-autotrack": ("joint", "angle", "angle"),
+    "span-of": ("span", "joint", "angle", "angle"),
+    "can-lock": ("joint", "angle"), "can-track": ("joint", "angle"),
+    "can-untrack": ("joint", "angle"), "carry": ("joint",),
+    "seg-open": ("event",), "unsegmented": ("event",), "segmented": ("event",),
+    "current": ("config",),
+    "cand-port": ("cand", "config"), "cand-stbd": ("cand", "config"),
+    "cand-in": ("cand", "config"),
+    "unchosen-port": ("config",), "unchosen-stbd": ("config",), "chosen": ("cand",),
+    "cand-park": ("cand", "joint", "angle"),
+    "cand-lock-free": ("cand", "joint", "angle"), "cand-lock-req": ("cand", "joint", "angle"),
+    "cand-track": ("cand", "joint"),
+    "held": ("joint", "config"),
+}
+_FUNCTIONS = {
+    "plan-cost": (),
+    "turn-pos-seconds": ("joint", "angle", "angle"),
+    "turn-neg-seconds": ("joint", "angle", "angle"),
+    "turn-pos-cost": ("joint", "angle", "angle"), "turn-neg-cost": ("joint", "angle", "angle"),
+    "autotrack-seconds": ("joint", "angle", "angle"), "span-seconds": ("span",),
+    "untrack-seconds": ("joint", "angle"), "segment-seconds": ("event",),
+    "cand-cost": ("cand",),
+    "park-cost": (), "lock-cost": (), "lock-plp-cost": (), "reverse-cost": (),
+    "lock-cycle-cost": (),
+}
 
 
-def _turn(name: str, sign: str) -> str:
-    return f"""
-  ;; RULINGS §8 ({name} J FROM TO) [d]: a parked joint turns the {sign} way round; d is the
-  ;; angular distance over the joint's rate, rounded up (a problem function).
-  (:durative-action {name}
-    :parameters (?j - joint ?from - angle ?to - angle)
-    :duration (= ?duration ({name}-seconds ?j ?from ?to))
-    :condition (and (at start (can-{name} ?j ?from ?to))
-                    (at start (idle-turn ?j))
-                    (over all (parked ?j ?from))
-                    (over all (idle-track ?j))
-                    (over all (idle-lock ?j))
-                    (over all (turn-allowed))
-                    (at end (turn-allowed))
-                    (over all (may-turn ?j))
-                    (at end (dir-{sign[:3]} ?j)))
-    :effect (and (at start (not (idle-turn ?j)))
-                 (at start (increase (total-cost) ({name}-cost ?j ?from ?to)))
-                 (at end (not (parked ?j ?from)))
-                 (at end (parked ?j ?to))
-                 (at end (idle-turn ?j))))
-"""
+@dataclass(frozen=True)
+class Domain:
+    """The domain's UP objects: types, fluents by name, actions in writing order, the joint
+    constants, and a comment per action (the ``;;`` lines of the written domain)."""
+
+    types: dict[str, up_model.Type]
+    fluents: dict[str, Fluent]
+    actions: tuple[DurativeAction, ...]
+    joints: dict[str, up_model.Object]
+    comments: dict[str, str]
+
+    def __post_init__(self) -> None:
+        names = [a.name for a in self.actions]
+        if len(set(names)) != len(names):
+            raise ValueError("duplicate action names in the domain")
 
 
-def _lock(name: str, kind: str) -> str:
-    return f"""
-  ;; ({name} J A) [1200]: parked -> locked (SARJ) / latched (BGA). (in-window) is false from
-  ;; a window problem's end on: Aries once started a lock in a window's last second.
-  (:durative-action {name}
-    :parameters (?j - joint ?a - angle)
-    :duration (= ?duration 1200)
-    :condition (and (at start (is-{kind} ?j))
-                    (at start (can-lock ?j ?a))
-                    (at start (idle-lock ?j))
-                    (over all (parked ?j ?a))
-                    (over all (idle-turn ?j))
-                    (over all (idle-track ?j))
-                    (at end (in-window)))
-    :effect (and (at start (not (idle-lock ?j)))
-                 (at start (increase (total-cost) (lock-cycle-cost)))
-                 (at end (not (parked ?j ?a)))
-                 (at end (locked ?j ?a))
-                 (at end (idle-lock ?j))
-                 (at end (lk-new ?j))
-                 (at end (not (lk-old ?j)))))
-"""
+class _Act:
+    """Builds one durative action: conditions and effects by name, with PDDL's timings."""
+
+    START, END = "start", "end"
+
+    def __init__(self, name: str, params: list[tuple[str, str]], dom: _Vocab,
+                 duration: object) -> None:
+        self.v = dom
+        self.a = DurativeAction(name, OrderedDict((p, dom.types[t]) for p, t in params))
+        self.p = {p: self.a.parameter(p) for p, _ in params}
+        self.a.set_fixed_duration(duration(self) if callable(duration) else duration)
+
+    def arg(self, x: str) -> object:
+        return self.p[x[1:]] if x.startswith("?") else self.v.joints[x]
+
+    def f(self, name: str, *args: str) -> object:
+        return self.v.fluents[name](*(self.arg(a) for a in args))
+
+    def at(self, when: str, name: str, *args: str) -> _Act:
+        self.a.add_condition(StartTiming() if when == self.START else EndTiming(),
+                             self.f(name, *args))
+        return self
+
+    def over(self, name: str, *args: str) -> _Act:
+        self.a.add_condition(OpenTimeInterval(StartTiming(), EndTiming()), self.f(name, *args))
+        return self
+
+    def eff(self, when: str, name: str, *args: str, value: bool = True) -> _Act:
+        self.a.add_effect(StartTiming() if when == self.START else EndTiming(),
+                          self.f(name, *args), value)
+        return self
+
+    def cost(self, expr: object) -> _Act:
+        self.a.add_increase_effect(StartTiming(), self.v.fluents["plan-cost"](), expr)
+        return self
 
 
-def _unlock(name: str, kind: str) -> str:
-    return f"""
-  ;; ({name} J A) [1200]: back to parked. A lock judged in one configuration only, where the
-  ;; loads rules did not need it, must first pay its full mode cost (sc-lone-lock).
-  (:durative-action {name}
-    :parameters (?j - joint ?a - angle)
-    :duration (= ?duration 1200)
-    :condition (and (at start (is-{kind} ?j))
-                    (at start (can-lock ?j ?a))
-                    (at start (idle-lock ?j))
-                    (at start (lk-unowed ?j))
-                    (over all (locked ?j ?a))
-                    (at end (in-window)))
-    :effect (and (at start (not (idle-lock ?j)))
-                 (at end (not (locked ?j ?a)))
-                 (at end (parked ?j ?a))
-                 (at end (idle-lock ?j))))
-"""
+@dataclass
+class _Vocab:
+    types: dict
+    fluents: dict
+    joints: dict
 
 
-def _choose_action(name: str, side: str, static: str, effects: str) -> str:
-    return f"""  (:durative-action {name}
-    :parameters (?c - config ?k - cand)
-    :duration (= ?duration 1)
-    :condition (and (at start (cfg-open ?c))
-                    (at start ({static} ?c))
-                    (at start (cand-{side} ?k ?c))
-                    (at start (unchosen-{side} ?c)))
-    :effect (and (at start (not (unchosen-{side} ?c)))
-                 (at start (chosen ?k))
-                 (at start (increase (total-cost) (cand-cost ?k))){effects}))
-"""
+_LETTER = {"joint": "j", "angle": "a", "event": "e", "config": "c", "cand": "k", "span": "o"}
 
 
-def _choose(side: str) -> str:
+def _signature(types: dict, sig: tuple[str, ...]) -> OrderedDict:
+    """Parameters named by type (?j ?a ?a2), as a reader of the domain expects."""
+    out: OrderedDict = OrderedDict()
+    for t in sig:
+        name = _LETTER[t]
+        n = 2
+        while name in out:
+            name, n = f"{_LETTER[t]}{n}", n + 1
+        out[name] = types[t]
+    return out
+
+
+def _vocab() -> _Vocab:
+    types = {t: UserType(t) for t in _TYPES}
+    fluents = {}
+    for name, sig in _PREDICATES.items():
+        fluents[name] = Fluent(name, BoolType(), _signature(types, sig))
+    for name, sig in _FUNCTIONS.items():
+        fluents[name] = Fluent(name, IntType(), _signature(types, sig))
+    joints = {j: up_model.Object(j, types["joint"]) for js in JOINT_CONSTANTS.values()
+              for j in js}
+    return _Vocab(types, fluents, joints)
+
+
+S, E = _Act.START, _Act.END
+J, FROM, TO, A = ("j", "joint"), ("from", "angle"), ("to", "angle"), ("a", "angle")
+C, K = ("c", "config"), ("k", "cand")
+
+
+def _turn(v: _Vocab, sign: str) -> tuple[_Act, str]:
+    name = f"turn-{sign}"
+    x = _Act(name, [J, FROM, TO], v, lambda x: x.f(f"{name}-seconds", "?j", "?from", "?to"))
+    x.at(S, f"can-{name}", "?j", "?from", "?to").at(S, "idle-turn", "?j")
+    x.at(S, "released", "?j")
+    x.over("parked", "?j", "?from").over("idle-track", "?j").over("idle-lock", "?j")
+    x.over("turn-allowed").over("released", "?j").over("may-turn", "?j")
+    x.at(E, f"dir-{sign}", "?j")
+    x.eff(S, "idle-turn", "?j", value=False)
+    x.cost(x.f(f"{name}-cost", "?j", "?from", "?to"))
+    x.eff(E, "parked", "?j", "?from", value=False).eff(E, "parked", "?j", "?to")
+    x.eff(E, "idle-turn", "?j")
+    way = "positive" if sign == "pos" else "negative"
+    return x, (f"RULINGS §8 ({name} J FROM TO) [d]: a parked joint turns the {way} way round; "
+               "d is the angular distance over the joint's rate, rounded up. It needs "
+               "(released ?j) throughout: the joint's state at the last configuration start "
+               "has been checked, and the next one has not begun (no turn spans it).")
+
+
+def _start_tracking(x: _Act) -> None:
+    x.eff(S, "idle-track", "?j", value=False).eff(S, "tracking", "?j")
+    x.eff(S, "dir-pos", "?j").eff(S, "dir-neg", "?j", value=False)
+    x.eff(S, "dir-free", "?j", value=False)
+
+
+def _autotrack(v: _Vocab) -> tuple[_Act, str]:
+    x = _Act("autotrack", [J, FROM, TO], v,
+             lambda x: x.f("autotrack-seconds", "?j", "?from", "?to"))
+    x.at(S, "can-autotrack", "?j", "?from", "?to").at(S, "track-allowed")
+    x.at(S, "idle-track", "?j").at(S, "released", "?j")
+    x.over("parked", "?j", "?from").over("idle-turn", "?j").over("idle-lock", "?j")
+    x.at(E, "released", "?j")
+    _start_tracking(x)
+    x.eff(E, "tracking", "?j", value=False).eff(E, "idle-track", "?j")
+    x.eff(E, "parked", "?j", "?from", value=False).eff(E, "parked", "?j", "?to")
+    return x, ("RULINGS §8 (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM "
+               "advanced by rate x d. d is the fluent (autotrack-seconds J FROM TO), read at "
+               "the start (sc-autotrack-span switches it between durations whole revolutions "
+               "apart). It starts only while (track-allowed) holds: around a configuration "
+               "start, or in an Attitude Hold (AUTOTRACK-START); it ends while (released ?j) "
+               "holds, so not between a configuration start and the check of its state.")
+
+
+def _lock(v: _Vocab, name: str, kind: str) -> tuple[_Act, str]:
+    x = _Act(name, [J, A], v, 1200)
+    x.at(S, f"is-{kind}", "?j").at(S, "can-lock", "?j", "?a").at(S, "idle-lock", "?j")
+    x.at(S, "released", "?j")
+    x.over("parked", "?j", "?a").over("idle-turn", "?j").over("idle-track", "?j")
+    x.over("released", "?j")
+    x.eff(S, "idle-lock", "?j", value=False).cost(x.f("lock-cycle-cost"))
+    x.eff(E, "parked", "?j", "?a", value=False).eff(E, "locked", "?j", "?a")
+    x.eff(E, "idle-lock", "?j").eff(E, "lk-new", "?j").eff(E, "lk-old", "?j", value=False)
+    what = "SARJ: locked" if kind == "sarj" else "BGA: latched"
+    return x, f"RULINGS §8 ({name} J A) [1200]: parked -> {what}."
+
+
+def _unlock(v: _Vocab, name: str, kind: str) -> tuple[_Act, str]:
+    x = _Act(name, [J, A], v, 1200)
+    x.at(S, f"is-{kind}", "?j").at(S, "can-lock", "?j", "?a").at(S, "idle-lock", "?j")
+    x.at(S, "lk-unowed", "?j").at(S, "released", "?j")
+    x.over("locked", "?j", "?a").over("released", "?j")
+    x.eff(S, "idle-lock", "?j", value=False)
+    x.eff(E, "locked", "?j", "?a", value=False).eff(E, "parked", "?j", "?a")
+    x.eff(E, "idle-lock", "?j")
+    return x, (f"RULINGS §8 ({name} J A) [1200]: back to parked. A lock judged in one "
+               "configuration only, where the loads rules did not need it, first pays its "
+               "full mode cost (sc-lone-lock).")
+
+
+def _segment(v: _Vocab) -> tuple[_Act, str]:
+    x = _Act("segment", [("e", "event")], v, lambda x: x.f("segment-seconds", "?e"))
+    x.at(S, "seg-open", "?e").at(S, "unsegmented", "?e")
+    x.eff(S, "unsegmented", "?e", value=False).eff(E, "segmented", "?e")
+    return x, "RULINGS §8 (segment E) [d]: event E runs from the action's start for d seconds."
+
+
+def _choose(v: _Vocab, side: str) -> tuple[_Act, str]:
+    x = _Act(f"sc-choose-{side}", [C, K], v, 1)
+    x.at(S, f"cand-{side}", "?k", "?c").at(S, f"unchosen-{side}", "?c")
+    x.eff(S, f"unchosen-{side}", "?c", value=False).eff(S, "chosen", "?k")
+    x.cost(x.f("cand-cost", "?k"))
+    return x, (f"Bookkeeping: the {side} side picks its planned state (candidate ?k) for "
+               "configuration ?c and pays its colour cost. Any time: the checks of ?c need it.")
+
+
+def _bga_turns(v: _Vocab, side: str) -> tuple[_Act, str]:
     sarj, *bgas = SIDE_JOINTS[side]
-    bga_off = "".join(f"\n                 (at start (not (may-turn {b})))" for b in bgas)
-    bga_on = "\n".join(f"                 (at start (may-turn {b}))" for b in bgas)
-    opens = f"\n                 (at start (may-turn {sarj})){bga_off}"
-    return f"""
-  ;; Bookkeeping: the {side} side picks its planned state (a candidate) for configuration ?c,
-  ;; at the configuration's start; pays the candidate's colour cost; a new transition begins
-  ;; (SARJ turns first).
-{_choose_action(f"sc-choose-{side}", side, "cfg-next", opens)}
-  ;; Bookkeeping: the same for the configuration that ends a window problem; no transition
-  ;; follows in the problem. (With sc-choose-{side} there, LPG, which does not keep the
-  ;; deadline of a timed literal, let the BGA turns follow the choose and overrun the window.)
-{_choose_action(f"sc-choose-last-{side}", side, "cfg-last", "")}
-  ;; Bookkeeping: on the {side} side the SARJ turns of this transition are over; BGAs may turn.
-  (:durative-action sc-bga-turns-{side}
-    :parameters ()
-    :duration (= ?duration 1)
-    :condition (at start (may-turn {sarj}))
-    :effect (and (at start (not (may-turn {sarj})))
-{bga_on}))
-"""
+    x = _Act(f"sc-bga-turns-{side}", [], v, 1)
+    x.at(S, "may-turn", sarj).eff(S, "may-turn", sarj, value=False)
+    for b in bgas:
+        x.eff(S, "may-turn", b)
+    return x, (f"Bookkeeping: the {side} SARJ's turns of this transition are over; its BGAs "
+               "may turn (SARJ-BEFORE-BGA). Each configuration start gives the turns back to "
+               "the SARJ (timed literals).")
 
 
-def _hold(name: str, state: str, params: str, static: str, extra_cond: str, effects: str,
-          cost: str, comment: str) -> str:
-    cost_line = f"\n                 (at start (increase (total-cost) ({cost})))" if cost else ""
-    return f"""
-  ;; {comment}
-  (:durative-action {name}
-    :parameters (?j - joint ?c - config ?k - cand{params})
-    :duration (= ?duration 1)
-    :condition (and (at start (cfg-open ?c))
-                    (at start (cand-in ?k ?c))
-                    (at start ({static}))
-                    (at end (chosen ?k))
-                    (at end ({state})){extra_cond})
-    :effect (and (at start (held ?j ?c)){cost_line}{effects}))
-"""
+def _check(v: _Vocab, name: str, state: list[tuple[str, tuple[str, ...]]], static: str,
+           params: list[tuple[str, str]], cost: str | None, doc: str,
+           run: tuple[str, str | None] | None = None) -> tuple[_Act, str]:
+    x = _Act(name, params, v, 1)
+    x.at(S, "current", "?c").at(S, "due", "?j").at(S, "cand-in", "?k", "?c")
+    x.at(S, "chosen", "?k")
+    x.at(S, static, "?k", "?j", *(["?a"] if ("a", "angle") in params else []))
+    for fact, args in state:
+        x.at(S, fact, *args)
+    x.eff(S, "due", "?j", value=False).eff(S, "released", "?j").eff(S, "held", "?j", "?c")
+    if cost:
+        x.cost(x.f(cost))
+    if run is not None:
+        before, after = run
+        x.at(S, f"lk-{before}", "?j")
+        if after is not None:
+            x.eff(S, f"lk-{before}", "?j", value=False).eff(S, f"lk-{after}", "?j")
+            if after == "lone":
+                x.eff(S, "lk-unowed", "?j", value=False)
+            elif before == "lone":
+                x.eff(S, "lk-unowed", "?j")
+    return x, doc
 
 
-def _holds() -> str:
-    idle = ("\n                    (at end (idle-turn ?j))"
-            "\n                    (at end (idle-track ?j))"
-            "\n                    (at end (idle-lock ?j))")
-    out = [_hold("sc-hold-park", "parked ?j ?a", " ?a - angle", "cand-park ?k ?j ?a", idle, "",
-                 "park-cost", "Bookkeeping: ?j is parked at ?a when configuration ?c starts, "
-                 "as candidate ?k plans (IN-POSITION)."),
-           _hold("sc-hold-track", "tracking ?j", "", "cand-track ?k ?j", "", "", "",
-                 "Bookkeeping: ?j is autotracking when configuration ?c starts.")]
-    # lock runs (preference 5, Park-Lock-Park): lk-new (no configuration judged yet),
-    # lk-lone (judged once, not required: owes one mode unit), lk-old (judged, settled)
-    for req, static, cost in (("", "cand-lock-free ?k ?j ?a", "lock-plp-cost"),
-                              ("-req", "cand-lock-req ?k ?j ?a", "lock-cost")):
-        for run, effects in (
-                ("new", ["(not (lk-new ?j))",
-                         "(lk-lone ?j)" if not req else "(lk-old ?j)",
-                         "(not (lk-unowed ?j))" if not req else None]),
-                ("lone", ["(not (lk-lone ?j))", "(lk-old ?j)", "(lk-unowed ?j)"]),
-                ("old", [])):
-            effs = "".join(f"\n                 (at end {e})" for e in effects if e)
-            what = "required by the loads rules" if req else "not required"
-            out.append(_hold(f"sc-hold-lock{req}-{run}", "locked ?j ?a", " ?a - angle", static,
-                             f"\n                    (at end (lk-{run} ?j))"
-                             "\n                    (at end (idle-lock ?j))", effs, cost,
-                             f"Bookkeeping: ?j locked/latched at ?a ({what}) when ?c starts; "
-                             f"its lock run was {run}."))
-    return "".join(out)
+def _checks(v: _Vocab) -> list[tuple[_Act, str]]:
+    idle = [("idle-turn", ("?j",)), ("idle-track", ("?j",)), ("idle-lock", ("?j",))]
+    head = ("Bookkeeping (IN-POSITION): after configuration ?c starts and before ?j acts "
+            "again, ?j is ")
+    out = [
+        _check(v, "sc-check-park", [("parked", ("?j", "?a")), *idle], "cand-park",
+               [J, C, K, A], "park-cost", head + "parked at ?a, as candidate ?k plans."),
+        _check(v, "sc-check-track", [("tracking", ("?j",))], "cand-track", [J, C, K], None,
+               head + "autotracking, as candidate ?k plans."),
+    ]
+    for kind, cost in (("free", "lock-plp-cost"), ("req", "lock-cost")):
+        for before in LOCK_RUNS:
+            after = {"new": "lone" if kind == "free" else "old", "lone": "old", "old": None}
+            why = "required by the loads rules" if kind == "req" else "not required"
+            out.append(_check(
+                v, f"sc-check-lock-{kind}-{before}", [("locked", ("?j", "?a")),
+                                                      ("idle-lock", ("?j",))],
+                f"cand-lock-{kind}", [J, C, K, A], cost,
+                head + f"locked/latched at ?a ({why}); its lock run was {before}.",
+                run=(before, after[before])))
+    return out
 
 
-def _direction() -> str:
+def _small(v: _Vocab) -> list[tuple[_Act, str]]:
     out = []
+    x = _Act("sc-lone-lock", [J], v, 1)
+    x.at(S, "lk-lone", "?j").eff(S, "lk-lone", "?j", value=False).eff(S, "lk-old", "?j")
+    x.eff(S, "lk-unowed", "?j").cost(x.f("park-cost"))
+    out.append((x, "Bookkeeping: a lock judged in one configuration only, not required: "
+                   "its full mode cost (preference 5)."))
     for sign, other in (("pos", "neg"), ("neg", "pos")):
-        out.append(f"""
-  ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost.
-  ;; (turns ?j): the problem offers ?j a turn (no direction bookkeeping for the others).
-  (:durative-action sc-first-{sign}
-    :parameters (?j - joint)
-    :duration (= ?duration 1)
-    :condition (and (at start (turns ?j)) (at start (dir-free ?j)))
-    :effect (and (at start (not (dir-free ?j))) (at start (dir-{sign} ?j))))
-
-  ;; Bookkeeping: a change of turning direction (preference 3).
-  (:durative-action sc-reverse-{sign}
-    :parameters (?j - joint)
-    :duration (= ?duration 1)
-    :condition (and (at start (turns ?j)) (at start (dir-{other} ?j)))
-    :effect (and (at start (not (dir-{other} ?j))) (at start (dir-{sign} ?j))
-                 (at start (increase (total-cost) (reverse-cost)))))
-""")
-    return "".join(out)
-
-
-def _build() -> str:
-    # every joint is a plain `joint` (no sarj/bga subtypes): pytamer rejects a subtype
-    # constant as the argument of a fluent declared over the supertype; is-sarj/is-bga
-    # (static, written in every problem) tell locks from latches
-    consts = "\n".join(f"    {' '.join(names)} - joint" for names in
-                       JOINT_CONSTANTS.values())
-    head = f""";; sacoplan: ISS solar arrays (ICKEPS 2012), PDDL 2.1 temporal domain.
-;; Generated by `sacoplan compile` (src/sacoplan/pddl/domain.py); docs/pddl.md explains it.
-;; Actions without the sc- prefix are the plan vocabulary of RULINGS §8; sc- actions are
-;; bookkeeping and are dropped from plans. Times and durations are integer seconds.
-;; Action starts never write a joint's rest facts (parked/locked): those change at action
-;; ends and are required "over all", so one action may start the instant another ends on
-;; the same joint without two happenings writing one fact (idle-* flags keep a joint's
-;; actions from overlapping).
-(define (domain iss-solar-arrays)
-  (:requirements :strips :typing :durative-actions :timed-initial-literals :numeric-fluents)
-  (:types joint angle event config cand span - object)
-  (:constants
-{consts})
-  (:predicates
-    (is-sarj ?j - joint) (is-bga ?j - joint)
-    (parked ?j - joint ?a - angle)
-    (locked ?j - joint ?a - angle)
-    (tracking ?j - joint)
-    (idle-turn ?j - joint) (idle-track ?j - joint) (idle-lock ?j - joint)
-    (turn-allowed) (track-allowed) (in-window)
-    (may-turn ?j - joint)
-    (dir-free ?j - joint) (dir-pos ?j - joint) (dir-neg ?j - joint)
-    (turns ?j - joint)
-    (lk-new ?j - joint) (lk-lone ?j - joint) (lk-old ?j - joint) (lk-unowed ?j - joint)
-    (can-turn-pos ?j - joint ?from - angle ?to - angle)
-    (can-turn-neg ?j - joint ?from - angle ?to - angle)
-    (can-autotrack ?j - joint ?from - angle ?to - angle)
-    (span-of ?o - span ?j - joint ?from - angle ?to - angle)
-    (can-lock ?j - joint ?a - angle)
-    (can-track ?j - joint ?from - angle)
-    (can-untrack ?j - joint ?to - angle)
-    (carry ?j - joint)
-    (seg-open ?e - event) (unsegmented ?e - event) (segmented ?e - event)
-    (cfg-open ?c - config) (cfg-next ?c - config) (cfg-last ?c - config)
-    (cand-port ?k - cand ?c - config) (cand-stbd ?k - cand ?c - config)
-    (cand-in ?k - cand ?c - config)
-    (unchosen-port ?c - config) (unchosen-stbd ?c - config)
-    (chosen ?k - cand)
-    (cand-park ?k - cand ?j - joint ?a - angle)
-    (cand-lock-free ?k - cand ?j - joint ?a - angle)
-    (cand-lock-req ?k - cand ?j - joint ?a - angle)
-    (cand-track ?k - cand ?j - joint)
-    (held ?j - joint ?c - config))
-  (:functions
-    (total-cost) - number
-    (turn-pos-seconds ?j - joint ?from - angle ?to - angle) - number
-    (turn-neg-seconds ?j - joint ?from - angle ?to - angle) - number
-    (turn-pos-cost ?j - joint ?from - angle ?to - angle) - number
-    (turn-neg-cost ?j - joint ?from - angle ?to - angle) - number
-    (autotrack-seconds ?j - joint ?from - angle ?to - angle) - number
-    (span-seconds ?o - span) - number
-    (untrack-seconds ?j - joint ?to - angle) - number
-    (segment-seconds ?e - event) - number
-    (cand-cost ?k - cand) - number
-    (park-cost) - number
-    (lock-cost) - number
-    (lock-plp-cost) - number
-    (reverse-cost) - number
-    (lock-cycle-cost) - number)
-"""
-    body = [_turn("turn-pos", "positive"), _turn("turn-neg", "negative")]
-    body.append("""
-  ;; (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM advanced by rate x d.
-  ;; One grounding per (J, FROM, TO) option; d is the fluent (autotrack-seconds J FROM TO),
-  ;; read when the action starts. Durations that differ by whole revolutions share a
-  ;; grounding: sc-autotrack-span switches the fluent between them. It starts only while
-  ;; (track-allowed) holds: at a configuration start, or in an Attitude Hold (AUTOTRACK-START).
-  (:durative-action autotrack
-    :parameters (?j - joint ?from - angle ?to - angle)
-    :duration (= ?duration (autotrack-seconds ?j ?from ?to))
-    :condition (and (at start (can-autotrack ?j ?from ?to))
-                    (at start (track-allowed))
-                    (at start (idle-track ?j))
-                    (over all (parked ?j ?from))
-                    (over all (idle-turn ?j))
-                    (over all (idle-lock ?j)))
-    :effect (and (at start (not (idle-track ?j)))
-                 (at start (tracking ?j))
-                 (at start (dir-pos ?j))
-                 (at start (not (dir-neg ?j)))
-                 (at start (not (dir-free ?j)))
-                 (at end (not (tracking ?j)))
-                 (at end (idle-track ?j))
-                 (at end (not (parked ?j ?from)))
-                 (at end (parked ?j ?to))))
-""")
-    body += [_lock("lock", "sarj"), _lock("latch", "bga"), _unlock("unlock", "sarj"),
-             _unlock("unlatch", "bga")]
-    body.append("""
-  ;; (segment E) [d]: event E runs from the action's start for d seconds.
-  (:durative-action segment
-    :parameters (?e - event)
-    :duration (= ?duration (segment-seconds ?e))
-    :condition (and (at start (seg-open ?e))
-                    (at start (unsegmented ?e)))
-    :effect (and (at start (not (unsegmented ?e)))
-                 (at end (segmented ?e))))
-""")
-    body += [_choose("port"), _choose("stbd"), _holds()]
-    body.append("""
-  ;; Bookkeeping: a lock judged in one configuration only, not required: full mode cost.
-  (:durative-action sc-lone-lock
-    :parameters (?j - joint)
-    :duration (= ?duration 1)
-    :condition (at start (lk-lone ?j))
-    :effect (and (at start (not (lk-lone ?j))) (at start (lk-old ?j))
-                 (at start (lk-unowed ?j))
-                 (at start (increase (total-cost) (park-cost)))))
-""")
-    body.append(_direction())
-    body.append("""
-  ;; Bookkeeping: the next (autotrack ?j ?from ?to) lasts (span-seconds ?o), one of the
-  ;; durations with the same end angle (they differ by whole revolutions).
-  (:durative-action sc-autotrack-span
-    :parameters (?o - span ?j - joint ?from - angle ?to - angle)
-    :duration (= ?duration 1)
-    :condition (at start (span-of ?o ?j ?from ?to))
-    :effect (and (at start (assign (autotrack-seconds ?j ?from ?to) (span-seconds ?o)))))
-
-  ;; Window problems only: a parked joint starts an autotrack that outlasts the window.
-  (:durative-action sc-track
-    :parameters (?j - joint ?from - angle)
-    :duration (= ?duration 1)
-    :condition (and (at start (can-track ?j ?from))
-                    (at start (track-allowed))
-                    (at start (idle-track ?j))
-                    (over all (parked ?j ?from))
-                    (over all (idle-turn ?j))
-                    (over all (idle-lock ?j)))
-    :effect (and (at start (not (idle-track ?j)))
-                 (at end (not (parked ?j ?from)))
-                 (at start (tracking ?j))
-                 (at start (dir-pos ?j))
-                 (at start (not (dir-neg ?j)))
-                 (at start (not (dir-free ?j)))))
-
-  ;; Window problems only: the autotrack running at the window start stops at ?to; it is
-  ;; the end of one (autotrack J FROM TO) of the plan, started in an earlier window.
-  (:durative-action sc-untrack
-    :parameters (?j - joint ?to - angle)
-    :duration (= ?duration (untrack-seconds ?j ?to))
-    :condition (and (at start (carry ?j))
-                    (at start (can-untrack ?j ?to))
-                    (at start (tracking ?j)))
-    :effect (and (at start (not (carry ?j)))
-                 (at end (not (tracking ?j)))
-                 (at end (idle-track ?j))
-                 (at end (parked ?j ?to))))
-)
-""")
-    return head + "".join(body)
+        x = _Act(f"sc-first-{sign}", [J], v, 1)
+        x.at(S, "turns", "?j").at(S, "dir-free", "?j")
+        x.eff(S, "dir-free", "?j", value=False).eff(S, f"dir-{sign}", "?j")
+        out.append((x, "Bookkeeping: the first motion of a joint that starts parked is free "
+                       "of direction cost; (turns ?j): the problem offers ?j a turn."))
+        x = _Act(f"sc-reverse-{sign}", [J], v, 1)
+        x.at(S, "turns", "?j").at(S, f"dir-{other}", "?j")
+        x.eff(S, f"dir-{other}", "?j", value=False).eff(S, f"dir-{sign}", "?j")
+        x.cost(x.f("reverse-cost"))
+        out.append((x, "Bookkeeping: a change of turning direction (preference 3)."))
+    x = _Act("sc-autotrack-span", [("o", "span"), J, FROM, TO], v, 1)
+    x.at(S, "span-of", "?o", "?j", "?from", "?to")
+    x.a.add_effect(StartTiming(), x.f("autotrack-seconds", "?j", "?from", "?to"),
+                   x.f("span-seconds", "?o"))
+    out.append((x, "Bookkeeping: the next (autotrack ?j ?from ?to) lasts (span-seconds ?o), "
+                   "one of the durations with the same end angle."))
+    x = _Act("sc-track", [J, FROM], v, 1)
+    x.at(S, "can-track", "?j", "?from").at(S, "track-allowed").at(S, "idle-track", "?j")
+    x.at(S, "released", "?j")
+    x.over("parked", "?j", "?from").over("idle-turn", "?j").over("idle-lock", "?j")
+    _start_tracking(x)
+    x.eff(E, "parked", "?j", "?from", value=False)
+    out.append((x, "Window problems only: a parked joint starts an autotrack that outlasts "
+                   "the window (at the window's configuration start)."))
+    x = _Act("sc-untrack", [J, TO], v, lambda x: x.f("untrack-seconds", "?j", "?to"))
+    x.at(S, "carry", "?j").at(S, "can-untrack", "?j", "?to").at(S, "tracking", "?j")
+    x.at(E, "released", "?j")
+    x.eff(S, "carry", "?j", value=False)
+    x.eff(E, "tracking", "?j", value=False).eff(E, "idle-track", "?j")
+    x.eff(E, "parked", "?j", "?to")
+    out.append((x, "Window problems only: the autotrack running at the window start stops "
+                   "at ?to; it is the end of one (autotrack J FROM TO) started earlier."))
+    return out
 
 
-DOMAIN = _build()
-
-
-def domain_text() -> str:
-    """The domain file's text (identical for every instance and preference order)."""
-    return DOMAIN
+@lru_cache(maxsize=1)
+def build_domain() -> Domain:
+    """The domain, once per process (UP objects are shared, immutable expressions)."""
+    v = _vocab()
+    built = [_turn(v, "pos"), _turn(v, "neg"), _autotrack(v),
+             _lock(v, "lock", "sarj"), _lock(v, "latch", "bga"),
+             _unlock(v, "unlock", "sarj"), _unlock(v, "unlatch", "bga"), _segment(v),
+             _choose(v, "port"), _choose(v, "stbd"), _bga_turns(v, "port"),
+             _bga_turns(v, "stbd"), *_checks(v), *_small(v)]
+    return Domain(types=v.types, fluents=v.fluents, actions=tuple(x.a for x, _ in built),
+                  joints=v.joints, comments={x.a.name: doc for x, doc in built})

@@ -43,7 +43,7 @@ class Scalarisation:
 def scalarise(prefs: Preferences, ranges: dict[str, int],
               maxima: dict[str, int] | None = None) -> Scalarisation:
     """``ranges``: bound on each level's difference between two plans; ``maxima``: bound on
-    its value (default: the range), to check that total-cost stays exact in doubles."""
+    its value (default: the range), to check that plan-cost stays exact in doubles."""
     tiers = prefs.tiers
     tier_range = [sum(w * ranges.get(n, 0) for n, w in tier) for tier in tiers]
     weights = [0] * len(tiers)

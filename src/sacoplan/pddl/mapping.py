@@ -1,0 +1,75 @@
+"""A planner's plan of a compiled problem, back in RULINGS §8 terms (horizon time, whole
+seconds, no bookkeeping)."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+from sacoplan.pddl.domain import BOOKKEEPING_PREFIX
+from sacoplan.pddl.problem import CompiledProblem
+from sacoplan.plan.actions import Action, angle_name
+
+__all__ = ["to_plan_actions", "track_start", "whole_seconds", "timed_items"]
+
+Item = tuple[Fraction, str, tuple[str, ...], Fraction]
+
+
+def whole_seconds(x: Fraction | float | int) -> int:
+    """The nearest whole second (halves down). Durations in the model are whole seconds and
+    every deadline and no-turn boundary is a whole second that a plan action may touch but
+    not cross, so rounding an engine's start to the nearest second keeps each action inside
+    the same bounds: an engine's epsilon separations (LPG 0.0002, TAMER 0.01, Aries 0.1)
+    vanish, and an autotrack started inside its (track-allowed) window lands on the
+    configuration start."""
+    return math.ceil(Fraction(x) - Fraction(1, 2))
+
+
+def to_plan_actions(problem: CompiledProblem, plan: object) -> list[Action]:
+    """A planner's plan for ``problem`` as RULINGS §8 actions in horizon time: bookkeeping
+    (``sc-``) dropped, ``sc-untrack`` turned into the carried autotrack it ends, times shifted
+    by ``offset_s`` and rounded to whole seconds (``whole_seconds``).
+
+    Accepts a UP ``TimeTriggeredPlan``, ``(start, name, args, duration)`` tuples, or
+    ``Action``s in problem time."""
+    out = []
+    for start, name, args, dur in timed_items(plan):
+        if name == "sc-untrack":
+            # it starts in [0, SETTLE) (the carry timed literal) and ends at the stop
+            j, to = args
+            t0, frm = problem.carried[j]
+            end = problem.offset_s + whole_seconds(start + dur)
+            out.append(Action(t0, "autotrack", (j, angle_name(frm), to), end - t0))
+            continue
+        if name.startswith(BOOKKEEPING_PREFIX):
+            continue
+        out.append(Action(problem.offset_s + whole_seconds(start), name, tuple(args),
+                          whole_seconds(dur)))
+    out.sort(key=lambda a: (a.start, a.name != "segment", a.args))
+    return out
+
+
+def track_start(problem: CompiledProblem, start: Fraction | float | int) -> int:
+    """Where an ``sc-track`` the engine starts at plan time ``start`` puts the autotrack's
+    start, on the horizon's clock: one started in the window's (track-allowed) span around
+    its end belongs to the configuration start there."""
+    if problem.is_window and Fraction(start) > problem.end_s - 1:
+        return problem.offset_s + problem.end_s
+    return problem.offset_s + whole_seconds(start)
+
+
+def timed_items(plan: object) -> list[Item]:
+    items: list[Item] = []
+    if hasattr(plan, "timed_actions"):
+        for start, ai, dur in plan.timed_actions:  # type: ignore[attr-defined]
+            items.append((Fraction(start), ai.action.name.lower(),
+                          tuple(str(p).lower() for p in ai.actual_parameters),
+                          Fraction(dur or 0)))
+        return items
+    for x in plan:  # type: ignore[attr-defined]
+        if isinstance(x, Action):
+            items.append((Fraction(x.start), x.name, x.args, Fraction(x.duration)))
+        else:
+            s, n, a, d = x
+            items.append((Fraction(s), str(n).lower(), tuple(a), Fraction(d)))
+    return items

@@ -1,0 +1,119 @@
+"""``CompiledProblem``: one compiled problem (the whole horizon or one window) as the UP object
+model engines get, with what a caller needs to map a plan back to RULINGS §8; its PDDL text
+comes from ``writer`` over the same objects, written once when first asked for."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from types import MappingProxyType
+
+import unified_planning.model as up_model
+
+from sacoplan.atomic import write_text
+from sacoplan.model.instance import Instance
+from sacoplan.model.vocabulary import SIDES
+from sacoplan.pddl.candidates import Candidate
+from sacoplan.pddl.domain import build_domain
+from sacoplan.pddl.facts import ProblemBuilder
+from sacoplan.pddl.options import Options
+from sacoplan.pddl.weights import Scalarisation
+from sacoplan.pddl.writer import domain_text as _domain_text
+from sacoplan.pddl.writer import problem_text as _problem_text
+
+__all__ = ["CompiledProblem", "domain_text", "write_compiled", "header", "problem_stats"]
+
+
+def domain_text() -> str:
+    """The domain file's text (``domains/iss-solar-arrays/domain.pddl``)."""
+    return _domain_text(build_domain())
+
+
+def _empty() -> Mapping:
+    return MappingProxyType({})
+
+
+@dataclass(frozen=True)
+class CompiledProblem:
+    name: str
+    up_problem: up_model.Problem
+    header: tuple[str, ...]
+    offset_s: int  # plan time 0 of this problem = this many seconds after the horizon start
+    window: int | None  # window index, None for the horizon problem
+    configuration: int | None  # the configuration this window leads into
+    end_s: int  # plan time of the horizon end / of the window's configuration start
+    scalarisation: Scalarisation
+    stats: Mapping[str, int | float]
+    candidates: Mapping[tuple[str, int], Sequence[Candidate]]
+    config_starts: Mapping[int, int]  # configuration index -> plan time of its start
+    # joint -> (absolute start, FROM angle) of the autotrack running at a window's start
+    carried: Mapping[str, tuple[int, int]] = field(default_factory=_empty)
+    # (joint, FROM, TO) angle names -> the initial value of (autotrack-seconds J FROM TO) and
+    # {duration: span object} for groundings with several durations (sc-autotrack-span)
+    autotrack_initial: Mapping[tuple[str, str, str], int] = field(default_factory=_empty)
+    autotrack_spans: Mapping[tuple[str, str, str], Mapping[int, str]] = field(
+        default_factory=_empty)
+
+    @property
+    def is_window(self) -> bool:
+        return self.window is not None
+
+    @property
+    def domain_text(self) -> str:
+        return domain_text()
+
+    @cached_property
+    def problem_text(self) -> str:
+        return _problem_text(self.up_problem, build_domain(), list(self.header))
+
+
+def header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> tuple[str, ...]:
+    from sacoplan.timefmt import format_seconds
+
+    return (f"sacoplan compile: {inst.name}, {what}",
+            f"offset_s {offset}: plan time 0 = {format_seconds(inst.horizon_start * 60 + offset)}"
+            f" ({offset} s after the horizon start)",
+            "tier weights " + " ".join(str(x) for x in sc.tier_weights),
+            *sc.describe(),
+            "plan-cost exact in doubles: " + ("yes" if sc.exact_below_2_53 else
+                                               "no (exceeds 2^53; exact in rationals)"))
+
+
+def problem_stats(b: ProblemBuilder, opts: Options, cands: Mapping[tuple[str, int],
+                  Sequence[Candidate]]) -> dict[str, int]:
+    """Sizes, and the number of ground actions the static facts allow (each §8 option, a
+    choose per candidate, a check per candidate and joint — three lock-run variants for a
+    locked one — the direction and phase bookkeeping)."""
+    n_cands = sum(len(cs) for cs in cands.values())
+    checks = sum(3 if m == 2 else 1 for cs in cands.values() for c in cs for m, _ in c.targets)
+    movers = len({j for _, j, _, _ in opts.turn})
+    events = b.count("event")
+    spans = b.count("span")
+    ground = (len(opts.turn) + len(opts.autotrack) + 2 * len(opts.lock) + len(opts.track)
+              + len(opts.untrack) + events + n_cands + checks + 4 * movers + 2 * len(SIDES)
+              + spans)
+    return {"angles": b.count("angle"), "configurations": b.count("config"),
+            "candidates": n_cands, "turns": len(opts.turn), "autotracks": len(opts.autotrack),
+            "lock_angles": len(opts.lock), "untracks": len(opts.untrack), "spans": spans,
+            "tracks": len(opts.track), "checks": checks, "ground_actions": ground,
+            "timed_literals": sum(len(v) for v in b.problem.timed_effects.values())}
+
+
+def write_compiled(out_dir: str | Path, horizon: CompiledProblem | None,
+                   windows: Sequence[CompiledProblem] = (), plan_text: str | None = None
+                   ) -> list[Path]:
+    """``OUT/domain.pddl``, ``OUT/problem.pddl`` (horizon), ``OUT/plan.pddl`` (its complete
+    plan, when given), ``OUT/windows/NNN/problem.pddl``; every file written atomically."""
+    out = Path(out_dir)
+    files = [(out / "domain.pddl", domain_text())]
+    if horizon is not None:
+        files.append((out / "problem.pddl", horizon.problem_text))
+    if plan_text is not None:
+        files.append((out / "plan.pddl", plan_text))
+    for wp in windows:
+        files.append((out / "windows" / f"{wp.window:03d}" / "problem.pddl", wp.problem_text))
+    for path, text in files:
+        write_text(path, text)
+    return [p for p, _ in files]

@@ -17,7 +17,7 @@ import pytest
 from support import SMALL, load
 
 from sacoplan.model.joints import BGA_RATE, is_sarj
-from sacoplan.pddl.compile import build_model, compile_window, plan_window_starts, track_start
+from sacoplan.pddl import build_model, compile_window, plan_window_starts, track_start
 from sacoplan.pddl.domain import SIDE_JOINTS
 from sacoplan.pddl.lookahead import arrival_labels, filter_goals, viable
 from sacoplan.pddl.plans import JointStart
@@ -115,7 +115,7 @@ def _tils(text: str, fact: str) -> list[tuple[int, bool]]:
 def test_autotracks_may_start_only_at_configuration_starts_or_in_attitude_holds():
     """track-allowed, read back from the horizon problem's text, holds exactly in the second
     before each configuration start (as cfg-open) and through each Attitude Hold."""
-    from sacoplan.pddl.compile import compile_horizon
+    from sacoplan.pddl import compile_horizon
 
     inst = load("medium-2")
     text = compile_horizon(inst).problem_text

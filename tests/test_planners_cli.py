@@ -85,7 +85,7 @@ def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
 def _easy1_window1():
     """easy-1 and its window 1, compiled from the initial state (as a chain starts)."""
     from sacoplan.model.instance import load_instance
-    from sacoplan.pddl.compile import build_model, compile_window
+    from sacoplan.pddl import build_model, compile_window
     from sacoplan.planners.chain import chained_start
 
     inst = load_instance(INSTANCES / "easy-1")

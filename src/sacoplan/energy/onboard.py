@@ -25,11 +25,29 @@ from sacoplan.energy.scenario import Scenario
 from sacoplan.energy.tc import BasicTC, SyntheticTC
 
 
+@dataclass(frozen=True)
+class Decision:
+    """One ACCEPT or REJECT line, with what it was based on.
+
+    ``projected`` is the energy the pessimistic projection gives at the activity's start (NaN when
+    the rules could not place it); ``reason`` says why: ``threshold`` (the comparison with θ),
+    ``mandatory`` (accepted whatever the energy), ``rules`` (the decision rules cannot place it
+    after what is committed), ``state`` (the state model refuses it: energy below Emin during
+    the activity, or no data to download).
+    """
+
+    syn: SyntheticTC
+    accepted: bool
+    projected: float
+    reason: str
+
+
 @dataclass
 class OnboardResult:
     """What the loop did, and what the actual satellite went through."""
 
     trace: list[str] = field(default_factory=list)
+    decisions: list[Decision] = field(default_factory=list)
     sent: list[BasicTC] = field(default_factory=list)
     accepted: list[SyntheticTC] = field(default_factory=list)
     rejected: list[SyntheticTC] = field(default_factory=list)
@@ -110,11 +128,13 @@ class OnboardPlanner:
                 self.world_sim.apply(world, committed[n_applied])
                 n_applied += 1
             self.world_sim.advance(world, t0)
-            # state projection to T1 with the no-production model
+            # state projection to T1 with the no-production model; a TC committed at T1 itself
+            # (the deletion ending a download that extended the last decision horizon) is part
+            # of the state the episode starts from
             proj = world.copy()
             proj.valid, proj.error = True, None
             for tc in committed[n_applied:]:
-                if tc.time < t1:
+                if tc.time <= t1:
                     self.proj_sim.apply(proj, tc)
             self.proj_sim.advance(proj, t1)
             cur.not_before = t1
@@ -144,6 +164,7 @@ class OnboardPlanner:
         self.pending.remove(p)
         cur2 = cur.copy()
         ok, s2 = True, proj.copy()
+        e_start, reason = float("nan"), "rules"
         try:
             tcs = self.eng.step(cur2, p.act, self.sysm)
         except Infeasible:
@@ -161,9 +182,14 @@ class OnboardPlanner:
             self.proj_sim.advance(s2, p.act.end)
             if not p.syn.mandatory and not p.internal:
                 ok = s2.valid and e_start >= p.syn.threshold - 1e-9
+                reason = "threshold" if s2.valid else "state"
             elif p.syn.kind == "DL" and not p.internal:
                 ok = s2.valid or "no data recorded" not in (s2.error or "")
+                reason = "mandatory" if ok else "state"
+            else:
+                reason = "mandatory"
         if not p.internal:
+            self.result.decisions.append(Decision(p.syn, ok, e_start, reason))
             verdict = "ACCEPT" if ok else "REJECT"
             self.result.trace.append(f"{verdict} synthetic TC: {p.syn}")
             (self.result.accepted if ok else self.result.rejected).append(p.syn)
@@ -234,4 +260,4 @@ def run_onboard(sc: Scenario, plan: list[SyntheticTC], latency: int | None = Non
     return OnboardPlanner(sc, plan, latency, actual).run()
 
 
-__all__ = ["OnboardResult", "run_onboard", "STANDBY"]
+__all__ = ["Decision", "OnboardResult", "run_onboard", "STANDBY"]

@@ -14,7 +14,9 @@ same rules; they differ only in the durations they assume (``Rules``):
   lasts at least ``du_min_off``;
 - when the payload is switched off and the platform returns to Standby at the same gap, both
   happen once the last payload operation (the deletion of a downloaded file) is over;
-- a download is followed by the deletion ``TC_CU_RM`` of its file (when ``delete`` is set).
+- a download is followed by the deletion ``TC_CU_RM`` of its file (when ``delete`` is set);
+- the deletion of a cancelled download's file is decided as that download: the onboard takes its
+  Standby and switch-off decisions while the download is still pending (``decided_as``).
 """
 
 from __future__ import annotations
@@ -49,9 +51,11 @@ class Rules:
     delete: bool = True
 
     def lead(self, a: Activity) -> int:
-        if a.pointing is None:
+        """Time between leaving Standby and the start of ``a`` (of the download a stand-alone
+        deletion stands for)."""
+        if a.decided_as is None:
             return 0
-        fixed = self.lead_mission if a.pointing[0] == MISSION else self.lead_downlink
+        fixed = self.lead_mission if a.decided_as[0] == MISSION else self.lead_downlink
         return a.syn.max_du_from_standby if fixed is None else fixed
 
 
@@ -65,6 +69,11 @@ class Activity:
     payload_end: int  # end of the last payload operation (deletion included)
     pointing: Pointing | None
     tcs: tuple[BasicTC, ...]
+    decided_as: Pointing | None = None  # pointing the Standby decision considers
+
+    def __post_init__(self) -> None:
+        if self.decided_as is None and self.pointing is not None:
+            object.__setattr__(self, "decided_as", self.pointing)
 
     @property
     def to_standby(self) -> int:
@@ -88,10 +97,15 @@ def activity(syn: SyntheticTC, system: System, delete: bool = True) -> Activity:
 
 
 def removal(syn: SyntheticTC, system: System) -> Activity:
-    """Deletion of the file of a download that is not performed, at the download's start."""
+    """Deletion of the file of a download that is not performed, at the download's start.
+
+    It needs no pointing, but it is decided as the download it replaces: the onboard chooses
+    whether to return to Standby (and to switch off with it, rule 4) while that download is
+    still pending, so the ground's model must take the same decision at the same point.
+    """
     t = syn.time
     return Activity(syn, t, t, t + system.du_remove, None,
-                    (BasicTC("TC_CU_RM", t, (syn.acq_id,)),))
+                    (BasicTC("TC_CU_RM", t, (syn.acq_id,)),), decided_as=(DOWNLINK, syn.station))
 
 
 @dataclass
@@ -128,9 +142,9 @@ class Engine:
 
     def needs_standby(self, cur: Cursor, a: Activity) -> bool:
         """The platform must (or may, by rule 2) return to Standby before ``a``."""
-        if cur.pointing == STANDBY_P or a.pointing is None:
+        if cur.pointing == STANDBY_P or a.decided_as is None:
             return False
-        return a.pointing != cur.pointing or self.far_enough(cur, a)
+        return a.decided_as != cur.pointing or self.far_enough(cur, a)
 
     def off_worth(self, cur: Cursor, a: Activity | None) -> bool:
         """The payload may be switched off after the last payload operation before ``a``."""

@@ -55,9 +55,10 @@ def segment(sc: Scenario, plan: list[SyntheticTC], i: int, required_next: float,
         if k in chosen or s.kind != "DL":
             continue
         src = source(k)
-        # a cancelled download whose file may be on board (acquired before a_i) is deleted anyway
+        # a cancelled download whose file may be on board (acquired by a_i itself or before it)
+        # is deleted anyway (§4.3)
         if (sc.ground_rules.delete and t_i < s.time < end and src is not None
-                and plan[src].time < t_i):
+                and plan[src].time <= t_i):
             removals.append(removal(s, sc.system))
             chosen.add(src)
     # a download (or deletion) needs its file: keep the acquisition that made it, so that the

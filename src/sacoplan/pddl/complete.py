@@ -4,10 +4,11 @@ plan file VAL can check (``sacoplan compile --plan``'s ``plan.pddl``).
 The inverse of ``mapping.to_plan_actions``: the validator's plans (the built-in solver's,
 hand-written ones) carry no bookkeeping. Plan actions stay on their whole seconds; each
 bookkeeping action goes where the model needs it and no timed literal sits (docs/pddl.md,
-"Time"): after configuration start T, the chooses at T + 0.15 and the checks at T + 0.2 (after
-the timed literals at T + 0.1, before any joint acts at T + 1); a direction change half a
-second into the turn that makes it (turns need their direction at their end); the SARJ/BGA
-phase switch at the first BGA turn of a transition; the settling of a lone lock at T + 0.3.
+"Time"): after configuration start T, the chooses and the checks from T + 0.11 on, a
+hundredth of a second apart (after the timed literals at T + 0.1, before any joint acts at
+T + 1), then the settling of lone locks; a direction change half a second into the turn that
+makes it (turns need their direction at their end); the SARJ/BGA phase switch at the first BGA
+turn of a transition.
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from sacoplan.rules.colours import A, K
 
 Item = tuple[Fraction, str, tuple[str, ...], Fraction]
 ONE = Fraction(1)
-CHOOSE_AT, CHECK_AT, LONE_AT = Fraction(3, 2) * SETTLE, 2 * SETTLE, 3 * SETTLE
+# bookkeeping after a configuration start T goes to T + SETTLE + n * STEP, one action per
+# step: VAL adds up only one of several simultaneous increases of plan-cost
+STEP = Fraction(1, 100)
 
 __all__ = ["complete_plan", "plan_text", "Item"]
 
@@ -70,26 +73,29 @@ def _checks(problem: CompiledProblem, hist: dict, cfgs: list[int], starts: list[
     out: list[Item] = []
     for i, (ci, t) in enumerate(zip(cfgs, starts, strict=True)):
         cname = f"c{ci:03d}"
+        steps = (t + SETTLE + n * STEP for n in range(1, 40))
+        lone: list[str] = []
         for side, joints in SIDE_JOINTS.items():
             cand = chosen[i][side]
             if cand is None:
                 continue
-            out.append((t + CHOOSE_AT, f"sc-choose-{side}", (cname, cand.name), ONE))
+            out.append((next(steps), f"sc-choose-{side}", (cname, cand.name), ONE))
             for j, (m, a) in zip(joints, cand.targets, strict=True):
                 if m == A:
-                    out.append((t + CHECK_AT, "sc-check-track", (j, cname, cand.name), ONE))
+                    out.append((next(steps), "sc-check-track", (j, cname, cand.name), ONE))
                     continue
                 if m != K:
-                    out.append((t + CHECK_AT, "sc-check-park",
+                    out.append((next(steps), "sc-check-park",
                                 (j, cname, cand.name, angle_name(a)), ONE))  # type: ignore
                     continue
                 run = runs[i][j]
                 kind = "req" if cand.required[j] else "free"
-                out.append((t + CHECK_AT, f"sc-check-lock-{kind}-{run}",
+                out.append((next(steps), f"sc-check-lock-{kind}-{run}",
                             (j, cname, cand.name, angle_name(a)), ONE))  # type: ignore
                 continued = i + 1 < len(cfgs) and runs[i + 1].get(j) not in (None, "new")
                 if run == "new" and kind == "free" and not continued:
-                    out.append((t + LONE_AT, "sc-lone-lock", (j,), ONE))
+                    lone.append(j)
+        out += [(next(steps), "sc-lone-lock", (j,), ONE) for j in lone]
     return out
 
 

@@ -32,11 +32,16 @@ def _converter(env: object) -> ConverterToPDDLString:
     return ConverterToPDDLString(env, _name)
 
 
+INT32 = 2**31 - 1
+
+
 def number(x: Fraction | int | float) -> str:
-    """A time or value as PDDL writes it: an integer, or a short decimal."""
+    """A time or value as PDDL writes it: an integer, or a short decimal. Integers past 32
+    bits get a ``.0``: VAL's parser (and POPF's and OPTIC's, built on it) reads an integer
+    literal into a 32-bit int, so 3000000000 became -1294967296 (measured; docs/decisions.md)."""
     f = Fraction(x)
     if f.denominator == 1:
-        return str(f.numerator)
+        return str(f.numerator) if abs(f.numerator) <= INT32 else f"{f.numerator}.0"
     return format(float(f), ".10g")
 
 
@@ -123,7 +128,7 @@ def _fact(conv: ConverterToPDDLString, fluent_exp: object, value: object) -> str
     f = conv.convert(fluent_exp)
     if value.is_bool_constant():  # type: ignore[attr-defined]
         return f if value.bool_constant_value() else None  # type: ignore[attr-defined]
-    return f"(= {f} {conv.convert(value)})"
+    return f"(= {f} {number(value.constant_value())})"  # type: ignore[attr-defined]
 
 
 def problem_text(problem: up_model.Problem, domain: Domain, header: list[str]) -> str:

@@ -129,7 +129,7 @@ def convert(problem, lines: list[str]) -> list[Action]:
     snapped to whole seconds first (``snap_seconds``): the compiler rounds up, which turns an
     engine's epsilon (LPG: 0.0005) into a whole second."""
     try:
-        from sacoplan.pddl.compile import to_plan_actions
+        from sacoplan.pddl import to_plan_actions
     except ImportError:
         to_plan_actions = None
     if to_plan_actions is not None and hasattr(problem, "domain_text"):
@@ -162,7 +162,7 @@ def open_after(problem, lines: list[str]) -> OpenTracks:
         elif r.name == "sc-track" and len(r.args) == 2:
             start = snap_seconds(r.start)
             if hasattr(problem, "domain_text"):
-                from sacoplan.pddl.compile import track_start
+                from sacoplan.pddl import track_start
 
                 abs_start = track_start(problem, start)
             else:
@@ -292,7 +292,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
     windows taken from the built-in plan. A window without a plan stops the chain (the next
     window has no start state) unless ``fallback`` can take the built-in plan's actions,
     which it can only where the chained state is the built-in plan's."""
-    from sacoplan.pddl.compile import build_model, compile_window
+    from sacoplan.pddl import build_model, compile_window
 
     plans = [builtin_actions] if builtin_actions is not None else None
     model = build_model(inst, prefs, k, plans=plans)
@@ -406,7 +406,7 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
             inst, engine, prefs, timeout=timeout, fallback=fallback,
             builtin_actions=builtin_actions, k=k, progress=progress, options=options)
     else:
-        from sacoplan.pddl.compile import compile_horizon
+        from sacoplan.pddl import compile_horizon
 
         plans = [builtin_actions] if builtin_actions is not None else None
         problem = compile_horizon(inst, prefs, k=k, plans=plans)

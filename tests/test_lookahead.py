@@ -10,6 +10,7 @@ the built-in plan — which exists, so its states are not dead ends — must nev
 from __future__ import annotations
 
 import re
+from fractions import Fraction
 from dataclasses import dataclass
 from types import SimpleNamespace
 
@@ -105,54 +106,59 @@ def test_the_builtin_plans_states_are_never_dropped(name):
         assert dropped > 0
 
 
-def _tils(text: str, fact: str) -> list[tuple[int, bool]]:
+def _tils(text: str, fact: str) -> list[tuple[Fraction, bool]]:
     out = []
-    for t, neg in re.findall(r"\(at (\d+) (\(not )?\(" + re.escape(fact) + r"\)", text):
-        out.append((int(t), not neg))
+    for t, neg in re.findall(r"\(at ([\d.]+) (\(not )?\(" + re.escape(fact) + r"\)", text):
+        out.append((Fraction(t), not neg))
     return sorted(out)
 
 
 def test_autotracks_may_start_only_at_configuration_starts_or_in_attitude_holds():
-    """track-allowed, read back from the horizon problem's text, holds exactly in the second
-    before each configuration start (as cfg-open) and through each Attitude Hold."""
+    """track-allowed, read back from the horizon problem's text, holds from a tenth of a
+    second before each configuration start to a tenth after (never on a whole second, where
+    the autotrack starts) and through each Attitude Hold."""
     from sacoplan.pddl import compile_horizon
 
     inst = load("medium-2")
     text = compile_horizon(inst).problem_text
     tils = _tils(text, "track-allowed")
-    true_at_0 = "    (track-allowed)\n" in text
+    assert all(t.denominator != 1 for t, _ in tils)
     allowed = set()
-    on = None if not true_at_0 else 0
+    on = -1 if "    (track-allowed)\n" in text else None
     for t, add in tils:
         if add:
             on = t
         else:
             allowed.add((on, t))
             on = None
-    cfgs = inst.configurations
-    for c in cfgs:
+    for c in inst.configurations:
         t = c.start_s
-        assert any(lo <= max(t - 1, 0) and t <= hi for lo, hi in allowed), t
+        assert any(lo < t < hi for lo, hi in allowed), t
+        assert not any(lo < t - 1 < hi or lo < t + 1 < hi for lo, hi in allowed) or (
+            c.event.name.kind == "Attitude Hold" or any(
+                d.event.name.kind == "Attitude Hold" and d.end_s == t
+                for d in inst.configurations))
         inside = (t + c.end_s) // 2
         is_hold = c.event.name.kind == "Attitude Hold"
         assert any(lo <= inside < hi for lo, hi in allowed) == is_hold, (c.index, c.event)
 
 
-def test_a_window_allows_tracking_only_at_its_end_and_closes_turns_there():
+def test_a_window_allows_tracking_only_at_its_end_and_closes_moves_there():
     inst = load("medium-1")
     model = build_model(inst)
     starts = plan_window_starts(model)
+    tenth = Fraction(1, 10)
     for ci in range(1, len(model.cfgs)):
         p = compile_window(inst, ci, starts[ci - 1], model=model)
         span = p.end_s
         hold = model.cfgs[ci - 1].event.name.kind == "Attitude Hold"
-        assert _tils(p.problem_text, "track-allowed") == ([(1, True), (span, False)] if hold
-                                                          else [(span - 1, True),
-                                                                (span, False)])
-        turns = _tils(p.problem_text, "turn-allowed")
-        assert turns and turns[-1] == (span, False) or "(turn-allowed)" not in p.problem_text
-        assert f"(cfg-last c{ci:03d})" in p.problem_text
-        assert "(cfg-next" not in p.problem_text
-        # an sc-track in the window's last second is the configuration start's autotrack
-        assert track_start(p, span - 1) == track_start(p, span) == p.offset_s + span
+        assert _tils(p.problem_text, "track-allowed") == (
+            [(tenth, True), (span + tenth, False)] if hold
+            else [(span - tenth, True), (span + tenth, False)])
+        # no joint acts past the window's end: (released J) goes at its configuration start
+        for j in ("sarj-port", "bga-s4"):
+            assert _tils(p.problem_text, f"released {j}") == [(tenth, True),
+                                                              (span + tenth, False)]
+        # an sc-track around the window's end is the configuration start's autotrack
+        assert track_start(p, span - 0.05) == track_start(p, span + 0.05) == p.offset_s + span
         assert track_start(p, 10) == p.offset_s + 10

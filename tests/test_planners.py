@@ -231,6 +231,7 @@ def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
     is valid exactly when every engine run succeeds. ``calls`` records the windows compiled,
     in order, with the start states they were given."""
     from sacoplan.pddl.compile import JointStart
+
     from sacoplan.planners.run import fallback_window
     from sacoplan.rules.colours import A
 

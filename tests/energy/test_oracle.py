@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import os
 
+import oracle
 from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
@@ -21,7 +22,6 @@ from sacoplan.energy.ground import plan_ground
 from sacoplan.energy.model import EnergyModel
 from sacoplan.energy.onboard import run_onboard
 from sacoplan.energy.scenario import scenario_from_dict
-import oracle
 
 EXAMPLES = int(os.environ.get("SACOPLAN_ORACLE_EXAMPLES", "40"))
 

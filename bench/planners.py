@@ -20,9 +20,12 @@ import time
 from pathlib import Path
 
 from sacoplan.model.instance import load_instance
-from sacoplan.planners.engines import available_engines
-from sacoplan.planners.plans import score_ratio
-from sacoplan.planners.run import ExternalPlanningError, plan_external
+from sacoplan.planners import (
+    ExternalPlanningError,
+    available_engines,
+    plan_external,
+    score_ratio,
+)
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.solve.solver import solve
 

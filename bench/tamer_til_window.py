@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from sacoplan.planners.engines import available_engines, run_engine
+from sacoplan.planners import PddlText, available_engines, run_engine
 
 DOMAIN = """(define (domain toy-window)
   (:requirements :typing :durative-actions :timed-initial-literals)
@@ -53,7 +53,7 @@ def main(argv: list[str]) -> int:
     for n in args.n:
         cells = []
         for e in engines:
-            r = run_engine(e, DOMAIN, problem(n), args.timeout)
+            r = run_engine(e, PddlText(DOMAIN, problem(n)), args.timeout)
             cells.append(f"{r.status} {r.seconds:6.1f} s")
         print(f"{n:>3}  " + "  ".join(f"{c:>22}" for c in cells), flush=True)
     return 0

@@ -1,6 +1,10 @@
 """``sacoplan solve --planner NAME`` on a bundled instance with the real PDDL compiler
 (``sacoplan.pddl.compile``); skipped while the compiler is not there. tests/test_planners.py
-covers the same paths with a stand-in compiler."""
+covers the same paths with a stand-in compiler.
+
+Engines that stop by themselves get a generous per-window timeout (``WINDOW_TIMEOUT_S``, a
+ceiling), and the anytime engine is stopped after its first plan, not after some seconds, so
+that a slow, loaded machine passes too."""
 
 from __future__ import annotations
 
@@ -8,9 +12,12 @@ import pytest
 from support import INSTANCES
 
 from sacoplan.cli import main
-from sacoplan.planners.engines import TIMEOUT, EngineResult, available_engines
+from sacoplan.planners.engines import EngineResult, EngineStatus, available_engines
 
 pytest.importorskip("sacoplan.pddl.compile", reason="the PDDL compiler has not landed")
+
+# a ceiling per window (LPG solves one in about 0.3 s, Aries in a few seconds, when idle)
+WINDOW_TIMEOUT_S = 300
 
 
 @pytest.mark.xfail(reason="TAMER reads the compiled windows now (to_up_problem) but finds no "
@@ -26,10 +33,11 @@ def test_tamer_windows_plan_is_valid(tmp_path, capsys):
 
 
 def test_engine_failure_exits_1_and_writes_nothing(tmp_path, monkeypatch, capsys):
-    def timed_out(name, domain, problem, timeout, **kw):
-        return EngineResult(name, TIMEOUT, seconds=timeout, message="killed at the timeout")
+    def timed_out(name, problem, timeout, **kw):
+        return EngineResult(name, EngineStatus.TIMEOUT, seconds=timeout,
+                            message="killed at the timeout")
 
-    monkeypatch.setattr("sacoplan.planners.run.run_engine", timed_out)
+    monkeypatch.setattr("sacoplan.planners.attempt.run_engine", timed_out)
     out = tmp_path / "out"
     code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "aries", "--windows",
                  "--timeout", "5", "-o", str(out), "--quiet"])
@@ -46,7 +54,7 @@ def test_lpg_windows_are_chained_and_the_plan_is_valid(tmp_path, capsys):
     valid."""
     out = tmp_path / "out"
     code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "lpg", "--windows",
-                 "--timeout", "20", "-o", str(out), "--quiet"])
+                 "--timeout", str(WINDOW_TIMEOUT_S), "-o", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert code == 0, err
     assert "solved in order, each from the engine's own state" in err
@@ -63,7 +71,7 @@ def test_lpg_chains_through_no_turn_events_on_medium(name, tmp_path, capsys):
     under our validator."""
     out = tmp_path / "out"
     code = main(["solve", str(INSTANCES / name), "--planner", "lpg", "--windows",
-                 "--timeout", "20", "-o", str(out), "--quiet"])
+                 "--timeout", str(WINDOW_TIMEOUT_S), "-o", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert code == 0, err
     assert main(["validate", str(INSTANCES / name), str(out / "plan.pddl")]) == 0
@@ -71,15 +79,19 @@ def test_lpg_chains_through_no_turn_events_on_medium(name, tmp_path, capsys):
 
 @pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
 def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
-    """aries-anytime (grounded problem, constant action costs) runs until the timeout; the
-    worker writes each plan as it comes, so the hard kill leaves the best one, read back as
-    solved; it converts to actions inside the window."""
-    from sacoplan.planners.run import outside_window, solve_problem
+    """aries-anytime (grounded problem, constant action costs) writes each plan as it comes,
+    so the hard kill leaves the best one so far, read back as solved; it converts to actions
+    inside the window. The kill comes when the first plan is written (``until_first_plan``),
+    not after a number of seconds: a busy machine once found no plan in 12 s."""
+    from sacoplan.planners.convert import convert, outside_window
+    from sacoplan.planners.engines import run_engine
 
     inst, problem = _easy1_window1()
-    out = solve_problem("aries-anytime", problem, timeout=12)
-    assert out.solved, out.error
-    assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""
+    res = run_engine("aries-anytime", problem, timeout=600, until_first_plan=True)
+    assert res.solved, res.describe()
+    assert "best plan at its first plan" in res.message  # killed, the plan read back
+    actions = convert(problem, res.plan_lines)
+    assert outside_window(actions, 0, inst.configurations[1].start_s) == ""
 
 
 def _easy1_window1():
@@ -98,11 +110,12 @@ def test_aries_solves_a_compiled_window_through_the_integer_problem():
     """Aries reads ``to_up_problem(integer=True, metric=False)`` (the plain reading has real
     fluents and fluent action costs, both rejected); window 1 of easy-1 is solved and its
     plan converts to actions inside the window."""
-    from sacoplan.planners.engines import ENGINES
-    from sacoplan.planners.run import outside_window, solve_problem
+    from sacoplan.planners.attempt import solve_problem
+    from sacoplan.planners.convert import outside_window
+    from sacoplan.planners.engines import ENGINES, UpReading
 
-    assert ENGINES["aries"].up_problem == {"integer": True, "metric": False}
+    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False)
     inst, problem = _easy1_window1()
-    out = solve_problem("aries", problem, timeout=40)
+    out = solve_problem("aries", problem, timeout=WINDOW_TIMEOUT_S)
     assert out.solved, out.error
     assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""

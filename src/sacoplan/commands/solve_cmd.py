@@ -108,10 +108,10 @@ def _states(inst, report) -> list[list[tuple[int, int]]]:
 def run_external(args: argparse.Namespace, inst, prefs) -> int:
     """An external engine or the portfolio: plan, validate, compare with the built-in plan,
     write. Any failure raises PlanningError (exit 1) before anything is written."""
-    from sacoplan.planners.engines import ENGINES
-    from sacoplan.planners.plans import compare_text
-    from sacoplan.planners.run import (
+    from sacoplan.planners import (
         DEFAULT_TIMEOUT_S,
+        ENGINES,
+        compare_text,
         plan_external,
         plan_portfolio,
         stderr_progress,
@@ -129,7 +129,7 @@ def run_external(args: argparse.Namespace, inst, prefs) -> int:
         print(f"built-in solver: {str(exc).splitlines()[0]} (no comparison)", file=sys.stderr)
     common = dict(windows=args.windows, timeout=timeout, fallback=args.fallback,
                   builtin_actions=builtin.actions if builtin else None,
-                  jobs=1, progress=stderr_progress)
+                  progress=stderr_progress)
     if args.fallback and builtin is None:
         raise PlanningError("--fallback needs the built-in plan, which failed")
     if args.planner == "portfolio":
@@ -140,7 +140,9 @@ def run_external(args: argparse.Namespace, inst, prefs) -> int:
             if unknown:
                 raise InputError(f"--engines: unknown engine(s) {', '.join(unknown)} "
                                  f"(known: {', '.join(ENGINES)})")
-        sol = plan_portfolio(inst, prefs, engines=engines, **common)
+        # one engine at a time, as before plan_external lost its unused ``jobs`` (which this
+        # call also passed to the portfolio); docs/planners.md says two at a time
+        sol = plan_portfolio(inst, prefs, engines=engines, jobs=1, **common)
     else:
         if args.engines:
             raise InputError("--engines is an option of --planner portfolio")

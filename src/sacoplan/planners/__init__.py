@@ -1,23 +1,55 @@
-"""External planning engines (UP engines and command-line PDDL planners) for ``sacoplan
+"""External planning engines (UP engines, LPG, command-line PDDL planners) for ``sacoplan
 solve --planner NAME``.
 
-- ``engines``: the registry and ``run_engine`` — one engine, one PDDL problem, in a child
-  process killed hard at the timeout.
-- ``worker``: that child process.
-- ``lpg``: LPG run directly, with a reader for its temporal plan lines (up-lpg 0.1.3's fails).
-- ``cmdline``: OPTIC/POPF on PATH through UP's PDDLPlanner.
-- ``plans``: engine lines → plan actions, score comparison.
-- ``run``: compile → engines → convert → stitch windows → validate; the portfolio.
+Two layers, the second built on the first:
 
-See docs/planners.md.
+- ``engines/``: one engine on one problem in a child process killed hard at the timeout —
+  the registry (``ENGINES``, adapters by kind), ``run_engine``, ``EngineStatus``, the one
+  plan-line reader.
+- the planning run: ``run`` (``plan_external``: compile → engine → convert → stitch →
+  validate), ``windows`` (chained windows, retries, fallback), ``chain`` (the state a window
+  plan leaves), ``attempt`` (one engine on one compiled problem), ``convert`` (plan lines →
+  plan actions), ``portfolio``, ``solution`` (records), ``scores``, ``progress``;
+  ``compiler``: everything taken from ``sacoplan.pddl``, in one place.
+
+The planning names are imported on first use, so that the engine worker, which imports this
+package, does not load the compiler and the validator. See docs/planners.md.
 """
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
 
 from sacoplan.planners.engines import (
     ENGINES,
     EngineResult,
     EngineSpec,
+    EngineStatus,
+    PddlText,
+    UpReading,
     available_engines,
     run_engine,
 )
 
-__all__ = ["ENGINES", "EngineResult", "EngineSpec", "available_engines", "run_engine"]
+_LAZY = {
+    "plan_external": "sacoplan.planners.run",
+    "DEFAULT_TIMEOUT_S": "sacoplan.planners.run",
+    "plan_portfolio": "sacoplan.planners.portfolio",
+    "portfolio_engines": "sacoplan.planners.portfolio",
+    "ExternalPlanningError": "sacoplan.planners.solution",
+    "ExternalSolution": "sacoplan.planners.solution",
+    "WindowOutcome": "sacoplan.planners.solution",
+    "compare_text": "sacoplan.planners.scores",
+    "score_ratio": "sacoplan.planners.scores",
+    "stderr_progress": "sacoplan.planners.progress",
+}
+
+__all__ = ["ENGINES", "EngineResult", "EngineSpec", "EngineStatus", "PddlText", "UpReading",
+           "available_engines", "run_engine", *_LAZY]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,47 @@
+"""One attempt: one engine on one compiled problem, its plan converted to plan-file actions
+(and, for a window, rejected when it does not fit the window). The outcome says why when there
+is no plan."""
+
+from __future__ import annotations
+
+from sacoplan.planners.convert import convert, outside_window
+from sacoplan.planners.engines.runner import run_engine
+from sacoplan.planners.progress import Progress, quiet
+from sacoplan.planners.solution import WindowOutcome, where
+
+
+def solve_problem(engine: str, problem, timeout: float, progress: Progress = quiet,  # noqa: ANN001
+                  options: dict | None = None) -> WindowOutcome:
+    """``engine`` on ``problem`` (a ``CompiledProblem``) within ``timeout`` seconds."""
+    place = where(problem)
+    progress(f"{place}: running {engine} (timeout {timeout:g} s)")
+    res = run_engine(engine, problem, timeout, options=options)
+    out = WindowOutcome(problem.name, problem.window, problem.configuration,
+                        int(problem.offset_s), res)
+    if not res.solved:
+        out.error = f"{engine} on {place}: {res.status}" + (f" ({res.message})"
+                                                            if res.message else "")
+    else:
+        try:
+            out.actions = convert(problem, res.plan_lines)
+        except (ValueError, KeyError) as exc:
+            out.error = f"{engine} on {place}: unreadable plan ({exc})"
+    progress(f"{place}: {engine} " + (f"solved in {res.seconds:.1f} s, "
+                                      f"{len(out.actions)} actions" if out.solved
+                                      else f"failed: {out.error}"))
+    return out
+
+
+def solve_in_window(engine: str, problem, lo: int, hi: int, timeout: float,  # noqa: ANN001
+                    progress: Progress = quiet, options: dict | None = None,
+                    retry: bool = False) -> WindowOutcome:
+    """``solve_problem`` on a window [lo, hi], its plan rejected (an error) when an action
+    runs past the window (``outside_window``); ``retry`` says another seed follows."""
+    out = solve_problem(engine, problem, timeout, progress, options)
+    if out.solved:
+        late = outside_window(out.actions, lo, hi)
+        if late:
+            out.error = f"{engine} on {where(problem)}: {late}"
+            progress(f"{where(problem)}: {engine}'s plan rejected: {late}"
+                     + ("; trying another seed" if retry else ""))
+    return out

@@ -1,0 +1,101 @@
+"""Everything planners/ takes from the PDDL compiler (``sacoplan.pddl``), in one place.
+
+Why: the compiled model is being redesigned (issue 9); the planners depend on it through the
+names below only — its functions, imported when called (so that the engine worker stays light
+and tests can stand in for ``sacoplan.pddl.compile``), and the names of the bookkeeping actions
+the window chain reads from an engine's plan.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+# Bookkeeping actions of the PDDL model that carry meaning for the chain (planners/convert.py):
+# ``(sc-track JOINT FROM)`` starts an autotrack that may run on past its window (an open
+# track); ``(sc-untrack JOINT TO)`` ends the autotrack carried into a window. Every action with
+# the prefix is bookkeeping, which plan files do not carry.
+TRACK_ACTION = "sc-track"
+UNTRACK_ACTION = "sc-untrack"
+BOOKKEEPING_PREFIX = "sc-"
+
+
+def build_model(inst: Any, prefs: Any, k: int, plans: Any = None) -> Any:
+    from sacoplan.pddl.compile import build_model
+
+    return build_model(inst, prefs, k, plans=plans)
+
+
+def compile_window(inst: Any, index: int, start: dict, prefs: Any, k: int, *, model: Any
+                   ) -> Any:
+    from sacoplan.pddl.compile import compile_window
+
+    return compile_window(inst, index, start, prefs, k, model=model)
+
+
+def compile_horizon(inst: Any, prefs: Any, k: int, plans: Any = None) -> Any:
+    from sacoplan.pddl.compile import compile_horizon
+
+    return compile_horizon(inst, prefs, k=k, plans=plans)
+
+
+def to_plan_actions(problem: Any, timed: list[tuple]) -> list:
+    """``(start, name, args, duration)`` tuples of an engine's plan (times in whole seconds)
+    as plan-file actions on the horizon's clock (bookkeeping dropped, ``sc-untrack`` turned
+    into the carried autotrack it ends)."""
+    from sacoplan.pddl.compile import to_plan_actions
+
+    return list(to_plan_actions(problem, timed))
+
+
+def track_start(problem: Any, start: int) -> int:
+    """The horizon-clock start of the autotrack an ``sc-track`` at plan time ``start``
+    begins."""
+    from sacoplan.pddl.compile import track_start
+
+    return track_start(problem, start)
+
+
+def to_up_problem(problem: Any, *, integer: bool, metric: bool) -> Any:
+    from sacoplan.pddl.up import to_up_problem
+
+    return to_up_problem(problem, integer=integer, metric=metric)
+
+
+def engine_env(problem: Any) -> dict[str, str]:
+    """Environment variables an engine process needs for ``problem`` (Aries' planning
+    horizon)."""
+    from sacoplan.pddl.up import engine_env
+
+    return engine_env(problem)
+
+
+def ground_costs(pb: Any) -> tuple[Any, Any]:
+    from sacoplan.pddl.ground import ground_costs
+
+    return ground_costs(pb)
+
+
+def side_joints() -> dict[str, tuple[str, ...]]:
+    """Each side's joints, SARJ first, then its BGAs (the model's candidate sides)."""
+    from sacoplan.pddl.domain import SIDE_JOINTS
+
+    return SIDE_JOINTS
+
+
+def histories(actions: list, initial_state: Any) -> dict:
+    """Each joint's history under ``actions`` (``pddl.plans.histories``)."""
+    from sacoplan.pddl.plans import histories
+
+    return histories(actions, initial_state)
+
+
+def lock_runs(states: list[dict], required: list[dict], hist: dict, starts: list[int]) -> Any:
+    from sacoplan.pddl.plans import lock_runs
+
+    return lock_runs(states, required, hist, starts)
+
+
+def joint_starts_at(hist: dict, runs: Any, required: list[dict], ci: int, t: int) -> dict:
+    from sacoplan.pddl.plans import joint_starts_at
+
+    return joint_starts_at(hist, runs, required, ci, t)

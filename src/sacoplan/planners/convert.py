@@ -1,0 +1,98 @@
+"""An engine's plan lines → plan-file actions (RULINGS §8) on the horizon's clock, and what a
+window plan leaves behind (open autotracks) or gets wrong (actions past the window's end).
+
+Times are snapped to whole seconds first (``snap_seconds``); the compiler's
+``to_plan_actions`` then drops the bookkeeping actions and rebuilds carried autotracks.
+``lines_to_actions`` is the reading for a problem that is not compiled (toys, tests): the same
+snapping, bookkeeping dropped by name, the offset added. The bookkeeping names the chain reads
+(``sc-track``, ``sc-untrack``) come from ``planners.compiler``.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+from sacoplan.plan.actions import Action, angle_value
+from sacoplan.planners import compiler
+from sacoplan.planners.chain import OpenTracks
+from sacoplan.planners.engines.planlines import read_plan_lines
+
+SNAP_S = Fraction(1, 100)
+
+
+def snap_seconds(x: Fraction | float) -> int:
+    """An engine time in whole seconds: the nearest integer when the engine is less than
+    ``SNAP_S`` away from it, else rounded up.
+
+    Why: the compiled problems have integer durations and TILs, so an engine's fractions are
+    only its epsilon separations (LPG starts at 0.0002, 10.0005, ...). Rounding those up
+    moves an action a whole second late; for ``sc-untrack`` at 0.0005 that makes the rebuilt
+    autotrack one second longer than the carried one and its TO angle wrong
+    (AUTOTRACK-ANGLE). A real fraction (a plan that needs 12.5 s) is still rounded up: a plan
+    never runs faster than its physics."""
+    f = Fraction(x)
+    near = round(f)
+    if abs(f - near) < SNAP_S:
+        return int(near)
+    return math.ceil(f)
+
+
+def lines_to_actions(lines: list[str] | tuple[str, ...], offset_s: int = 0) -> list[Action]:
+    """Plan actions of an engine plan: bookkeeping actions dropped, times snapped to whole
+    seconds (``snap_seconds``) and shifted by ``offset_s``."""
+    return [Action(offset_s + snap_seconds(r.start), r.name, r.args, snap_seconds(r.duration))
+            for r in read_plan_lines(lines)
+            if not r.name.startswith(compiler.BOOKKEEPING_PREFIX)]
+
+
+def convert(problem: object, lines: list[str] | tuple[str, ...]) -> list[Action]:
+    """Engine lines → plan actions on the horizon's clock, through the compiler's
+    ``to_plan_actions`` (it knows its bookkeeping actions). Times are snapped to whole
+    seconds first (``snap_seconds``): the compiler rounds up, which turns an engine's epsilon
+    (LPG: 0.0005) into a whole second."""
+    return compiler.to_plan_actions(problem, [
+        (untrack_start(r.name, snap_seconds(r.start)), r.name, r.args, snap_seconds(r.duration))
+        for r in read_plan_lines(lines)])
+
+
+def untrack_start(name: str, start: int) -> int:
+    """``sc-untrack`` belongs at the window start: it needs ``carry``, which a TIL deletes at
+    1 s, and its duration is the carried autotrack's stop time from the window start. Aries
+    starts it at the TIL's own instant (1 s) — medium-2 window 1: the rebuilt autotrack ended
+    1 s after the window — and LPG ignores TIL deletions, so it may start it later still. It
+    is always read as 0: the stop is at the window start + its duration, as the model means;
+    whatever the engine put after the stop starts no earlier than that, so nothing overlaps."""
+    return 0 if name == compiler.UNTRACK_ACTION else start
+
+
+def open_after(problem: object, lines: list[str] | tuple[str, ...]) -> OpenTracks:
+    """The autotracks running at the end of a window plan: those carried in and not stopped
+    by ``sc-untrack``, and those the plan starts with ``sc-track`` (absolute start, FROM)."""
+    tracks: OpenTracks = dict(getattr(problem, "carried", None) or {})
+    for r in sorted(read_plan_lines(lines), key=lambda r: r.start):
+        if r.name == compiler.UNTRACK_ACTION and r.args:
+            tracks.pop(r.args[0], None)
+        elif r.name == compiler.TRACK_ACTION and len(r.args) == 2:
+            start = compiler.track_start(problem, snap_seconds(r.start))
+            tracks[r.args[0]] = (start, angle_value(r.args[1]))
+    return tracks
+
+
+def outside_window(actions: list[Action], lo: int, hi: int) -> str:
+    """Why a window plan does not fit its window [lo, hi] (empty when it does). The window's
+    TILs close at ``hi`` (the configuration start), but an engine may ignore them (LPG does);
+    an action running past ``hi`` would leave the next window a state the plan only reaches
+    later, so such a plan is no plan of the window."""
+    for a in sorted(actions, key=lambda a: -a.end):
+        if a.name == "segment" or a.name == "autotrack" and a.start < lo:
+            continue  # a carried autotrack starts before lo; it ends inside (sc-untrack)
+        if a.end > hi or a.start < lo:
+            return (f"({a.name} {' '.join(a.args)}) at {a.start}-{a.end} s runs past the "
+                    f"window's end at {hi} s (the configuration start; its deadline TILs "
+                    "were ignored)")
+    for a in actions:
+        if a.name == "autotrack" and a.end > hi:
+            return (f"(autotrack {' '.join(a.args)}) ends at {a.end} s, past the window's end "
+                    f"at {hi} s")
+    return ""

@@ -1,0 +1,81 @@
+"""Engines by name, as UP's ``engines/factory.py`` registers its engines
+(``DEFAULT_ENGINES = {"tamer": ("up_tamer.engine", "EngineImpl"), …}``).
+
+Two registries: ``ADAPTERS`` maps a kind of engine to its adapter class (module, class name),
+imported only when used; ``ENGINES`` maps each engine sacoplan offers to its ``EngineSpec``,
+whose ``kind`` names the adapter. Adding an engine of a known kind is one ``EngineSpec``;
+adding a kind is one adapter class and one line here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from functools import cache
+
+from sacoplan.planners.engines.adapter import EngineAdapter
+from sacoplan.planners.engines.spec import EngineSpec, UpReading
+
+ADAPTERS: dict[str, tuple[str, str]] = {
+    "up-oneshot": ("sacoplan.planners.engines.up_oneshot", "UpOneshotAdapter"),
+    "up-anytime": ("sacoplan.planners.engines.up_anytime", "UpAnytimeAdapter"),
+    "lpg": ("sacoplan.planners.engines.lpg", "LpgAdapter"),
+    "command": ("sacoplan.planners.engines.cmdline", "CommandLineAdapter"),
+}
+
+ENGINES: dict[str, EngineSpec] = {
+    spec.name: spec for spec in (
+        # pytamer fails on fluents over types without objects (KeyError segment-seconds):
+        # the pruned problem; real fluents and the metric as in the PDDL
+        EngineSpec("tamer", "up-oneshot",
+                   "TAMER (up-tamer): temporal forward search; ignores timeouts",
+                   module="up_tamer", up_name="tamer",
+                   reading=UpReading(integer=False, metric=True)),
+        # Aries: "Real types are not supported" and only constant action costs (the turn
+        # costs are fluents), so integer fluents and no metric (satisficing)
+        EngineSpec("aries", "up-oneshot", "Aries (up-aries): constraint-based temporal planner",
+                   module="up_aries", up_name="aries",
+                   reading=UpReading(integer=True, metric=False)),
+        # the same engine optimising the metric: the grounded problem has constant action
+        # costs (pddl.ground.ground_costs), and its anytime mode improves on its first plan
+        EngineSpec("aries-anytime", "up-anytime", "Aries optimising the metric (grounded, "
+                   "constant action costs; anytime: stops 5 s after its last improvement)",
+                   module="up_aries", up_name="aries",
+                   reading=UpReading(integer=True, metric=True, ground=True),
+                   # the ground problem is now and then harder for Aries' search than the
+                   # lifted one (medium-1 window 12: no plan in 20 s once in two runs)
+                   second="aries"),
+        EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
+                   module="up_lpg"),
+        # Kairos re-writes the UP problem as PDDL for its own parser, which rejects the
+        # rebuilt one (domain.pddl:244: error in durative action); the plain reading parses
+        EngineSpec("kairos", "up-oneshot", "Kairos (up-kairos / kairos-planner): temporal and "
+                   "numeric planner, anytime with a metric", module="up_kairos",
+                   up_name="kairos", up_register="up_kairos"),
+        EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
+                   executables=("optic-clp", "optic")),
+        EngineSpec("popf", "command", "POPF (popf on PATH), through UP's PDDLPlanner",
+                   executables=("popf", "popf2", "popf3")),
+    )
+}
+# engines the portfolio tries, best first (measured: docs/planners.md)
+PORTFOLIO_ORDER = ("aries-anytime", "lpg", "aries", "tamer", "kairos", "optic", "popf")
+
+
+@cache
+def adapter_for(kind: str) -> EngineAdapter:
+    """The adapter of a kind of engine (KeyError for a kind not in ``ADAPTERS``)."""
+    module, cls = ADAPTERS[kind]
+    return getattr(importlib.import_module(module), cls)()
+
+
+def unavailable_reason(name: str) -> str | None:
+    """Why engine ``name`` cannot run here (unknown, or not installed); None when it can."""
+    spec = ENGINES.get(name)
+    if spec is None:
+        return f"unknown engine {name!r} (known: {', '.join(ENGINES)})"
+    return adapter_for(spec.kind).unavailable(spec)
+
+
+def available_engines() -> list[str]:
+    """Registered engines that are installed here."""
+    return [name for name in ENGINES if unavailable_reason(name) is None]

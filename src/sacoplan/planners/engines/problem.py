@@ -1,0 +1,30 @@
+"""What ``run_engine`` needs of a problem: the compiler's ``CompiledProblem`` has it, and
+``PddlText`` holds it for a problem that is only PDDL text (toys, benchmarks)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+
+class EngineProblem(Protocol):
+    """The PDDL text (for LPG and command-line planners, and what ``to_up_problem`` reads)
+    and the plan time the problem ends at (which sizes Aries' planning horizon)."""
+
+    @property
+    def domain_text(self) -> str: ...
+
+    @property
+    def problem_text(self) -> str: ...
+
+    @property
+    def end_s(self) -> int: ...
+
+
+@dataclass(frozen=True)
+class PddlText:
+    """A problem given as PDDL text only."""
+
+    domain_text: str
+    problem_text: str
+    end_s: int = 0

@@ -1,0 +1,42 @@
+"""The records that say how to run one engine: ``EngineSpec`` and, for UP engines, how the
+problem is read (``UpReading``). Registered by name in ``factory.ENGINES``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class UpReading:
+    """How a UP engine gets the problem: ``sacoplan.pddl.up.to_up_problem(compiled,
+    integer=…, metric=…)``, built in the parent; ``ground``: then grounded in the worker with
+    constant action costs (``sacoplan.pddl.ground.ground_costs``)."""
+
+    integer: bool
+    metric: bool
+    ground: bool = False
+
+
+@dataclass(frozen=True)
+class EngineSpec:
+    """How to run one engine.
+
+    ``kind`` names its adapter in ``factory.ADAPTERS``: ``up-oneshot`` (a UP
+    ``OneshotPlanner(name=up_name)``), ``up-anytime`` (a UP ``AnytimePlanner``, each plan kept
+    as it comes), ``lpg`` (the LPG binary of up-lpg on our text), ``command`` (a command-line
+    PDDL planner on PATH, one of ``executables``, through UP's ``PDDLPlanner``).
+    """
+
+    name: str
+    kind: str
+    description: str
+    module: str | None = None  # Python module that must be importable
+    up_name: str | None = None  # the engine's name in UP's factory
+    # a module whose ``register(environment)`` adds the engine to UP's factory (up-kairos)
+    up_register: str | None = None
+    executables: tuple[str, ...] = ()
+    # UP engines: ``to_up_problem`` with these settings; None: UP's plain ``PDDLReader``
+    reading: UpReading | None = None
+    # another engine that gets a window this one finds no plan for (the window's outcome and
+    # the solution's label say so)
+    second: str | None = None

@@ -1,0 +1,61 @@
+"""A UP anytime engine (``AnytimePlanner``): Aries optimising the metric.
+
+Each better plan is written to ``result.json`` as it comes, so the plan found so far survives
+the parent's hard kill at the timeout (``runner.run_engine`` reads it back as solved). The run
+stops by itself when the engine has not improved its plan for ``QUIET_S`` seconds: Aries
+improves within a second or two of its first plan, then searches on until the timeout without
+proving optimality.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+from sacoplan.planners.engines.result import EngineOutcome, write_result
+from sacoplan.planners.engines.spec import EngineSpec
+from sacoplan.planners.engines.status import EngineStatus
+from sacoplan.planners.engines.up_base import UpAdapter, up_message, up_plan_lines
+from sacoplan.planners.engines.up_oneshot import RESULT_MARGIN_S
+
+QUIET_S = 5.0  # an anytime engine that has not improved its plan for this long is stopped
+
+
+class UpAnytimeAdapter(UpAdapter):
+    def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
+              ) -> EngineOutcome:
+        t_end = time.monotonic() + seconds
+        pb, back = self.problem_for_engine(spec, workdir)
+        left = max(0.5, t_end - time.monotonic() - RESULT_MARGIN_S)  # loading took some
+        state: dict = {"best": None, "last": None, "at": time.monotonic()}
+        done = threading.Event()
+
+        def consume() -> None:
+            factory = pb.environment.factory  # type: ignore[attr-defined]
+            try:
+                with factory.AnytimePlanner(name=spec.up_name, params=options or None) as p:
+                    p.skip_checks = True  # engines under-declare TILs (UP #670); we validate
+                    for res in p.get_solutions(pb, timeout=left):
+                        state["last"] = res
+                        if res.plan is not None:
+                            plan = res.plan.replace_action_instances(back) if back else res.plan
+                            lines = tuple(up_plan_lines(plan))
+                            write_result(workdir, EngineOutcome(
+                                EngineStatus.SOLVED, lines, "anytime: best plan so far"))
+                            state["best"], state["at"] = (res, lines), time.monotonic()
+            finally:
+                done.set()
+
+        threading.Thread(target=consume, daemon=True).start()
+        while not done.wait(0.1):
+            now = time.monotonic()
+            if now > t_end or (state["best"] is not None and now - state["at"] > QUIET_S):
+                break
+        if state["best"] is not None:
+            res, lines = state["best"]
+            return EngineOutcome(EngineStatus.SOLVED, lines, res.status.name)
+        if state["last"] is not None:
+            return EngineOutcome(EngineStatus.from_up(state["last"].status), (),
+                                 up_message(state["last"], False))
+        return EngineOutcome(EngineStatus.TIMEOUT, (), "TIMEOUT")

@@ -1,0 +1,32 @@
+"""A UP one-shot engine (``OneshotPlanner``): TAMER, Aries, Kairos."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from sacoplan.planners.engines.result import EngineOutcome
+from sacoplan.planners.engines.spec import EngineSpec
+from sacoplan.planners.engines.status import EngineStatus
+from sacoplan.planners.engines.up_base import UpAdapter, up_message, up_plan_lines
+
+# seconds kept back from the engine's own timeout for the worker to write its result
+RESULT_MARGIN_S = 0.3
+
+
+class UpOneshotAdapter(UpAdapter):
+    def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
+              ) -> EngineOutcome:
+        t_end = time.monotonic() + seconds
+        pb, back = self.problem_for_engine(spec, workdir)
+        left = max(0.5, t_end - time.monotonic() - RESULT_MARGIN_S)  # loading took some
+        factory = pb.environment.factory  # type: ignore[attr-defined]
+        with factory.OneshotPlanner(name=spec.up_name, params=options or None) as planner:
+            planner.skip_checks = True  # engines under-declare TILs (UP #670); we validate
+            res = planner.solve(pb, timeout=left)
+        plan = res.plan
+        if plan is not None and back is not None:
+            plan = plan.replace_action_instances(back)
+        lines = up_plan_lines(plan) if plan is not None else []
+        status = EngineStatus.SOLVED if lines else EngineStatus.from_up(res.status)
+        return EngineOutcome(status, tuple(lines), up_message(res, bool(lines)))

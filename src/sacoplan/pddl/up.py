@@ -22,6 +22,10 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["to_up_problem", "engine_env", "action_exprs", "rebuild_action", "written_fluents"]
 
 COST = "plan-cost"
+# sc-autotrack-span makes an autotrack's duration a fluent that actions change, which TAMER
+# rejects ("InternalError: (duration == autotrack-seconds(...))"); without it each autotrack
+# grounding keeps one duration (its first use in the embedded plan), which is static
+ENGINE_DROPS = frozenset({"sc-autotrack-span"})
 
 
 def engine_env(problem: CompiledProblem) -> dict[str, str]:
@@ -38,7 +42,7 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     """``problem.up_problem`` for an engine: every numeric fluent is already an integer
     (``integer`` is accepted for callers; the model has no real values); with ``metric``
     the ``plan-cost`` increases become the actions' costs (``MinimizeActionCosts``), without
-    it they are dropped; dead actions and unused fluents are left out."""
+    it they are dropped; dead actions, ``ENGINE_DROPS`` and unused fluents are left out."""
     import unified_planning.model as m
 
     del integer  # every quantity of the model is an integer (docs/pddl.md)
@@ -55,7 +59,7 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     for a in src.actions:
         statics = {c.fluent().name for conds in a.conditions.values() for c in conds
                    if c.is_fluent_exp()}
-        if statics & dead_static:
+        if statics & dead_static or a.name in ENGINE_DROPS:
             continue
         na = rebuild_action(a, a.name, {p.name: p.type for p in a.parameters}, lambda x: x,
                             keep=lambda e: e.fluent.fluent().name != COST)

@@ -10,8 +10,8 @@ the built-in plan — which exists, so its states are not dead ends — must nev
 from __future__ import annotations
 
 import re
-from fractions import Fraction
 from dataclasses import dataclass
+from fractions import Fraction
 from types import SimpleNamespace
 
 import pytest

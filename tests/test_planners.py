@@ -407,12 +407,12 @@ def test_command_line_planner_stopped_mid_plan_keeps_its_last_complete_plan(monk
     assert "TIMEOUT" in out.message
 
 
-def test_lines_to_actions_drops_bookkeeping_and_rounds_up():
+def test_lines_to_actions_drops_bookkeeping_and_rounds_to_whole_seconds():
     lines = ["0: (sc-start w1) [1]", "10.01: (turn-pos bga-p1 a000 a010) [34]",
-             "44.02: (segment e02) [100.5]"]
+             "44.62: (segment e02) [100.5]"]
     acts = lines_to_actions(lines, offset_s=1000)
     assert [(a.start, a.name, a.duration) for a in acts] == [
-        (1011, "turn-pos", 34), (1045, "segment", 101)]
+        (1010, "turn-pos", 34), (1045, "segment", 100)]
     with pytest.raises(ValueError):
         lines_to_actions(["garbage"])
 
@@ -445,8 +445,8 @@ class FakeProblem:
 
 
 def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
-    """A stand-in for the compiler (``planners.compiler.PDDL_API``): every window is the toy problem; its
-    ``to_plan_actions`` returns the built-in plan's actions of the window (the autotracks it
+    """A stand-in for the compiler (``planners.compiler.PDDL_API``): every window is the toy
+    problem; its ``to_plan_actions`` returns the built-in plan's actions of the window (the autotracks it
     starts and that run on are open tracks, as an engine's ``sc-track``), so the stitched plan
     is valid exactly when every engine run succeeds. ``calls`` records the windows compiled,
     in order, with the start states they were given."""

@@ -14,7 +14,6 @@ from support import INSTANCES
 from sacoplan.cli import main
 from sacoplan.planners.engines import EngineResult, EngineStatus, available_engines
 
-
 # a ceiling per window (LPG solves one in about 0.3 s, Aries in a few seconds, when idle)
 WINDOW_TIMEOUT_S = 300
 

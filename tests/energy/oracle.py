@@ -57,6 +57,8 @@ class Job:
     decided_as: tuple[int, int]  # pointing the Standby decision considers
     to_sb: int
     tcs: tuple[tuple[int, str, tuple], ...]
+    pending_only: bool = False  # an optional activity the onboard will reject
+    from_sb: int = 0  # its maxDuFromStandby (the onboard's lead)
 
 
 def _job(a: Act, sc, delete: bool) -> Job:
@@ -64,14 +66,15 @@ def _job(a: Act, sc, delete: bool) -> Job:
     if a.kind == "ACQ":
         end = a.time + a.duration
         return Job(a.time, end, end, (MIS, -1), (MIS, -1), a.to_sb,
-                   ((a.time, "ACQ", (a.file, a.duration)),))
+                   ((a.time, "ACQ", (a.file, a.duration)),), from_sb=a.from_sb)
     end = a.time + sysm.du_download
     tcs = [(a.time, "DL", (a.file, a.station))]
     last = end
     if delete:
         tcs.append((end, "RM", (a.file,)))
         last = end + sysm.du_remove
-    return Job(a.time, end, last, (DLK, a.station), (DLK, a.station), a.to_sb, tuple(tcs))
+    return Job(a.time, end, last, (DLK, a.station), (DLK, a.station), a.to_sb, tuple(tcs),
+               from_sb=a.from_sb)
 
 
 def _deletion(a: Act, sc) -> Job:
@@ -79,20 +82,30 @@ def _deletion(a: Act, sc) -> Job:
     onboard decides about the platform while that download is still pending, so the Standby
     decision considers the download's pointing."""
     return Job(a.time, a.time, a.time + sc.system.du_remove, None, (DLK, a.station), a.to_sb,
-               ((a.time, "RM", (a.file,)),))
+               ((a.time, "RM", (a.file,)),), from_sb=a.from_sb)
+
+
+def _rejected(a: Act) -> Job:
+    """An optional activity the onboard rejects: no TC, but it is the next activity its
+    decisions consider until it is decided."""
+    need = (MIS, -1) if a.kind == "ACQ" else (DLK, a.station)
+    return Job(a.time, a.time, a.time, None, need, a.to_sb, (), True, a.from_sb)
 
 
 def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
-    """The ground's fully instantiated plan of ``jobs`` (docs/energy.md, decision rules 1-5)."""
+    """The ground's fully instantiated plan of ``jobs`` (docs/energy.md, decision rules 1-6):
+    ground durations for what the ground does, the onboard's for the decisions it anticipates
+    (the return to Standby with a switch-off, what a pending optional activity holds)."""
     r = sc.ground_rules
+    onb = sc.onboard_rules
     sysm = sc.system
     t0 = sc.start
     pointing, pt_free, to_sb, standby_reached = STANDBY, t0, 0, t0
     powered, cu_free = False, t0
     out: list[tuple[int, str, tuple]] = []
 
-    def lead(p: tuple[int, int]) -> int:
-        return r.lead_mission if p[0] == MIS else r.lead_downlink
+    def lead(job: Job) -> int:
+        return job.from_sb  # leaving Standby is the onboard's decision: its own lead
 
     def at(t: int, what: str) -> int:
         if t < t0:
@@ -100,23 +113,36 @@ def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
         return t
 
     for job in sorted(jobs, key=lambda j: (j.start, j.busy_until)):
-        if job.start < cu_free:
-            raise Unplaceable(f"payload busy at {job.start}")
         target = job.decided_as
-        go_back = pointing != STANDBY and (
-            target != pointing
-            or job.start - lead(target) - (pt_free + to_sb) >= r.du_min_standby)
+        if job.pending_only:
+            onboard_back = pointing != STANDBY and (
+                target != pointing
+                or job.start - job.from_sb - (pt_free + to_sb) >= r.du_min_standby)
+            if pointing != STANDBY and not onboard_back:
+                continue  # decided (rejected) at once, nothing happens
+            go_back = pointing != STANDBY
+        else:
+            if job.start < cu_free:
+                raise Unplaceable(f"payload busy at {job.start}")
+            go_back = pointing != STANDBY and (
+                target != pointing
+                or job.start - lead(job) - (pt_free + to_sb) >= r.du_min_standby)
         switch_off = powered and job.start - r.lead_on - cu_free >= r.du_min_off
+        onboard_off = powered and job.start - onb.lead_on - cu_free >= onb.du_min_off
         t_off = cu_free
         if switch_off:
             out.append((t_off, "OFF", ()))
             powered, cu_free = False, t_off + sysm.du_off
         if go_back:
-            t_sb = max(pt_free, t_off) if switch_off else pt_free
+            t_sb = max(pt_free, t_off) if switch_off or onboard_off else pt_free
             out.append((t_sb, "PTG", STANDBY))
             pointing, standby_reached = STANDBY, t_sb + to_sb
+        if job.pending_only:
+            if powered and not onboard_off:  # kept on until the onboard decides
+                cu_free = max(cu_free, job.start - max(job.from_sb, onb.lead_on))
+            continue
         if job.needs is not None and job.needs != pointing:
-            t = at(job.start - lead(job.needs), "maneuver")
+            t = at(job.start - lead(job), "maneuver")
             if t < standby_reached:
                 raise Unplaceable(f"maneuver at {t} before Standby is reached")
             out.append((t, "PTG", job.needs))
@@ -142,16 +168,22 @@ def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
     return sorted(out, key=lambda tc: (tc[0], TIE[tc[1]]))
 
 
-def segment_jobs(sc, acts: list[Act], i: int) -> tuple[list[Job], int]:
-    """The activities of π[a_i → a_j] and where it ends (start of a_j, or the horizon end).
+def segment_jobs(sc, acts: list[Act], i: int | None, files: bool = True
+                 ) -> tuple[list[Job], int]:
+    """The activities of π[a_i → a_j] and where it ends (start of a_j, or the horizon end);
+    ``i = None``: from the horizon start.
 
     Kept: a_i, every mandatory activity, the acquisition of each kept download, and the deletion
     of each cancelled download between a_i and a_j whose file may be on board: its acquisition
-    is a_i itself or lies before a_i (that acquisition is kept too, to hold the file).
+    is a_i itself or lies before a_i (that acquisition is kept too, to hold the file). Every
+    other optional activity between a_i and a_j is rejected, but pending until then.
+    ``files = False``: every optional activity before a_i was rejected, no optional file exists.
     """
     delete = sc.ground_rules.delete
-    j = next((k for k in range(i + 1, len(acts)) if acts[k].mandatory), None)
+    first = 0 if i is None else i + 1
+    j = next((k for k in range(first, len(acts)) if acts[k].mandatory), None)
     end = sc.end if j is None else acts[j].time
+    t_i = sc.start if i is None else acts[i].time
 
     def source(k: int) -> int | None:
         for m in range(k - 1, -1, -1):
@@ -162,12 +194,14 @@ def segment_jobs(sc, acts: list[Act], i: int) -> tuple[list[Job], int]:
     kept = {k for k, a in enumerate(acts) if k == i or a.mandatory}
     deletions: list[Job] = []
     for k, a in enumerate(acts):
-        if k in kept or a.kind != "DL" or not delete:
+        if k in kept or not t_i < a.time < end:
             continue
-        src = source(k)
-        if src is not None and acts[i].time < a.time < end and acts[src].time <= acts[i].time:
+        src = source(k) if a.kind == "DL" else None
+        if files and delete and src is not None and i is not None and acts[src].time <= t_i:
             deletions.append(_deletion(a, sc))
             kept.add(src)
+        else:
+            deletions.append(_rejected(a))
     for k in list(kept):
         if acts[k].kind == "DL" and source(k) is not None:
             kept.add(source(k))
@@ -264,13 +298,14 @@ class Segment:
     end: int
 
 
-def segment(sc, acts: list[Act], i: int) -> Segment | None:
+def segment(sc, acts: list[Act], i: int | None, files: bool = True) -> Segment | None:
     try:
-        jobs, end = segment_jobs(sc, acts, i)
+        jobs, end = segment_jobs(sc, acts, i, files)
         tcs = instantiate_jobs(jobs, sc)
     except Unplaceable:
         return None
-    return Segment(rate_pieces(sc, sc.m1, tcs, acts[i].time, end), end)
+    t_i = sc.start if i is None else acts[i].time
+    return Segment(rate_pieces(sc, sc.m1, tcs, t_i, end), end)
 
 
 def minimum_energy(sc, seg: Segment, required: float) -> float:
@@ -290,29 +325,45 @@ def minimum_energy(sc, seg: Segment, required: float) -> float:
     return hi
 
 
-def thresholds(sc, acts: list[Act]) -> list[float]:
+def thresholds(sc, acts: list[Act], files: bool = True, only_mandatory: bool = False
+               ) -> list[float]:
     """θ of every activity of ``acts`` (eq. 5), backwards from θ(a_{n+1}) = final_min."""
     theta = [math.inf] * len(acts)
     for i in range(len(acts) - 1, -1, -1):
+        if only_mandatory and not acts[i].mandatory:
+            continue
         j = next((k for k in range(i + 1, len(acts)) if acts[k].mandatory), None)
         required = sc.e_final if j is None else theta[j]
-        seg = segment(sc, acts, i) if not math.isinf(required) else None
+        seg = segment(sc, acts, i, files) if not math.isinf(required) else None
         if seg is not None:
             theta[i] = minimum_energy(sc, seg, required)
     return theta
 
 
-def required_after(acts: list[Act], theta: list[float], i: int, sc) -> float:
-    j = next((k for k in range(i + 1, len(acts)) if acts[k].mandatory), None)
+def required_after(acts: list[Act], theta: list[float], i: int | None, sc) -> float:
+    first = 0 if i is None else i + 1
+    j = next((k for k in range(first, len(acts)) if acts[k].mandatory), None)
     return sc.e_final if j is None else theta[j]
 
 
-def executed_minimum(sc, model, sent, e0: float) -> float:
-    """Lowest energy over the horizon when the basic TCs ``sent`` run from ``e0`` under
-    ``model`` (the onboard's executed trace, replayed by the oracle)."""
+def start_requirement(sc, acts: list[Act]) -> float:
+    """Least energy at the horizon start from which every mandatory activity is carried out,
+    every optional one rejected (so no optional file is ever deleted)."""
+    theta = thresholds(sc, acts, files=False, only_mandatory=True)
+    required = required_after(acts, theta, None, sc)
+    seg = segment(sc, acts, None) if not math.isinf(required) else None
+    return math.inf if seg is None else minimum_energy(sc, seg, required)
+
+
+def executed_range(sc, model, sent, e0: float) -> tuple[float, float]:
+    """Lowest and highest energy over the horizon when the basic TCs ``sent`` run from ``e0``
+    under ``model`` (the onboard's executed trace, replayed by the oracle)."""
     names = {"TC_PF_PTG": "PTG", "TC_CU_ON": "ON", "TC_CU_OFF": "OFF", "TC_CU_ACQ": "ACQ",
              "TC_CU_DL": "DL", "TC_CU_RM": "RM"}
     tcs = [(tc.time, names[tc.name], tuple(tc.args)) for tc in sent]
     end = max([sc.end, *(tc[0] for tc in tcs)])
-    low, _ = propagate(rate_pieces(sc, model, tcs, sc.start, end), e0, sc.system.emax)
-    return low
+    e, low, high = e0, e0, e0
+    for t0, t1, net in rate_pieces(sc, model, tcs, sc.start, end):
+        e = min(sc.system.emax, e + net * (t1 - t0))
+        low, high = min(low, e), max(high, e)
+    return low, high

@@ -23,7 +23,8 @@ from sacoplan.energy.model import EnergyModel
 from sacoplan.energy.onboard import run_onboard
 from sacoplan.energy.scenario import scenario_from_dict
 
-EXAMPLES = int(os.environ.get("SACOPLAN_ORACLE_EXAMPLES", "40"))
+# about 4 s for 400 examples; SACOPLAN_ORACLE_EXAMPLES=5000 for a longer hunt
+EXAMPLES = int(os.environ.get("SACOPLAN_ORACLE_EXAMPLES", "400"))
 
 
 @st.composite
@@ -121,6 +122,7 @@ def check_thresholds(sc, plan) -> int:
             assert not oracle.reaches(seg.pieces, below, sc, required, tol=0.0), (
                 f"{a}: θ = {a.threshold} not tight, the oracle needs {theta[i]:.6g}")
         checked += 1
+    assert oracle.start_requirement(sc, acts) <= sc.e0 + 1e-7, "mandatory chain unsafe"
     return checked
 
 
@@ -137,8 +139,13 @@ def check_onboard(sc, plan, actual: EnergyModel) -> None:
             assert d.projected < d.syn.threshold or d.reason != "threshold", d
     assert not res.mandatory_lost, res.mandatory_lost
     assert res.world is not None and res.world.valid, res.world.error
-    low = oracle.executed_minimum(sc, actual, res.sent, sc.e0)
+    low, high = oracle.executed_range(sc, actual, res.sent, sc.e0)
     assert low >= sc.system.emin - 1e-7, f"executed trace reaches {low:.6g} < Emin"
+    if high >= sc.system.emax - 1e-9:
+        event(f"onboard {actual.name}: saturates at Emax")
+    rejected_dl = {d.syn.time for d in res.decisions if d.syn.kind == "DL" and not d.accepted}
+    if any(tc.name == "TC_CU_RM" and tc.time in rejected_dl for tc in res.sent):
+        event(f"onboard {actual.name}: file of a rejected download deleted")
 
 
 def _merged(plan, sc) -> list[list]:
@@ -148,7 +155,7 @@ def _merged(plan, sc) -> list[list]:
             for a in acqs]
 
 
-@settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
+@settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(scenarios())
 def test_thresholds_and_onboard_against_the_oracle(data):
@@ -161,6 +168,9 @@ def test_thresholds_and_onboard_against_the_oracle(data):
     event(f"optional activities: {min(n, 3)}{'+' if n >= 3 else ''}")
     stations = {s.station for s in g.synthetic if s.kind == "DL"}
     event(f"stations used: {len(stations)}")
+    event(f"deletions {'on' if sc.ground_rules.delete else 'off'}")
+    if sc.system.nights:
+        event("nights")
     if any(len(c) > 1 for c in _merged(g.synthetic, sc)):
         event("merged acquisitions")
     check_onboard(sc, g.synthetic, sc.m1)

@@ -46,7 +46,11 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     import unified_planning.model as m
 
     del integer  # every quantity of the model is an integer (docs/pddl.md)
-    src = problem.up_problem
+    src = getattr(problem, "up_problem", None)
+    if src is None:  # PDDL text we did not compile (a user's or a test's): UP's reader
+        from unified_planning.io import PDDLReader
+
+        src = PDDLReader().parse_problem_string(problem.domain_text, problem.problem_text)
     for k, v in engine_env(problem).items():
         os.environ.setdefault(k, v)  # read by the Aries server UP starts from this process
     env = src.environment
@@ -90,9 +94,16 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
             out.add_timed_effect(t, e.fluent, e.value)
     for g in src.goals:
         out.add_goal(g)
-    if metric:
+    if metric and costs:
         out.add_quality_metric(m.metrics.MinimizeActionCosts(
             costs, default=env.expression_manager.Int(0), environment=env))
+    elif metric:  # a problem read from text keeps the metric the reader made
+        for q in src.quality_metrics:
+            if isinstance(q, m.metrics.MinimizeActionCosts):
+                q = m.metrics.MinimizeActionCosts(
+                    {a: q.get_action_cost(src.action(a.name)) for a in actions},
+                    default=q.default, environment=env)
+            out.add_quality_metric(q)
     return out
 
 

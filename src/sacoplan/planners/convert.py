@@ -17,6 +17,7 @@ from sacoplan.planners import compiler
 from sacoplan.planners.chain import OpenTracks
 from sacoplan.planners.engines.planlines import read_plan_lines
 
+
 def snap_seconds(x: Fraction | float) -> int:
     """An engine time in whole seconds, as the compiled model reads it
     (``pddl.mapping.whole_seconds``: the nearest second). Engines' fractions are their

@@ -2,12 +2,15 @@
 
 Phase 1 (conservative model M1) is the autonomy-free planner of §2: candidates by rank, merged
 with close neighbours, downloads rebuilt "first acquired, first downloaded", the plan kept only
-if file identifiers, mass memory and energy (never below Emin, at least ``final_min`` at the end)
-hold. Its activities are mandatory. Phase 2 retries the rejected candidates under the expected
+if file identifiers, mass memory and energy (never below Emin, at least ``final_min`` at the end,
+both as the ground instantiates it and as it predicts the onboard to run it) hold. Its
+activities are mandatory. Phase 2 retries the rejected candidates under the expected
 model M2, never merging with mandatory acquisitions, capping merged optional acquisitions at
-``DuMaxOptional``, keeping every mandatory activity at its date, and checking that from Emax at
-the start of each optional activity the next mandatory one is still reached with its threshold
-under M1. Thresholds are then computed under M1 (eq. 5) and rounded up.
+``DuMaxOptional``, keeping every mandatory activity at its date, and checking under M1 that from
+Emax at the start of each optional activity the next mandatory one is still reached with its
+threshold (§3.4), and that from E0 every mandatory activity is still carried out when the onboard
+rejects every optional one (a pending optional activity shapes the onboard's decisions). The
+thresholds of that check, rounded up, are the plan's.
 """
 
 from __future__ import annotations
@@ -15,12 +18,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from sacoplan.energy.model import DOWNLINK, MISSION, timeline
-from sacoplan.energy.propagation import consistent, psi_recursion
-from sacoplan.energy.rules import Infeasible, activity, instantiate
+from sacoplan.energy.model import DOWNLINK, MISSION, EnergyModel, timeline
+from sacoplan.energy.propagation import consistent
+from sacoplan.energy.rules import Infeasible, Rules, activity, instantiate
 from sacoplan.energy.scenario import Candidate, Scenario
 from sacoplan.energy.tc import MANDATORY, N_IDS, SyntheticTC
-from sacoplan.energy.thresholds import round_up, segment, thresholds
+from sacoplan.energy.thresholds import round_up, start_requirement, thresholds
 
 
 @dataclass(frozen=True)
@@ -56,8 +59,6 @@ class GroundPlanner:
         self.sc = sc
         self.sysm = sc.system
         self.rules = sc.ground_rules
-        self._safe_cache: dict[tuple, bool] = {}
-        self.theta_mandatory: dict[tuple, float] = {}
 
     # -- building a plan from acquisition blocks ---------------------------------------------
 
@@ -164,17 +165,27 @@ class GroundPlanner:
                 return False
         return True
 
-    def _energy_ok(self, plan: list[SyntheticTC], model) -> bool:
+    def _energy_ok(self, plan: list[SyntheticTC], model: EnergyModel,
+                   rules: Rules | None = None) -> bool:
+        """Φ from E0 never below Emin and at least ``final_min`` at the end, on the fully
+        instantiated plan of ``rules`` (default: the ground's own, the autonomy-free plan)."""
         sc = self.sc
         try:
             tcs = instantiate([activity(s, self.sysm, self.rules.delete) for s in plan], self.sysm,
-                              self.rules, sc.start)
+                              rules or self.rules, sc.start)
         except Infeasible:
             return False
         pieces, state = timeline(self.sysm, model, tcs, sc.start, sc.end)
         if not state.valid:
             return False
         return consistent(pieces, sc.e0, self.sysm.emin, self.sysm.emax, sc.e_final)
+
+    def _mandatory_ok(self, plan: list[SyntheticTC]) -> bool:
+        """Phase 1's check under M1: the plan holds as the ground instantiates it (the robust,
+        autonomy-free plan) and as the ground predicts the onboard to run it (the hybrid plan
+        with every optional activity rejected)."""
+        m1 = self.sc.m1
+        return self._energy_ok(plan, m1) and self._energy_ok(plan, m1, self.sc.prediction_rules)
 
     # -- insertion -----------------------------------------------------------------------------
 
@@ -196,29 +207,22 @@ class GroundPlanner:
     def _span(members: list[Candidate]) -> int:
         return max(m.end for m in members) - min(m.start for m in members)
 
-    def _safe(self, plan: list[SyntheticTC]) -> bool:
-        """§3.4's check: from Emax at each optional activity, the next mandatory one is reached
-        with its threshold under M1, everything in between removed."""
-        sc = self.sc
-        for i, s in enumerate(plan):
-            if s.mandatory:
-                continue
-            j = next((k for k in range(i + 1, len(plan)) if plan[k].mandatory), None)
-            req = (sc.e_final if j is None
-                   else self.theta_mandatory.get(self._key(plan[j]), math.inf))
-            key = (self._key(s), req)
-            if key not in self._safe_cache:
-                seg = segment(sc, plan, i, req, sc.m1)
-                ok = seg is not None and not math.isinf(
-                    psi_recursion(seg.pieces, req, self.sysm.emin, self.sysm.emax))
-                self._safe_cache[key] = ok
-            if not self._safe_cache[key]:
-                return False
-        return True
+    def _thresholds_if_safe(self, plan: list[SyntheticTC]) -> list[float] | None:
+        """θ of ``plan`` under M1 if the hybrid plan is safe, else ``None``.
 
-    @staticmethod
-    def _key(s: SyntheticTC) -> tuple:
-        return (s.kind, s.time, s.acq_id, s.duration, s.station)
+        Safe: every optional activity can be taken from a full battery (§3.4's check: from Emax
+        at its start the next mandatory activity is reached with its θ), and from E0 every
+        mandatory activity is carried out when the onboard rejects every optional one (the
+        rejected ones still shape its decisions while pending, so this can fail where phase 1's
+        plan held).
+        """
+        sc = self.sc
+        theta = thresholds(sc, plan, sc.m1)
+        if any(math.isinf(t) for t in theta):
+            return None
+        if start_requirement(sc, plan, sc.m1) > sc.e0 + 1e-9:
+            return None
+        return theta
 
     def plan(self) -> GroundPlan:
         sc = self.sc
@@ -229,13 +233,11 @@ class GroundPlanner:
         for c in by_rank:
             trial = self._insert(blocks, c, True)
             plan = self._build(trial)
-            if plan is not None and self._energy_ok(plan, sc.m1):
+            if plan is not None and self._mandatory_ok(plan):
                 blocks = trial
             else:
                 rejected.append(c)
         robust = self._build(blocks) if blocks else []
-        theta1 = thresholds(sc, robust, sc.m1)
-        self.theta_mandatory = {self._key(s): t for s, t in zip(robust, theta1, strict=True)}
         fixed_dl: dict[Block, SyntheticTC] = {}
         for b in blocks:
             acq = next(s for s in robust if s.kind == "ACQ" and s.time == b.start)
@@ -244,25 +246,17 @@ class GroundPlanner:
         # phase 2: expected model, optional activities
         still_rejected = []
         current = robust
+        theta = thresholds(sc, robust, sc.m1)
         for c in rejected:
             trial = self._insert(blocks, c, False)
             keep = {k: fixed_dl[b] for k, b in enumerate(trial) if b in fixed_dl}
             plan = self._build(trial, keep)
-            if (plan is not None and self._energy_ok(plan, sc.m2) and self._safe(plan)):
-                blocks, current = trial, plan
+            trial_theta = (self._thresholds_if_safe(plan)
+                           if plan is not None and self._energy_ok(plan, sc.m2) else None)
+            if trial_theta is not None:
+                blocks, current, theta = trial, plan, trial_theta
             else:
                 still_rejected.append(c)
-        theta = thresholds(sc, current, sc.m1)
-        # The deletions that cancelled optional downloads still perform can raise thresholds above
-        # what phase 2 checked; an optional acquisition (with its download) that no energy level
-        # makes safe any more is dropped, until every threshold is reachable.
-        while True:
-            bad = {s.acq_id for s, t in zip(current, theta, strict=True)
-                   if not s.mandatory and (math.isinf(t) or t > sc.system.emax)}
-            if not bad:
-                break
-            current = [s for s in current if s.mandatory or s.acq_id not in bad]
-            theta = thresholds(sc, current, sc.m1)
         final = []
         for s, t in zip(current, theta, strict=True):
             if s.mandatory:

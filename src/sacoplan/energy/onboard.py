@@ -107,7 +107,7 @@ class OnboardPlanner:
 
     def prep_latest(self, p: _Pending) -> int:
         """Latest time at which ``p`` may need a TC when the satellite idles in Standby."""
-        return p.act.start - max(self.rules.lead(p.act), self.rules.lead_on)
+        return self.rules.latest_preparation(p.act)
 
     def run(self) -> OnboardResult:
         sc, res = self.sc, self.result
@@ -207,7 +207,9 @@ class OnboardPlanner:
 
     @staticmethod
     def _will_hold(proj: SatState, acq_id: int) -> bool:
-        return proj.recorded[acq_id] or proj.pending_record == acq_id
+        """The file ``acq_id`` is (or is being) recorded, and no deletion of it is under way."""
+        being_removed = proj.pending_remove == acq_id
+        return (proj.recorded[acq_id] and not being_removed) or proj.pending_record == acq_id
 
     def _apply(self, proj: SatState, tcs: list[BasicTC]) -> None:
         for tc in sorted(tcs, key=lambda x: x.sort_key):
@@ -226,8 +228,11 @@ class OnboardPlanner:
             # management of the decision horizon end (§4.4)
             if cur.pointing != STANDBY_P and max(cur.pt_free, t1) < t2:
                 if p is None or eng.needs_standby(cur, p.act):
-                    off = (cur.payload_on and max(cur.cu_free, t1) < t2
-                           and eng.off_worth(cur, p.act if p else None))
+                    off = cur.payload_on and eng.off_worth(cur, p.act if p else None)
+                    if off and max(cur.cu_free, t1) >= t2:
+                        # rule 4: Standby comes with the switch-off, once the last payload
+                        # operation is over, in a later episode
+                        return t2, proj, cur
                     tcs: list[BasicTC] = []
                     eng.go_standby(cur, off, tcs, self.sysm)
                     self._apply(proj, tcs)

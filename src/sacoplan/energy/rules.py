@@ -1,7 +1,10 @@
 """Fixed decision rules that expand acquisition/download activities into basic TCs (§2, §4.3).
 
 The ground (fully instantiated plans, Figure 9b) and the onboard planner (Figure 10) apply the
-same rules; they differ only in the durations they assume (``Rules``):
+same rules; they differ only in the durations they assume (``Rules``). Where a rule decides what
+the platform does next (the return to Standby, what happens while an optional TC is pending),
+the ground follows the onboard's durations, carried in ``Rules.onboard``: the ground anticipates
+the onboard's decisions, its own margins only make its plan consume more.
 
 - an activity needs its pointing (Mission, or Downlink to its station) from its start to its end;
   the platform leaves Standby ``lead(a)`` before the start (as late as possible, rule 3);
@@ -13,10 +16,13 @@ same rules; they differ only in the durations they assume (``Rules``):
   after an activity iff the off period (end of the last payload operation → next switch-on)
   lasts at least ``du_min_off``;
 - when the payload is switched off and the platform returns to Standby at the same gap, both
-  happen once the last payload operation (the deletion of a downloaded file) is over;
+  happen once the last payload operation (the deletion of a downloaded file) is over; on the
+  ground the platform waits whenever the onboard would switch off there;
 - a download is followed by the deletion ``TC_CU_RM`` of its file (when ``delete`` is set);
-- the deletion of a cancelled download's file is decided as that download: the onboard takes its
-  Standby and switch-off decisions while the download is still pending (``decided_as``).
+- in a threshold's plan π[a_i → a_j], an optional activity the onboard will reject still shapes
+  its decisions while it is pending (``cancelled``): the Standby decision considers it, and a
+  payload it keeps on stays on until its latest preparation time; the deletion of a cancelled
+  download's file is decided as that download (``decided_as``).
 """
 
 from __future__ import annotations
@@ -41,6 +47,7 @@ class Rules:
 
     ``lead_mission`` / ``lead_downlink``: time between leaving Standby and the start of an
     acquisition / download; ``None`` means the activity's own ``maxDuFromStandby`` (onboard).
+    ``onboard``: set on the ground's rules, the onboard's, whose decisions the ground follows.
     """
 
     lead_on: int
@@ -49,10 +56,16 @@ class Rules:
     lead_mission: int | None = None
     lead_downlink: int | None = None
     delete: bool = True
+    onboard: Rules | None = None  # the ground's: the onboard rules it anticipates
+
+    def latest_preparation(self, a: Activity) -> int:
+        """Latest time at which ``a`` may need a TC when the satellite idles in Standby: the
+        onboard decides a pending TC at the latest then."""
+        return a.start - max(self.lead(a), self.lead_on)
 
     def lead(self, a: Activity) -> int:
-        """Time between leaving Standby and the start of ``a`` (of the download a stand-alone
-        deletion stands for)."""
+        """Time between leaving Standby and the start of ``a`` (of the activity a stand-alone
+        deletion or a cancelled activity stands for)."""
         if a.decided_as is None:
             return 0
         fixed = self.lead_mission if a.decided_as[0] == MISSION else self.lead_downlink
@@ -61,7 +74,8 @@ class Rules:
 
 @dataclass(frozen=True)
 class Activity:
-    """One acquisition, download, or stand-alone deletion (of a cancelled download's file)."""
+    """One acquisition, download, stand-alone deletion (of a cancelled download's file), or
+    cancelled activity (``cancelled``)."""
 
     syn: SyntheticTC
     start: int
@@ -70,6 +84,7 @@ class Activity:
     pointing: Pointing | None
     tcs: tuple[BasicTC, ...]
     decided_as: Pointing | None = None  # pointing the Standby decision considers
+    cancelled: bool = False  # an optional activity the onboard rejects: no TC of its own
 
     def __post_init__(self) -> None:
         if self.decided_as is None and self.pointing is not None:
@@ -108,6 +123,18 @@ def removal(syn: SyntheticTC, system: System) -> Activity:
                     (BasicTC("TC_CU_RM", t, (syn.acq_id,)),), decided_as=(DOWNLINK, syn.station))
 
 
+def cancelled(syn: SyntheticTC) -> Activity:
+    """An optional activity of π[a_i → a_j] that the onboard will reject.
+
+    It sends no TC, but until it is decided the onboard treats it as the next activity: it may
+    return to Standby for it, and keeps the payload on for it when an off period would be too
+    short (Figure 10 keeps the payload on from 740 to 880 for a download it then rejects).
+    """
+    pointing = (MISSION, -1) if syn.kind == "ACQ" else (DOWNLINK, syn.station)
+    return Activity(syn, syn.time, syn.time, syn.time, None, (), decided_as=pointing,
+                    cancelled=True)
+
+
 @dataclass
 class Cursor:
     """What is decided so far: the pointing and payload after the last decided TC."""
@@ -129,6 +156,8 @@ class Engine:
 
     def __init__(self, rules: Rules):
         self.rules = rules
+        # the engine whose decisions the platform follows: the onboard's
+        self.onboard = Engine(rules.onboard) if rules.onboard is not None else self
 
     def _check(self, t: int, cur: Cursor, what: str) -> int:
         if t < cur.not_before:
@@ -155,15 +184,25 @@ class Engine:
         off = max(cur.cu_free, cur.not_before)
         return a.start - self.rules.lead_on - off >= self.rules.du_min_off
 
-    def go_standby(self, cur: Cursor, with_off: bool, tcs: list[BasicTC], system: System) -> None:
-        """Switch off (if asked) and return to Standby, as early as possible."""
+    def onboard_off(self, cur: Cursor, a: Activity | None) -> bool:
+        """The onboard would switch the payload off before ``a`` (then it returns to Standby
+        only with the switch-off, rule 4)."""
+        return self.onboard.off_worth(cur, a)
+
+    def go_standby(self, cur: Cursor, with_off: bool, tcs: list[BasicTC], system: System,
+                   wait: bool = False) -> None:
+        """Switch off (if asked) and return to Standby, as early as possible; with the switch-off,
+        or when ``wait`` (the onboard switches off there), once the last payload operation is
+        over."""
         t_pt = max(cur.pt_free, cur.not_before)
+        t_last = max(cur.cu_free, cur.not_before)
         if with_off:
-            t_off = self._check(max(cur.cu_free, cur.not_before), cur, "payload off")
+            t_off = self._check(t_last, cur, "payload off")
             tcs.append(BasicTC("TC_CU_OFF", t_off))
             cur.payload_on = False
             cur.cu_free = t_off + system.du_off
-            t_pt = max(t_pt, t_off)
+        if with_off or wait:
+            t_pt = max(t_pt, t_last)
         if cur.pointing != STANDBY_P:
             tcs.append(ptg(t_pt, STANDBY))
             cur.pointing = STANDBY_P
@@ -181,13 +220,15 @@ class Engine:
         Raises ``Infeasible`` when the rules would need a TC before ``cur.not_before``, or when
         ``a`` overlaps what is decided.
         """
+        if a.cancelled:
+            return self.pass_over(cur, a, system)
         tcs: list[BasicTC] = []
         if a.start < cur.cu_free:
             raise Infeasible(f"payload busy until {cur.cu_free}")
         standby = self.needs_standby(cur, a)
         off = self.off_worth(cur, a)
         if standby:
-            self.go_standby(cur, off, tcs, system)
+            self.go_standby(cur, off, tcs, system, wait=self.onboard_off(cur, a))
         elif off:
             self.switch_off(cur, tcs, system)
         if a.pointing is not None and a.pointing != cur.pointing:
@@ -212,6 +253,26 @@ class Engine:
             cur.pt_free = a.end
             cur.to_standby = a.to_standby
         cur.cu_free = a.payload_end
+        return tcs
+
+    def pass_over(self, cur: Cursor, x: Activity, system: System) -> list[BasicTC]:
+        """What the onboard does while the optional ``x``, which it will reject, is pending.
+
+        From Mission or Downlink, when ``x`` would not take the platform back to Standby, the
+        onboard decides ``x`` at once (§4.4): nothing happens. Otherwise it returns to Standby
+        (switching off if ``x`` is far enough) and decides ``x`` at its latest preparation time
+        at the latest; a payload it kept on for ``x`` stays on until then.
+        """
+        tcs: list[BasicTC] = []
+        if cur.pointing != STANDBY_P and not self.onboard.needs_standby(cur, x):
+            return tcs
+        off = self.off_worth(cur, x)
+        if cur.pointing != STANDBY_P:
+            self.go_standby(cur, off, tcs, system, wait=self.onboard_off(cur, x))
+        elif off:
+            self.switch_off(cur, tcs, system)
+        if cur.payload_on and not self.onboard_off(cur, x):
+            cur.cu_free = max(cur.cu_free, self.onboard.rules.latest_preparation(x))
         return tcs
 
     def close(self, cur: Cursor, system: System) -> list[BasicTC]:

@@ -6,6 +6,7 @@ See ``docs/energy.md`` for every key. Everything a user can get wrong is reporte
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,6 +74,14 @@ class Scenario:
     threshold_decimals: int = 2
     source: str = ""
     raw: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def prediction_rules(self) -> Rules:
+        """The rules of the ground's prediction of the onboard (π[a_i → a_j]): the onboard's
+        decisions where they set the pointing — it leaves Standby maxDuFromStandby before an
+        activity — and the ground's margins on the payload (switched on earlier, off less often),
+        which cost at least as much at every instant when ON is the costliest idle mode."""
+        return dataclasses.replace(self.ground_rules, lead_mission=None, lead_downlink=None)
 
     @property
     def no_production(self) -> EnergyModel:
@@ -213,6 +222,7 @@ def scenario_from_dict(data: dict[str, Any], file: str = "<scenario>") -> Scenar
         lead_mission=r.nonneg("ground_rules.lead_mission", from_sb),
         lead_downlink=r.nonneg("ground_rules.lead_downlink", from_sb),
         delete=delete,
+        onboard=onboard_rules,
     )
     if (ground_rules.lead_on < onboard_rules.lead_on
             or ground_rules.du_min_off < onboard_rules.du_min_off

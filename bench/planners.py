@@ -6,7 +6,9 @@
 Prints per row: windows solved / total, seconds (compile + engines + validation), the plan's
 score vector, the built-in plan's, and — where the external plan is worse — the first tier
 where they differ with the ratio of the two values there. "invalid" means every window was
-solved but the stitched plan failed ``validate_plan`` (the first violation is shown). Windows
+solved but the stitched plan failed ``validate_plan`` (the first violation is shown). "VAL"
+counts the engine's plans (each window's, as the engine gave it, bookkeeping included) that
+VAL (``Validate -t 0.001``) accepts for the problem the engine was given. Windows
 are solved in order, each from the engine's own state, so the first unsolved window ends the
 row (the windows after it count as unsolved). Target
 (issue 4): at least two UP engines solve every window of easy-* and medium-*.
@@ -31,11 +33,24 @@ from sacoplan.solve.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_INSTANCES = ["easy-1", "easy-2", "medium-1", "medium-2"]
-DEFAULT_ENGINES = ["aries", "lpg", "tamer", "kairos"]
+DEFAULT_ENGINES = ["tamer", "aries", "aries-anytime", "lpg", "kairos"]
 
 
 def short(score) -> str:
     return "[" + ",".join(str(v) for v in score) + "]"
+
+
+def val_column(outcomes) -> str:
+    """How many of the engine's plans VAL accepts, of those it found."""
+    from sacoplan.pddl.val import val_binary, validate_plan_text
+
+    if val_binary() is None:
+        return "n/a"
+    plans = [w for w in outcomes if w.result is not None and w.result.plan_lines
+             and w.problem is not None and not w.fallback]
+    ok = sum(validate_plan_text(w.problem.domain_text, w.problem.problem_text,
+                                "\n".join(w.result.plan_lines) + "\n").ok for w in plans)
+    return f"{ok}/{len(plans)}"
 
 
 def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
@@ -50,10 +65,10 @@ def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
         # chained windows stop at the first failure: count against every window
         return {"solved": f"{solved}/{exc.total}", "seconds": time.perf_counter() - t0,
                 "score": "invalid" if exc.stage == "validation" else "-",
-                "note": first[:110]}
+                "val": val_column(outs), "note": first[:110]}
     except Exception as exc:  # noqa: BLE001 — a benchmark row, not a crash of the bench
         return {"solved": "0/?", "seconds": time.perf_counter() - t0, "score": "-",
-                "note": f"{type(exc).__name__}: {exc}"[:110]}
+                "val": "-", "note": f"{type(exc).__name__}: {exc}"[:110]}
     note = ""
     worse = score_ratio(sol.score, builtin.score, list(sol.report.tiers))
     if worse is not None:
@@ -68,7 +83,7 @@ def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
     for eng, ws in sol.seconded.items():
         note += f"; {eng} solved window(s) {','.join(map(str, ws))}"
     return {"solved": f"{sol.windows_solved}/{len(sol.windows)}", "seconds": sol.seconds,
-            "score": short(sol.score), "note": note}
+            "score": short(sol.score), "val": val_column(sol.windows), "note": note}
 
 
 def main(argv: list[str]) -> int:
@@ -85,7 +100,8 @@ def main(argv: list[str]) -> int:
     if missing:
         print(f"not installed, skipped: {', '.join(missing)}", file=sys.stderr)
     engines = [e for e in engines if e in have]
-    cols = ("instance", "engine", "mode", "solved", "seconds", "score", "built-in", "note")
+    cols = ("instance", "engine", "mode", "solved", "seconds", "VAL", "score", "built-in",
+            "note")
     if args.markdown:
         print("| " + " | ".join(cols) + " |")
         print("|" + "|".join("---" for _ in cols) + "|")
@@ -100,12 +116,12 @@ def main(argv: list[str]) -> int:
                 r = run_row(inst, engine, mode, args.timeout, builtin)
                 if args.markdown:
                     print(f"| {name} | {engine} | {mode} | {r['solved']} | "
-                          f"{r['seconds']:.1f} | {r['score']} | {short(builtin.score)} | "
-                          f"{r['note']} |", flush=True)
+                          f"{r['seconds']:.1f} | {r['val']} | {r['score']} | "
+                          f"{short(builtin.score)} | {r['note']} |", flush=True)
                 else:
                     print(f"{name:<9} {engine:<7} {mode:<8} {r['solved']:>7} "
-                          f"{r['seconds']:7.1f}  {r['score']} | {short(builtin.score)} | "
-                          f"{r['note']}", flush=True)
+                          f"{r['seconds']:7.1f} VAL {r['val']:>5}  {r['score']} | "
+                          f"{short(builtin.score)} | {r['note']}", flush=True)
     print("score tiers: " + ", ".join(DEFAULT.tier_names()))
     return 0
 

@@ -17,7 +17,7 @@ def solve_problem(engine: str, problem, timeout: float, progress: Progress = qui
     progress(f"{place}: running {engine} (timeout {timeout:g} s)")
     res = run_engine(engine, problem, timeout, options=options)
     out = WindowOutcome(problem.name, problem.window, problem.configuration,
-                        int(problem.offset_s), res)
+                        int(problem.offset_s), res, problem=problem)
     if not res.solved:
         out.error = f"{engine} on {place}: {res.status}" + (f" ({res.message})"
                                                             if res.message else "")

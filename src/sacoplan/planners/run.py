@@ -49,17 +49,20 @@ def stitch(inst: Instance, outcomes: list[WindowOutcome],
 def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
                   windows: bool = False, timeout: float = DEFAULT_TIMEOUT_S,
                   fallback: bool = False, builtin_actions: list[Action] | None = None,
-                  k: int = 4, progress: Progress = quiet,
+                  k: int | None = None, progress: Progress = quiet,
                   options: dict | None = None) -> ExternalSolution:
     """Plan ``inst`` with one engine (``ENGINES``), the whole horizon as one problem or
     window by window (``plan_windows``: in order, chained on the engine's own states); raises
     PlanningError with the window and the reason when there is no valid plan. ``fallback``
     takes the built-in plan's actions (``builtin_actions``) for a window the engine cannot
-    solve."""
+    solve. ``k``: optimizer candidates per configuration and side (default: the engine's
+    ``EngineSpec.candidates``)."""
     from sacoplan.validate import validate_plan
 
     if engine not in ENGINES:
         raise PlanningError(f"unknown planner {engine!r}")
+    if k is None:
+        k = ENGINES[engine].candidates
     t0 = time.perf_counter()
     mode = "windows" if windows else "horizon"
     fallbacks: list[int] = []

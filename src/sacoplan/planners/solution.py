@@ -40,6 +40,7 @@ class WindowOutcome:
     fallback: bool = False
     error: str = ""  # why this window has no plan
     engine: str = ""  # the engine whose plan this is, when not the one asked for (second)
+    problem: object | None = None  # the compiled problem the engine was given
 
     @property
     def solved(self) -> bool:

@@ -24,12 +24,13 @@ ADAPTERS: dict[str, tuple[str, str]] = {
 
 ENGINES: dict[str, EngineSpec] = {
     spec.name: spec for spec in (
-        # pytamer fails on fluents over types without objects (KeyError segment-seconds):
-        # the pruned problem; real fluents and the metric as in the PDDL
+        # TAMER: satisficing (with the metric it took 103 s on easy-1 window 1, 19 s without)
+        # and one optimizer candidate per side (k = 1: 3.9 s; its forward search tries the
+        # alternative goal candidates one after the other)
         EngineSpec("tamer", "up-oneshot",
                    "TAMER (up-tamer): temporal forward search; ignores timeouts",
                    module="up_tamer", up_name="tamer",
-                   reading=UpReading(integer=False, metric=True)),
+                   reading=UpReading(integer=True, metric=False), candidates=1),
         # Aries: "Real types are not supported" and only constant action costs (the turn
         # costs are fluents), so integer fluents and no metric (satisficing)
         EngineSpec("aries", "up-oneshot", "Aries (up-aries): constraint-based temporal planner",

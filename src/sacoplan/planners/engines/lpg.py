@@ -11,9 +11,13 @@ plan with the shared plan-line reader (``planlines``).
 from __future__ import annotations
 
 import importlib.util
+import re
+import struct
 import subprocess
 import sys
 import time
+from dataclasses import replace
+from fractions import Fraction
 from pathlib import Path
 
 from sacoplan.planners.engines.adapter import DOMAIN_FILE, PROBLEM_FILE, EngineAdapter
@@ -42,6 +46,32 @@ def read_lpg_plan(text: str) -> list[PlanLine]:
     return last_complete_plan(text, ended=True)
 
 
+_TIL = re.compile(r"\(at ([0-9.]+) ")
+AFTER_TIL = Fraction(1, 1000)  # how far after a timed literal an action is put back
+
+
+def _single(x: Fraction) -> float:
+    """``x`` as LPG holds it: a 32-bit float."""
+    return struct.unpack("f", struct.pack("f", float(x)))[0]
+
+
+def after_timed_literals(plan: list[PlanLine], problem_text: str) -> list[PlanLine]:
+    """LPG's plan in PDDL 2.1's reading of time. LPG keeps times in single precision and
+    starts an action at the very instant of the timed literal that enables it (at 9000.1,
+    which it holds and prints as 9000.0996): in PDDL 2.1 (VAL) the two are mutex, and at
+    9000.0996 the literal has not happened yet. An action LPG put on a timed literal's
+    instant is put back a millisecond after it (``AFTER_TIL``); every other time is LPG's."""
+    tils = sorted({Fraction(t) for t in _TIL.findall(problem_text)})
+    by_single = {round(_single(t), 3): t for t in tils}
+    out = []
+    for p in plan:
+        t = by_single.get(round(_single(p.start), 3))
+        if t is not None and abs(float(p.start) - _single(t)) < 5e-4:
+            p = replace(p, start=t + AFTER_TIL)
+        out.append(p)
+    return out
+
+
 def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,
             quality: bool = False, seed: int | None = None) -> EngineOutcome:
     """Run LPG once; the caller's process tree kill is the hard limit, ``-cputime`` the soft
@@ -66,7 +96,8 @@ def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,
     # one file per solution found (lpg-plan_1.SOL, _2, ...): the last is the best
     sols = sorted(workdir.glob("lpg-plan_*.SOL"), key=lambda p: int(p.stem.rsplit("_", 1)[1]))
     if sols:
-        plan = read_lpg_plan(sols[-1].read_text(errors="replace"))
+        plan = after_timed_literals(read_lpg_plan(sols[-1].read_text(errors="replace")),
+                                    problem.read_text(encoding="utf-8"))
         if plan:
             return EngineOutcome(EngineStatus.SOLVED, tuple(p.text() for p in plan),
                                  f"LPG plan {sols[-1].name}")

@@ -40,3 +40,6 @@ class EngineSpec:
     # another engine that gets a window this one finds no plan for (the window's outcome and
     # the solution's label say so)
     second: str | None = None
+    # optimizer candidates per configuration and side in the problems this engine gets
+    # (the compiler's k): a forward-search engine pays for every alternative goal state
+    candidates: int = 4

@@ -446,8 +446,9 @@ class FakeProblem:
 
 def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
     """A stand-in for the compiler (``planners.compiler.PDDL_API``): every window is the toy
-    problem; its ``to_plan_actions`` returns the built-in plan's actions of the window (the autotracks it
-    starts and that run on are open tracks, as an engine's ``sc-track``), so the stitched plan
+    problem; its ``to_plan_actions`` returns the built-in plan's actions of the window (the
+    autotracks it starts and that run on are open tracks, as an engine's ``sc-track``), so
+    the stitched plan
     is valid exactly when every engine run succeeds. ``calls`` records the windows compiled,
     in order, with the start states they were given."""
     from sacoplan.pddl import JointStart

@@ -170,6 +170,17 @@ def test_engine_solves_toy_and_lines_convert(engine):
     assert not proc.alive(res.pid)
 
 
+@pytest.mark.skipif("aries-anytime" not in INSTALLED, reason="up-aries is not installed")
+def test_anytime_engine_is_killed_at_its_first_plan_and_keeps_it():
+    """``until_first_plan``: the parent kills the anytime engine as soon as its result.json
+    holds a plan, reads that plan back as solved, and nothing of the engine is left."""
+    res = run_engine("aries-anytime", TOY, timeout=ENGINE_TIMEOUT_S, until_first_plan=True)
+    assert res.solved and "at its first plan" in res.message, res.describe()
+    assert [a.args for a in lines_to_actions(res.plan_lines)] == [("p0", "p1"), ("p1", "p2")]
+    assert res.pid is not None and not proc.alive(res.pid)
+    assert proc.descendants(os.getpid()) == []
+
+
 def test_engine_reports_unsolvable_or_no_plan():
     res = run_engine("tamer", PddlText(TOY_DOMAIN, TOY_UNSOLVABLE), timeout=ENGINE_TIMEOUT_S)
     assert res.status != EngineStatus.SOLVED and not res.plan_lines

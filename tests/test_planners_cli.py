@@ -77,6 +77,13 @@ def test_lpg_chains_through_no_turn_events_on_medium(name, tmp_path, capsys):
     assert main(["validate", str(INSTANCES / name), str(out / "plan.pddl")]) == 0
 
 
+# Aries' search on the grounded window is not deterministic: measured on a loaded 2-core
+# machine, 1 run in 5 found no plan for easy-1 window 1 within 60 s (the others in 3-8 s),
+# before this refactor and after it alike. So: a few tries, each stopped at its first plan.
+ANYTIME_TRIES = 3
+ANYTIME_TRY_S = 120
+
+
 @pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
 def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
     """aries-anytime (grounded problem, constant action costs) writes each plan as it comes,
@@ -87,8 +94,13 @@ def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
     from sacoplan.planners.engines import run_engine
 
     inst, problem = _easy1_window1()
-    res = run_engine("aries-anytime", problem, timeout=600, until_first_plan=True)
-    assert res.solved, res.describe()
+    tries = []
+    for _ in range(ANYTIME_TRIES):
+        res = run_engine("aries-anytime", problem, timeout=ANYTIME_TRY_S, until_first_plan=True)
+        tries.append(res.describe())
+        if res.solved:
+            break
+    assert res.solved, tries
     assert "best plan at its first plan" in res.message  # killed, the plan read back
     actions = convert(problem, res.plan_lines)
     assert outside_window(actions, 0, inst.configurations[1].start_s) == ""

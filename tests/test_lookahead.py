@@ -143,7 +143,7 @@ def test_autotracks_may_start_only_at_configuration_starts_or_in_attitude_holds(
         assert any(lo <= inside < hi for lo, hi in allowed) == is_hold, (c.index, c.event)
 
 
-def test_a_window_allows_tracking_only_at_its_end_and_closes_moves_there():
+def test_a_window_tracks_only_from_its_end_and_closes_moves_there():
     inst = load("medium-1")
     model = build_model(inst)
     starts = plan_window_starts(model)
@@ -151,14 +151,10 @@ def test_a_window_allows_tracking_only_at_its_end_and_closes_moves_there():
     for ci in range(1, len(model.cfgs)):
         p = compile_window(inst, ci, starts[ci - 1], model=model)
         span = p.end_s
-        hold = model.cfgs[ci - 1].event.name.kind == "Attitude Hold"
-        assert _tils(p.problem_text, "track-allowed") == (
-            [(tenth, True), (span + tenth, False)] if hold
-            else [(span - tenth, True), (span + tenth, False)])
+        # windows have no autotrack action: sc-track is the one starting at the window's end
+        assert "track-allowed" not in p.problem_text
         # no joint acts past the window's end: (released J) goes at its configuration start
         for j in ("sarj-port", "bga-s4"):
             assert _tils(p.problem_text, f"released {j}") == [(tenth, True),
                                                               (span + tenth, False)]
-        # an sc-track around the window's end is the configuration start's autotrack
-        assert track_start(p, span - 0.05) == track_start(p, span + 0.05) == p.offset_s + span
-        assert track_start(p, 10) == p.offset_s + 10
+        assert track_start(p, span - 0.05) == track_start(p, 10) == p.offset_s + span

@@ -334,14 +334,15 @@ def test_rebuilt_carried_autotrack_ignores_the_engines_epsilon_start():
     inst, model, horizon = compiled("easy-1")
     window = next(w for w in compile_windows(inst, DEFAULT, 4, model=model) if w.carried)
     j, (t0, frm) = next(iter(window.carried.items()))
-    for eps in (0, 0.0005, 0.01, 0.09):
-        (a,) = to_plan_actions(window, [(eps, "sc-untrack", (j, "a010"), 600.0)])
+    for eps in (-0.09, 0, 0.0005, 0.01, 0.09):
+        (a,) = to_plan_actions(window, [(600 + eps, "sc-untrack", (j, "a010"), 1.0)])
         assert (a.start, a.name, a.duration) == (t0, "autotrack", window.offset_s + 600 - t0)
 
 
 def test_every_stop_offered_to_a_carried_autotrack_is_where_tracking_takes_it():
-    """Each ``can-untrack J TO`` with ``untrack-seconds`` d of a window is the angle the
-    carried autotrack (start, FROM) reaches at the window start + d — also when the chained
+    """Each stop ``(stop-open J TO)`` of a window, open a tenth of a second either side of
+    plan time d, is at the angle the carried autotrack (start, FROM) reaches at the window
+    start + d — also when the chained
     state tracks from another angle than the embedded plan's autotrack of the same start
     (hard-1, LPG: the built-in plan's stop was offered, one degree off)."""
     inst, model, _ = compiled("medium-1")
@@ -354,11 +355,13 @@ def test_every_stop_offered_to_a_carried_autotrack_is_where_tracking_takes_it():
             s = start[j]
             start[j] = JointStart(A, (s.angle + 1) % 360, s.since, s.direction, s.run)
         p = compile_window(inst, ci, start, model=model)
-        secs = {(g.group(1), g.group(2)): int(g.group(3)) for g in re.finditer(
-            r"\(= \(untrack-seconds (\S+) a(\d{3})\) (\d+)\)", p.problem_text)}
+        secs = {(g.group(2), g.group(3)): Fraction(g.group(1)) + Fraction(1, 10)
+                for g in re.finditer(r"\(at ([\d.]+) \(stop-open (\S+) a(\d{3})\)\)",
+                                     p.problem_text)}
+        assert all(d.denominator == 1 for d in secs.values())
         for (j, to), d in secs.items():
             t0, frm = p.carried[j]
             rate = inst.timeline.sarj_rate if is_sarj(j) else BGA_RATE
-            assert int(to) == autotrack_end_angle(frm, p.offset_s + d - t0, rate), (ci, j)
+            assert int(to) == autotrack_end_angle(frm, p.offset_s + int(d) - t0, rate), (ci, j)
             checked += 1
     assert checked > 0

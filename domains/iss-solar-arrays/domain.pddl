@@ -38,7 +38,7 @@
     (span-of ?o - span ?j - joint ?a - angle ?a2 - angle)
     (can-lock ?j - joint ?a - angle)
     (can-track ?j - joint ?a - angle)
-    (can-untrack ?j - joint ?a - angle)
+    (stop-open ?j - joint ?a - angle)
     (carry ?j - joint)
     (seg-open ?e - event)
     (unsegmented ?e - event)
@@ -63,7 +63,6 @@
     (turn-neg-cost ?j - joint ?a - angle ?a2 - angle)
     (autotrack-seconds ?j - joint ?a - angle ?a2 - angle)
     (span-seconds ?o - span)
-    (untrack-seconds ?j - joint ?a - angle)
     (segment-seconds ?e - event)
     (cand-cost ?k - cand)
     (park-cost)
@@ -486,13 +485,13 @@
     :condition (at start (span-of ?o ?j ?from ?to))
     :effect (at start (assign (autotrack-seconds ?j ?from ?to) (span-seconds ?o))))
 
-  ;; Window problems only: a parked joint starts an autotrack that outlasts the window (at the
-  ;; window's configuration start).
+  ;; Window problems only: a parked joint's autotrack that starts at the window's end (its
+  ;; configuration start) and outlasts the window. Any time after the joint's last move: the
+  ;; joint does nothing else in the window, so nothing ties it to one instant.
   (:durative-action sc-track
     :parameters (?j - joint ?from - angle)
     :duration (= ?duration 1)
     :condition (and (at start (can-track ?j ?from))
-                    (at start (track-allowed))
                     (at start (idle-track ?j))
                     (at start (released ?j))
                     (over all (parked ?j ?from))
@@ -505,17 +504,18 @@
                  (at start (not (dir-free ?j)))
                  (at end (not (parked ?j ?from)))))
 
-  ;; Window problems only: the autotrack running at the window start stops at ?to; it is the end
-  ;; of one (autotrack J FROM TO) started earlier.
+  ;; Window problems only: the autotrack running at the window start stops at ?to, where tracking
+  ;; has taken it at the stop's time: (stop-open ?j ?to) holds a tenth of a second either side of
+  ;; that time. It is the end of one (autotrack J FROM TO) started in an earlier window.
   (:durative-action sc-untrack
     :parameters (?j - joint ?to - angle)
-    :duration (= ?duration (untrack-seconds ?j ?to))
-    :condition (and (at start (carry ?j))
-                    (at start (can-untrack ?j ?to))
+    :duration (= ?duration 1)
+    :condition (and (at start (stop-open ?j ?to))
+                    (at start (carry ?j))
                     (at start (tracking ?j))
-                    (at end (released ?j)))
+                    (at start (released ?j)))
     :effect (and (at start (not (carry ?j)))
-                 (at end (not (tracking ?j)))
-                 (at end (idle-track ?j))
-                 (at end (parked ?j ?to))))
+                 (at start (not (tracking ?j)))
+                 (at start (idle-track ?j))
+                 (at start (parked ?j ?to))))
 )

@@ -61,7 +61,7 @@ _PREDICATES = {
     "can-autotrack": ("joint", "angle", "angle"),
     "span-of": ("span", "joint", "angle", "angle"),
     "can-lock": ("joint", "angle"), "can-track": ("joint", "angle"),
-    "can-untrack": ("joint", "angle"), "carry": ("joint",),
+    "stop-open": ("joint", "angle"), "carry": ("joint",),
     "seg-open": ("event",), "unsegmented": ("event",), "segmented": ("event",),
     "current": ("config",),
     "cand-port": ("cand", "config"), "cand-stbd": ("cand", "config"),
@@ -78,7 +78,7 @@ _FUNCTIONS = {
     "turn-neg-seconds": ("joint", "angle", "angle"),
     "turn-pos-cost": ("joint", "angle", "angle"), "turn-neg-cost": ("joint", "angle", "angle"),
     "autotrack-seconds": ("joint", "angle", "angle"), "span-seconds": ("span",),
-    "untrack-seconds": ("joint", "angle"), "segment-seconds": ("event",),
+    "segment-seconds": ("event",),
     "cand-cost": ("cand",),
     "park-cost": (), "lock-cost": (), "lock-plp-cost": (), "reverse-cost": (),
     "lock-cycle-cost": (),
@@ -346,21 +346,23 @@ def _small(v: _Vocab) -> list[tuple[_Act, str]]:
     out.append((x, "Bookkeeping: the next (autotrack ?j ?from ?to) lasts (span-seconds ?o), "
                    "one of the durations with the same end angle."))
     x = _Act("sc-track", [J, FROM], v, 1)
-    x.at(S, "can-track", "?j", "?from").at(S, "track-allowed").at(S, "idle-track", "?j")
-    x.at(S, "released", "?j")
+    x.at(S, "can-track", "?j", "?from").at(S, "idle-track", "?j").at(S, "released", "?j")
     x.over("parked", "?j", "?from").over("idle-turn", "?j").over("idle-lock", "?j")
     _start_tracking(x)
     x.eff(E, "parked", "?j", "?from", value=False)
-    out.append((x, "Window problems only: a parked joint starts an autotrack that outlasts "
-                   "the window (at the window's configuration start)."))
-    x = _Act("sc-untrack", [J, TO], v, lambda x: x.f("untrack-seconds", "?j", "?to"))
-    x.at(S, "carry", "?j").at(S, "can-untrack", "?j", "?to").at(S, "tracking", "?j")
-    x.at(E, "released", "?j")
-    x.eff(S, "carry", "?j", value=False)
-    x.eff(E, "tracking", "?j", value=False).eff(E, "idle-track", "?j")
-    x.eff(E, "parked", "?j", "?to")
+    out.append((x, "Window problems only: a parked joint's autotrack that starts at the "
+                   "window's end (its configuration start) and outlasts the window. Any time "
+                   "after the joint's last move: the joint does nothing else in the window, so "
+                   "nothing ties it to one instant."))
+    x = _Act("sc-untrack", [J, TO], v, 1)
+    x.at(S, "stop-open", "?j", "?to").at(S, "carry", "?j").at(S, "tracking", "?j")
+    x.at(S, "released", "?j")
+    x.eff(S, "carry", "?j", value=False).eff(S, "tracking", "?j", value=False)
+    x.eff(S, "idle-track", "?j").eff(S, "parked", "?j", "?to")
     out.append((x, "Window problems only: the autotrack running at the window start stops "
-                   "at ?to; it is the end of one (autotrack J FROM TO) started earlier."))
+                   "at ?to, where tracking has taken it at the stop's time: (stop-open ?j ?to) "
+                   "holds a tenth of a second either side of that time. It is the end of one "
+                   "(autotrack J FROM TO) started in an earlier window."))
     return out
 
 

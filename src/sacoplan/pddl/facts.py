@@ -112,10 +112,10 @@ def write_options(b: ProblemBuilder, opts: Options, sc: Scalarisation) -> None:
         b.fact("can-lock", j, b.angle(a))
     for j, a in sorted(opts.track):
         b.fact("can-track", j, b.angle(a))
-    for (j, a), d in sorted(opts.untrack.items()):
+    for (j, a), t in sorted(opts.untrack.items()):
         fa = b.angle(a)
-        b.fact("can-untrack", j, fa)
-        b.value("untrack-seconds", j, fa, v=d)
+        b.til(t - SETTLE, "stop-open", j, fa)
+        b.til(t + SETTLE, "stop-open", j, fa, value=False)
 
 
 def write_configuration(b: ProblemBuilder, ci: int, cands: dict[str, list[Candidate]],

@@ -34,11 +34,10 @@ def to_plan_actions(problem: CompiledProblem, plan: object) -> list[Action]:
     ``Action``s in problem time."""
     out = []
     for start, name, args, dur in timed_items(plan):
-        if name == "sc-untrack":
-            # it starts in [0, SETTLE) (the carry timed literal) and ends at the stop
+        if name == "sc-untrack":  # the stop, within SETTLE of its whole second
             j, to = args
             t0, frm = problem.carried[j]
-            end = problem.offset_s + whole_seconds(start + dur)
+            end = problem.offset_s + whole_seconds(start)
             out.append(Action(t0, "autotrack", (j, angle_name(frm), to), end - t0))
             continue
         if name.startswith(BOOKKEEPING_PREFIX):
@@ -51,9 +50,9 @@ def to_plan_actions(problem: CompiledProblem, plan: object) -> list[Action]:
 
 def track_start(problem: CompiledProblem, start: Fraction | float | int) -> int:
     """Where an ``sc-track`` the engine starts at plan time ``start`` puts the autotrack's
-    start, on the horizon's clock: one started in the window's (track-allowed) span around
-    its end belongs to the configuration start there."""
-    if problem.is_window and Fraction(start) > problem.end_s - 1:
+    start, on the horizon's clock: a window's ``sc-track`` is the autotrack that starts at
+    the window's end (its configuration start), whenever the engine put it."""
+    if problem.is_window:
         return problem.offset_s + problem.end_s
     return problem.offset_s + whole_seconds(start)
 

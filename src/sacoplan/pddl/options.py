@@ -44,6 +44,7 @@ class Options:
     autotrack: dict[tuple[str, int, int], int] = field(default_factory=dict)  # first duration
     # every duration offered per grounding when there are several (whole revolutions apart)
     spans: dict[tuple[str, int, int], list[int]] = field(default_factory=dict)
+    # (joint, stop angle) of a carried autotrack -> the stop's plan time in the window
     untrack: dict[tuple[str, int], int] = field(default_factory=dict)
     track: set[tuple[str, int]] = field(default_factory=set)
     lock: set[tuple[str, int]] = field(default_factory=set)

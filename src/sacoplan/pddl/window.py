@@ -13,7 +13,7 @@ from types import MappingProxyType
 
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS
-from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
+from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate, PlanningModel, build_model, plan_window_starts
 from sacoplan.pddl.domain import SETTLE, SIDE_JOINTS, build_domain
 from sacoplan.pddl.facts import (
@@ -22,7 +22,6 @@ from sacoplan.pddl.facts import (
     write_configuration,
     write_costs,
     write_options,
-    write_spans,
     write_statics,
     write_turn_allowed,
 )
@@ -60,11 +59,6 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
     write_costs(b, sc)
     _start_state(b, start)
     write_turn_allowed(b, model.no_turn, lo, dl)
-    attitude_hold = model.cfgs[ci - 1].event.name.kind == ATTITUDE_HOLD
-    # an autotrack starts at the window's end (configuration ci's start), or anywhere in it
-    # after an Attitude Hold; not at its start, which belongs to the previous window
-    write_spans(b, "track-allowed", [(SETTLE if attitude_hold else span - SETTLE,
-                                      span + SETTLE)])
     kept, dropped = _prune(model, ci, start, opts, lookahead)
     cname = write_configuration(b, ci, kept, sc)
     configuration_starts(b, span, cname, None)
@@ -104,7 +98,6 @@ def _start_state(b: ProblemBuilder, start: dict[str, JointStart]) -> None:
         if st.mode == A:
             b.fact("tracking", j)
             b.fact("carry", j)
-            b.til(SETTLE, "carry", j, value=False)
         else:
             b.fact("idle-track", j)
             b.fact("locked" if st.mode == K else "parked", j, ang)

@@ -38,17 +38,8 @@ def convert(problem: object, lines: list[str] | tuple[str, ...]) -> list[Action]
     """Engine lines → plan actions on the horizon's clock, through the compiler's
     ``to_plan_actions`` (it knows its bookkeeping actions and rounds to whole seconds)."""
     return compiler.to_plan_actions(problem, [
-        (untrack_start(r.name, r.start), r.name, r.args, r.duration)
+        (r.start, r.name, r.args, r.duration)
         for r in read_plan_lines(lines)])
-
-
-def untrack_start(name: str, start: Fraction) -> Fraction:
-    """``sc-untrack`` belongs at the window start: it needs ``carry``, which a timed literal
-    deletes at 0.1 s, and its duration is the carried autotrack's stop time from the window
-    start. LPG ignores timed-literal deletions, so it may start it later. It is always read
-    as 0: the stop is at the window start + its duration, as the model means; whatever the
-    engine put after the stop starts no earlier than that, so nothing overlaps."""
-    return Fraction(0) if name == compiler.UNTRACK_ACTION else start
 
 
 def open_after(problem: object, lines: list[str] | tuple[str, ...]) -> OpenTracks:

@@ -27,7 +27,8 @@
     (dir-free ?j - joint)
     (dir-pos ?j - joint)
     (dir-neg ?j - joint)
-    (turns ?j - joint)
+    (turning-pos ?j - joint)
+    (turning-neg ?j - joint)
     (lk-new ?j - joint)
     (lk-lone ?j - joint)
     (lk-old ?j - joint)
@@ -90,9 +91,11 @@
                     (at end (dir-pos ?j)))
     :effect (and (at start (not (idle-turn ?j)))
                  (at start (increase (plan-cost) (turn-pos-cost ?j ?from ?to)))
+                 (at start (turning-pos ?j))
                  (at end (not (parked ?j ?from)))
                  (at end (parked ?j ?to))
-                 (at end (idle-turn ?j))))
+                 (at end (idle-turn ?j))
+                 (at end (not (turning-pos ?j)))))
 
   ;; RULINGS §8 (turn-neg J FROM TO) [d]: a parked joint turns the negative way round; d is the
   ;; angular distance over the joint's rate, rounded up. It needs (released ?j) throughout: the
@@ -113,9 +116,11 @@
                     (at end (dir-neg ?j)))
     :effect (and (at start (not (idle-turn ?j)))
                  (at start (increase (plan-cost) (turn-neg-cost ?j ?from ?to)))
+                 (at start (turning-neg ?j))
                  (at end (not (parked ?j ?from)))
                  (at end (parked ?j ?to))
-                 (at end (idle-turn ?j))))
+                 (at end (idle-turn ?j))
+                 (at end (not (turning-neg ?j)))))
 
   ;; RULINGS §8 (autotrack J FROM TO) [d]: track the sun for d seconds; TO is FROM advanced by
   ;; rate x d. d is the fluent (autotrack-seconds J FROM TO), read at the start (sc-autotrack-
@@ -437,41 +442,45 @@
                  (at start (lk-unowed ?j))
                  (at start (increase (plan-cost) (park-cost)))))
 
-  ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost;
-  ;; (turns ?j): the problem offers ?j a turn.
+  ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost. Only
+  ;; during a turn that way round.
   (:durative-action sc-first-pos
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (and (at start (turns ?j))
+    :condition (and (at start (turning-pos ?j))
                     (at start (dir-free ?j)))
     :effect (and (at start (not (dir-free ?j)))
                  (at start (dir-pos ?j))))
 
-  ;; Bookkeeping: a change of turning direction (preference 3).
+  ;; Bookkeeping: a change of turning direction (preference 3), made during the turn that changes
+  ;; it ((turning-pos ?j) / (turning-neg ?j)): free to happen at any time, the changes were a
+  ;; loop that TAMER's search went round (easy-2 window 1: no plan in 300 s; 19 s without them).
   (:durative-action sc-reverse-pos
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (and (at start (turns ?j))
+    :condition (and (at start (turning-pos ?j))
                     (at start (dir-neg ?j)))
     :effect (and (at start (not (dir-neg ?j)))
                  (at start (dir-pos ?j))
                  (at start (increase (plan-cost) (reverse-cost)))))
 
-  ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost;
-  ;; (turns ?j): the problem offers ?j a turn.
+  ;; Bookkeeping: the first motion of a joint that starts parked is free of direction cost. Only
+  ;; during a turn that way round.
   (:durative-action sc-first-neg
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (and (at start (turns ?j))
+    :condition (and (at start (turning-neg ?j))
                     (at start (dir-free ?j)))
     :effect (and (at start (not (dir-free ?j)))
                  (at start (dir-neg ?j))))
 
-  ;; Bookkeeping: a change of turning direction (preference 3).
+  ;; Bookkeeping: a change of turning direction (preference 3), made during the turn that changes
+  ;; it ((turning-pos ?j) / (turning-neg ?j)): free to happen at any time, the changes were a
+  ;; loop that TAMER's search went round (easy-2 window 1: no plan in 300 s; 19 s without them).
   (:durative-action sc-reverse-neg
     :parameters (?j - joint)
     :duration (= ?duration 1)
-    :condition (and (at start (turns ?j))
+    :condition (and (at start (turning-neg ?j))
                     (at start (dir-pos ?j)))
     :effect (and (at start (not (dir-pos ?j)))
                  (at start (dir-neg ?j))

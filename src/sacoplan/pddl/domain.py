@@ -54,7 +54,8 @@ _PREDICATES = {
     "idle-turn": ("joint",), "idle-track": ("joint",), "idle-lock": ("joint",),
     "released": ("joint",), "due": ("joint",), "may-turn": ("joint",),
     "turn-allowed": (), "track-allowed": (),
-    "dir-free": ("joint",), "dir-pos": ("joint",), "dir-neg": ("joint",), "turns": ("joint",),
+    "dir-free": ("joint",), "dir-pos": ("joint",), "dir-neg": ("joint",),
+    "turning-pos": ("joint",), "turning-neg": ("joint",),
     "lk-new": ("joint",), "lk-lone": ("joint",), "lk-old": ("joint",),
     "lk-unowed": ("joint",),
     "can-turn-pos": ("joint", "angle", "angle"), "can-turn-neg": ("joint", "angle", "angle"),
@@ -190,6 +191,7 @@ def _turn(v: _Vocab, sign: str) -> tuple[_Act, str]:
     x.cost(x.f(f"{name}-cost", "?j", "?from", "?to"))
     x.eff(E, "parked", "?j", "?from", value=False).eff(E, "parked", "?j", "?to")
     x.eff(E, "idle-turn", "?j")
+    x.eff(S, f"turning-{sign}", "?j").eff(E, f"turning-{sign}", "?j", value=False)
     way = "positive" if sign == "pos" else "negative"
     return x, (f"RULINGS §8 ({name} J FROM TO) [d]: a parked joint turns the {way} way round; "
                "d is the angular distance over the joint's rate, rounded up. It needs "
@@ -330,15 +332,18 @@ def _small(v: _Vocab) -> list[tuple[_Act, str]]:
                    "its full mode cost (preference 5)."))
     for sign, other in (("pos", "neg"), ("neg", "pos")):
         x = _Act(f"sc-first-{sign}", [J], v, 1)
-        x.at(S, "turns", "?j").at(S, "dir-free", "?j")
+        x.at(S, f"turning-{sign}", "?j").at(S, "dir-free", "?j")
         x.eff(S, "dir-free", "?j", value=False).eff(S, f"dir-{sign}", "?j")
         out.append((x, "Bookkeeping: the first motion of a joint that starts parked is free "
-                       "of direction cost; (turns ?j): the problem offers ?j a turn."))
+                       "of direction cost. Only during a turn that way round."))
         x = _Act(f"sc-reverse-{sign}", [J], v, 1)
-        x.at(S, "turns", "?j").at(S, f"dir-{other}", "?j")
+        x.at(S, f"turning-{sign}", "?j").at(S, f"dir-{other}", "?j")
         x.eff(S, f"dir-{other}", "?j", value=False).eff(S, f"dir-{sign}", "?j")
         x.cost(x.f("reverse-cost"))
-        out.append((x, "Bookkeeping: a change of turning direction (preference 3)."))
+        out.append((x, "Bookkeeping: a change of turning direction (preference 3), made during "
+                       "the turn that changes it ((turning-pos ?j) / (turning-neg ?j)): free "
+                       "to happen at any time, the changes were a loop that TAMER's search "
+                       "went round (easy-2 window 1: no plan in 300 s; 19 s without them)."))
     x = _Act("sc-autotrack-span", [("o", "span"), J, FROM, TO], v, 1)
     x.at(S, "span-of", "?o", "?j", "?from", "?to")
     x.a.add_effect(StartTiming(), x.f("autotrack-seconds", "?j", "?from", "?to"),

@@ -91,8 +91,6 @@ def write_statics(b: ProblemBuilder) -> None:
 
 def write_options(b: ProblemBuilder, opts: Options, sc: Scalarisation) -> None:
     td = sc.coefficients["turn-distance"]
-    for j in sorted({j for _, j, _, _ in opts.turn}):
-        b.fact("turns", j)
     for (sign, j, a, c), d in sorted(opts.turn.items()):
         fa, fc = b.angle(a), b.angle(c)
         b.fact(f"can-turn-{sign}", j, fa, fc)

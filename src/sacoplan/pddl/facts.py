@@ -142,10 +142,14 @@ def write_configuration(b: ProblemBuilder, ci: int, cands: dict[str, list[Candid
     return cname
 
 
-def configuration_starts(b: ProblemBuilder, t: Time, cname: str, previous: str | None) -> None:
+def configuration_starts(b: ProblemBuilder, t: Time, cname: str, previous: str | None,
+                         transition_follows: bool = True) -> None:
     """What configuration start ``t`` does, ``SETTLE`` after it: every joint's state is due
     for its check against the chosen candidates (``current``), no joint acts before its
-    check (``released`` false), and the turns of the next transition go to the SARJs."""
+    check (``released`` false), and the turns of the next transition go to the SARJs (not
+    at a window's end, where no transition follows: LPG reads a fact that a timed literal
+    deletes as true until then, and let BGAs turn without the SARJ phase's end — medium-1
+    window 7)."""
     at = Fraction(t) + SETTLE
     b.til(at, "current", cname)
     if previous is not None:
@@ -153,6 +157,8 @@ def configuration_starts(b: ProblemBuilder, t: Time, cname: str, previous: str |
     for j in JOINTS:
         b.til(at, "released", j, value=False)
         b.til(at, "due", j)
+    if not transition_follows:
+        return
     for side in SIDES:
         sarj, *bgas = SIDE_JOINTS[side]
         b.til(at, "may-turn", sarj)

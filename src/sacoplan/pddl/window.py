@@ -61,7 +61,7 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
     write_turn_allowed(b, model.no_turn, lo, dl)
     kept, dropped = _prune(model, ci, start, opts, lookahead)
     cname = write_configuration(b, ci, kept, sc)
-    configuration_starts(b, span, cname, None)
+    configuration_starts(b, span, cname, None, transition_follows=False)
     if ci == len(model.cfgs) - 1:
         for j in JOINTS:
             b.goal("lk-unowed", j)

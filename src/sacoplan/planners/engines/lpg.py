@@ -48,6 +48,7 @@ def read_lpg_plan(text: str) -> list[PlanLine]:
 
 _TIL = re.compile(r"\(at ([0-9.]+) ")
 AFTER_TIL = Fraction(1, 1000)  # how far after a timed literal an action is put back
+FOLLOWS = Fraction(3, 1000)  # an action starting this close after another's end follows it
 
 
 def _single(x: Fraction) -> float:
@@ -59,17 +60,27 @@ def after_timed_literals(plan: list[PlanLine], problem_text: str) -> list[PlanLi
     """LPG's plan in PDDL 2.1's reading of time. LPG keeps times in single precision and
     starts an action at the very instant of the timed literal that enables it (at 9000.1,
     which it holds and prints as 9000.0996): in PDDL 2.1 (VAL) the two are mutex, and at
-    9000.0996 the literal has not happened yet. An action LPG put on a timed literal's
-    instant is put back a millisecond after it (``AFTER_TIL``); every other time is LPG's."""
+    9000.0996 the literal has not happened yet. Such an action is put back a millisecond after
+    the literal (``AFTER_TIL``), and so is every action LPG started right after the end of a
+    moved one (within ``FOLLOWS``: medium-1 window 8, the BGA phase switch after a SARJ turn),
+    so LPG's order stays; every other time is LPG's."""
     tils = sorted({Fraction(t) for t in _TIL.findall(problem_text)})
     by_single = {round(_single(t), 3): t for t in tils}
-    out = []
-    for p in plan:
+    start = [p.start for p in plan]
+    moved = [False] * len(plan)
+    for i, p in enumerate(plan):
         t = by_single.get(round(_single(p.start), 3))
         if t is not None and abs(float(p.start) - _single(t)) < 5e-4:
-            p = replace(p, start=t + AFTER_TIL)
-        out.append(p)
-    return out
+            start[i], moved[i] = t + AFTER_TIL, True
+    queue = [i for i, m in enumerate(moved) if m]
+    while queue:
+        i = queue.pop()
+        end_before = plan[i].start + plan[i].duration
+        for k, q in enumerate(plan):
+            if not moved[k] and end_before - FOLLOWS / 3 <= q.start <= end_before + FOLLOWS:
+                start[k], moved[k] = q.start + (start[i] - plan[i].start), True
+                queue.append(k)
+    return [replace(p, start=s) if m else p for p, s, m in zip(plan, start, moved, strict=True)]
 
 
 def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,

@@ -18,16 +18,35 @@ from sacoplan.planners.engines import EngineResult, EngineStatus, available_engi
 WINDOW_TIMEOUT_S = 300
 
 
-@pytest.mark.xfail(reason="TAMER reads the compiled windows now (to_up_problem) but finds no "
-                   "plan for easy-1 window 1 within 20-40 s (docs/planners.md)", strict=False)
+@pytest.mark.skipif("tamer" not in available_engines(), reason="up-tamer is not installed")
 def test_tamer_windows_plan_is_valid(tmp_path, capsys):
     out = tmp_path / "out"
     code = main(["solve", str(INSTANCES / "easy-1"), "--planner", "tamer", "--windows",
-                 "--timeout", "20", "-o", str(out), "--quiet"])
+                 "--timeout", str(WINDOW_TIMEOUT_S), "-o", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert code == 0, err
     assert "window" in err and "tamer" in err  # progress says which window/engine runs
     assert main(["validate", str(INSTANCES / "easy-1"), str(out / "plan.pddl")]) == 0
+
+
+@pytest.mark.parametrize("engine", ["tamer", "aries", "lpg"])
+def test_val_accepts_every_window_plan_of_a_chained_engine(engine):
+    """Each window plan, as the engine gave it (bookkeeping included), is a valid plan of the
+    problem it was given under PDDL 2.1's semantics (VAL), and the stitched plan is valid
+    under our validator (plan_external checks it)."""
+    from sacoplan.model.instance import load_instance
+    from sacoplan.pddl.val import val_binary, validate_plan_text
+    from sacoplan.planners import plan_external
+
+    if engine not in available_engines() or val_binary() is None:
+        pytest.skip(f"{engine} or VAL is not installed")
+    inst = load_instance(INSTANCES / "easy-1")
+    sol = plan_external(inst, engine, windows=True, timeout=WINDOW_TIMEOUT_S)
+    assert len(sol.windows) == len(inst.configurations) - 1
+    for w in sol.windows:
+        r = validate_plan_text(w.problem.domain_text, w.problem.problem_text,
+                               "\n".join(w.result.plan_lines) + "\n")
+        assert r.ok, (w.name, r.problems(), w.result.plan_lines)
 
 
 def test_engine_failure_exits_1_and_writes_nothing(tmp_path, monkeypatch, capsys):

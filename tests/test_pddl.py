@@ -104,7 +104,7 @@ def test_val_parser_reads_the_domain_and_every_problem_cleanly(name):
         assert r.ok, (p.name, r.problems())
 
 
-@pytest.mark.parametrize("name", INSTANCES)
+@pytest.mark.parametrize("name", [*INSTANCES, "hard-1"])
 def test_val_accepts_the_builtin_plan_of_the_horizon(name):
     inst, model, horizon = compiled(name)
     plan = model.plans[0]

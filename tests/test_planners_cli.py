@@ -143,7 +143,7 @@ def test_aries_solves_a_compiled_window_through_the_integer_problem():
     from sacoplan.planners.convert import outside_window
     from sacoplan.planners.engines import ENGINES, UpReading
 
-    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False)
+    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground_horizon=True)
     inst, problem = _easy1_window1()
     out = solve_problem("aries", problem, timeout=WINDOW_TIMEOUT_S)
     assert out.solved, out.error

@@ -40,8 +40,7 @@ def complete_plan(problem: CompiledProblem, actions: list[Action], initial: dict
     (its goals are not reached) — as it should."""
     if problem.is_window:
         raise ValueError("complete_plan handles the horizon problem")
-    items: list[Item] = [(Fraction(a.start), a.name, a.args, Fraction(a.duration))
-                         for a in actions]
+    items = _carried(problem, actions)
     hist = histories(actions, initial)
     cfgs = sorted(problem.config_starts)
     starts = [problem.config_starts[c] for c in cfgs]
@@ -51,6 +50,19 @@ def complete_plan(problem: CompiledProblem, actions: list[Action], initial: dict
     items += _phases(actions, starts)
     items.sort(key=lambda x: (x[0], x[1], x[2]))
     return items
+
+
+def _carried(problem: CompiledProblem, actions: list[Action]) -> list[Item]:
+    """The plan's actions; the autotrack a joint is in at the horizon start is carried in,
+    so it becomes its stop (``sc-untrack`` at its end), or nothing if it runs to the end."""
+    out: list[Item] = []
+    for a in actions:
+        if a.name == "autotrack" and problem.carried.get(a.joint) == (a.start, a.from_angle):
+            if a.end < problem.end_s:
+                out.append((Fraction(a.end), "sc-untrack", (a.joint, a.args[2]), ONE))
+            continue
+        out.append((Fraction(a.start), a.name, a.args, Fraction(a.duration)))
+    return out
 
 
 def _checks(problem: CompiledProblem, hist: dict, cfgs: list[int], starts: list[int]

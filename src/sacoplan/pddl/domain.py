@@ -52,7 +52,7 @@ _PREDICATES = {
     "is-sarj": ("joint",), "is-bga": ("joint",),
     "parked": ("joint", "angle"), "locked": ("joint", "angle"), "tracking": ("joint",),
     "idle-turn": ("joint",), "idle-track": ("joint",), "idle-lock": ("joint",),
-    "released": ("joint",), "unheld": ("joint", "config"), "may-turn": ("joint",),
+    "released": ("joint",), "due": ("joint",), "may-turn": ("joint",),
     "turn-allowed": (), "track-allowed": (),
     "dir-free": ("joint",), "dir-pos": ("joint",), "dir-neg": ("joint",),
     "turning-pos": ("joint",), "turning-neg": ("joint",),
@@ -280,13 +280,12 @@ def _check(v: _Vocab, name: str, state: list[tuple[str, tuple[str, ...]]], stati
            params: list[tuple[str, str]], cost: str | None, doc: str,
            run: tuple[str, str | None] | None = None) -> tuple[_Act, str]:
     x = _Act(name, params, v, 1)
-    x.at(S, "current", "?c").at(S, "unheld", "?j", "?c").at(S, "cand-in", "?k", "?c")
+    x.at(S, "current", "?c").at(S, "due", "?j").at(S, "cand-in", "?k", "?c")
     x.at(S, "chosen", "?k")
     x.at(S, static, "?k", "?j", *(["?a"] if ("a", "angle") in params else []))
     for fact, args in state:
         x.at(S, fact, *args)
-    x.eff(S, "unheld", "?j", "?c", value=False).eff(S, "released", "?j")
-    x.eff(S, "held", "?j", "?c")
+    x.eff(S, "due", "?j", value=False).eff(S, "released", "?j").eff(S, "held", "?j", "?c")
     if cost:
         x.cost(x.f(cost))
     if run is not None:

@@ -138,15 +138,14 @@ def write_configuration(b: ProblemBuilder, ci: int, cands: dict[str, list[Candid
                 else:
                     b.fact("cand-park", k, j, b.angle(a))  # type: ignore[arg-type]
     for j in JOINTS:
-        b.fact("unheld", j, cname)  # one check per joint and configuration (not a timed
-        b.goal("held", j, cname)    # literal: LPG crashed on a fact a literal adds again)
+        b.goal("held", j, cname)
     return cname
 
 
 def configuration_starts(b: ProblemBuilder, t: Time, cname: str, previous: str | None,
                          transition_follows: bool = True) -> None:
-    """What configuration start ``t`` does, ``SETTLE`` after it: every joint's state may be
-    checked against the chosen candidates (``current``), no joint acts before its
+    """What configuration start ``t`` does, ``SETTLE`` after it: every joint's state is due
+    for its check against the chosen candidates (``current``), no joint acts before its
     check (``released`` false), and the turns of the next transition go to the SARJs (not
     at a window's end, where no transition follows: LPG reads a fact that a timed literal
     deletes as true until then, and let BGAs turn without the SARJ phase's end — medium-1
@@ -157,6 +156,7 @@ def configuration_starts(b: ProblemBuilder, t: Time, cname: str, previous: str |
         b.til(at, "current", previous, value=False)
     for j in JOINTS:
         b.til(at, "released", j, value=False)
+        b.til(at, "due", j)
     if not transition_follows:
         return
     for side in SIDES:

@@ -22,11 +22,12 @@ from sacoplan.pddl.facts import (
     write_turn_allowed,
 )
 from sacoplan.pddl.metric import problem_scalarisation
-from sacoplan.pddl.options import horizon_options
+from sacoplan.pddl.options import horizon_options, initially_tracking
 from sacoplan.pddl.problem import CompiledProblem, header, problem_stats
-from sacoplan.plan.actions import Action
+from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules.colours import MODE_CODE, A, K
 from sacoplan.rules.preferences import DEFAULT, Preferences
+from sacoplan.rules.timing import autotrack_end_angle
 
 __all__ = ["compile_horizon"]
 
@@ -43,6 +44,7 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
     configs = list(range(C))
     sc = problem_scalarisation(model, configs, max(C - 1, 1))
     opts = horizon_options(model)
+    carried = initially_tracking(model)
     name = f"{inst.name}-horizon"
     b = ProblemBuilder(name, build_domain())
     write_statics(b)
@@ -68,26 +70,33 @@ def compile_horizon(inst: Instance, prefs: Preferences = DEFAULT, k: int = 4, *,
         stats=MappingProxyType(stats),
         candidates=MappingProxyType({key: tuple(v) for key, v in model.cands.items()}),
         config_starts=MappingProxyType({ci: model.starts[ci] for ci in configs}),
+        carried=MappingProxyType(carried),
+        tracks_to_end=MappingProxyType({
+            j: angle_name(autotrack_end_angle(frm, model.end - t0, model.rate(j)))
+            for j, (t0, frm) in carried.items()}),
         autotrack_initial=MappingProxyType(b.autotrack_initial),
         autotrack_spans=MappingProxyType(b.autotrack_spans))
 
 
 def _initial_joints(b: ProblemBuilder, inst: Instance) -> None:
-    """Every joint's state at time 0; a joint that starts in Autotrack must start its first
-    autotrack at 0 (it loses ``idle-track`` at ``SETTLE`` otherwise)."""
+    """Every joint's state at time 0. A joint that starts in Autotrack is tracking, its first
+    autotrack carried in as in a window (``sc-untrack`` stops it): not an action that ten
+    joints would have to start in the first tenth of a second (TAMER gave up at once)."""
     for side in ("sarj-port", "sarj-stbd"):
         b.fact("may-turn", side)
     for j in JOINTS:
         st = inst.initial_state[j]
         mode = MODE_CODE[st.mode]
         ang = b.angle(st.angle)
-        for fact in ("lk-unowed", "idle-turn", "idle-lock", "idle-track", "released"):
+        for fact in ("lk-unowed", "idle-turn", "idle-lock", "released"):
             b.fact(fact, j)
         if mode == A:
-            b.fact("parked", j, ang)
-            b.til(SETTLE, "idle-track", j, value=False)
+            b.fact("tracking", j)
+            b.fact("carry", j)
             b.fact("dir-pos", j)
-        elif mode == K:
+            continue
+        b.fact("idle-track", j)
+        if mode == K:
             b.fact("locked", j, ang)
             b.fact("lk-new", j)
             b.fact("dir-free", j)

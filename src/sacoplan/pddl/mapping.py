@@ -33,17 +33,23 @@ def to_plan_actions(problem: CompiledProblem, plan: object) -> list[Action]:
     Accepts a UP ``TimeTriggeredPlan``, ``(start, name, args, duration)`` tuples, or
     ``Action``s in problem time."""
     out = []
+    running = dict(problem.tracks_to_end)  # carried autotracks not (yet) stopped
     for start, name, args, dur in timed_items(plan):
         if name == "sc-untrack":  # the stop, within SETTLE of its whole second
             j, to = args
             t0, frm = problem.carried[j]
             end = problem.offset_s + whole_seconds(start)
             out.append(Action(t0, "autotrack", (j, angle_name(frm), to), end - t0))
+            running.pop(j, None)
             continue
         if name.startswith(BOOKKEEPING_PREFIX):
             continue
         out.append(Action(problem.offset_s + whole_seconds(start), name, tuple(args),
                           whole_seconds(dur)))
+    for j, to in running.items():  # the horizon's: tracking to its end
+        t0, frm = problem.carried[j]
+        out.append(Action(t0, "autotrack", (j, angle_name(frm), to),
+                          problem.offset_s + problem.end_s - t0))
     out.sort(key=lambda a: (a.start, a.name != "segment", a.args))
     return out
 

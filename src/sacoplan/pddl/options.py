@@ -31,7 +31,7 @@ from sacoplan.rules.timing import (
 SCAN_STEP = 30  # seconds between tried stop times of an autotrack alternative
 MAX_RUN = 3  # an autotrack alternative spans at most this many configurations
 
-__all__ = ["Options", "horizon_options", "window_options", "SCAN_STEP"]
+__all__ = ["Options", "horizon_options", "window_options", "initially_tracking", "SCAN_STEP"]
 
 Stop = tuple[int, int, bool, int]  # (stop time, stop angle, positive, turn seconds)
 
@@ -112,7 +112,15 @@ def stops(model: PlanningModel, j: str, t0: int, frm: int, target: Target, lo: i
     return out
 
 
-def _plan_actions(opts: Options, plan: list[Action], lo: int, hi: int) -> None:
+def initially_tracking(model: PlanningModel) -> dict[str, tuple[int, int]]:
+    """Joints in Autotrack at the horizon start -> (0, FROM): the horizon problem carries
+    their first autotrack in, as a window does, and ``sc-untrack`` stops it."""
+    return {j: (0, model.inst.initial_state[j].angle) for j in JOINTS
+            if MODE_CODE[model.inst.initial_state[j].mode] == A}
+
+
+def _plan_actions(opts: Options, plan: list[Action], lo: int, hi: int,
+                  carried: dict[str, tuple[int, int]], end: int) -> None:
     # in time order, so a grounding's first use in the plan gets the fluent's initial
     # duration (complete_plan switches the others with sc-autotrack-span before them)
     for a in sorted(plan, key=lambda x: (x.start, x.end)):
@@ -120,6 +128,9 @@ def _plan_actions(opts: Options, plan: list[Action], lo: int, hi: int) -> None:
             continue
         if a.name in TURN_ACTIONS and a.duration > 0:
             opts.add_turn(a.name[5:], a.joint, a.from_angle, a.to_angle, a.duration)
+        elif a.name == "autotrack" and carried.get(a.joint) == (a.start, a.from_angle):
+            if a.end < end:  # the carried autotrack's stop (one running on has none)
+                opts.untrack.setdefault((a.joint, a.to_angle), a.end)
         elif a.name == "autotrack":
             opts.add_autotrack(a.joint, a.from_angle, a.to_angle, a.duration)
         elif a.name in LOCK_ACTIONS:
@@ -128,8 +139,9 @@ def _plan_actions(opts: Options, plan: list[Action], lo: int, hi: int) -> None:
 
 def horizon_options(model: PlanningModel) -> Options:
     opts = Options()
+    carried = initially_tracking(model)
     for p in model.plans:
-        _plan_actions(opts, p, 0, model.end + 1)
+        _plan_actions(opts, p, 0, model.end + 1, carried, model.end)
     C = len(model.cfgs)
     for ci in range(1, C):
         span = model.starts[ci] - model.starts[ci - 1]
@@ -155,24 +167,31 @@ def horizon_options(model: PlanningModel) -> Options:
             for b in range(a + 1, min(a + MAX_RUN, C) + 1):
                 if (A, None) not in model.joint_targets(j, b - 1):
                     break
-                _run(model, opts, j, a, b, froms)  # type: ignore[arg-type]
+                _run(model, opts, j, a, b, froms, carried=a == 0 and j in carried)
     return opts
 
 
-def _run(model: PlanningModel, opts: Options, j: str, a: int, b: int, froms: set[int]) -> None:
+def _run(model: PlanningModel, opts: Options, j: str, a: int, b: int, froms: set[int],
+         carried: bool = False) -> None:
+    """Autotracks of ``j`` from configuration ``a``'s start, stopping in configuration b-1
+    (or running to the horizon end); ``carried``: the joint's autotrack since the horizon
+    start, whose stops are ``sc-untrack`` options."""
     t0 = model.starts[a]
     rate = model.rate(j)
     for frm in froms:
         if b == len(model.cfgs):
             d = model.end - t0
-            if d >= AUTOTRACK_MIN_SECONDS:
+            if d >= AUTOTRACK_MIN_SECONDS and not carried:
                 opts.add_autotrack(j, frm, autotrack_end_angle(frm, d, rate), d)
             continue
         for tgt in model.joint_targets(j, b):
             if tgt[0] == A:
                 continue
             for stop in stops(model, j, t0, frm, tgt, model.starts[b - 1], model.starts[b]):
-                opts.add_autotrack(j, frm, stop[1], stop[0] - t0)
+                if carried:
+                    opts.untrack.setdefault((j, stop[1]), stop[0])
+                else:
+                    opts.add_autotrack(j, frm, stop[1], stop[0] - t0)
                 opts.add_stop(j, stop, tgt)
 
 

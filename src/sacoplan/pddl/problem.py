@@ -48,8 +48,12 @@ class CompiledProblem:
     stats: Mapping[str, int | float]
     candidates: Mapping[tuple[str, int], Sequence[Candidate]]
     config_starts: Mapping[int, int]  # configuration index -> plan time of its start
-    # joint -> (absolute start, FROM angle) of the autotrack running at a window's start
+    # joint -> (absolute start, FROM angle) of the autotrack running at the problem's start
+    # (a window's, or the horizon's for joints that start in Autotrack); ``sc-untrack``
+    # stops it; in the horizon problem, one never stopped runs to the horizon end, where it
+    # is at ``tracks_to_end[joint]``
     carried: Mapping[str, tuple[int, int]] = field(default_factory=_empty)
+    tracks_to_end: Mapping[str, str] = field(default_factory=_empty)
     # (joint, FROM, TO) angle names -> the initial value of (autotrack-seconds J FROM TO) and
     # {duration: span object} for groundings with several durations (sc-autotrack-span)
     autotrack_initial: Mapping[tuple[str, str, str], int] = field(default_factory=_empty)

@@ -30,14 +30,16 @@ ENGINES: dict[str, EngineSpec] = {
         EngineSpec("tamer", "up-oneshot",
                    "TAMER (up-tamer): temporal forward search; ignores timeouts",
                    module="up_tamer", up_name="tamer",
-                   reading=UpReading(integer=True, metric=False), candidates=1),
+                   reading=UpReading(integer=True, metric=False, ground_horizon=True),
+                   candidates=1),
         # Aries: "Real types are not supported" and only constant action costs (the turn
         # costs are fluents), so integer fluents and no metric (satisficing); one candidate
         # per side (medium-1 window 1, loaded machine: 12 s with k = 1, 30 s with 2, 50 s
         # with 4 — a satisficing engine gains nothing from more goal states)
         EngineSpec("aries", "up-oneshot", "Aries (up-aries): constraint-based temporal planner",
                    module="up_aries", up_name="aries",
-                   reading=UpReading(integer=True, metric=False), candidates=1),
+                   reading=UpReading(integer=True, metric=False, ground_horizon=True),
+                   candidates=1),
         # the same engine optimising the metric: the grounded problem has constant action
         # costs (pddl.ground.ground_costs), and its anytime mode improves on its first plan
         EngineSpec("aries-anytime", "up-anytime", "Aries optimising the metric (grounded, "

@@ -15,6 +15,9 @@ class UpReading:
     integer: bool
     metric: bool
     ground: bool = False
+    # ground the whole-horizon problem only (Aries: the lifted easy-1 horizon timed out at
+    # 100 s, 60 checks of one template; grounded it solves in 1.6 s)
+    ground_horizon: bool = False
 
 
 @dataclass(frozen=True)

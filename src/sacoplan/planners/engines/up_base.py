@@ -24,6 +24,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from sacoplan.planners.engines.spec import EngineSpec
 
 PICKLE_FILE = "problem.pkl"
+GROUND_FILE = "ground"  # present: the worker grounds the problem (``UpReading``)
 
 # ``to_up_problem`` sets the engine's environment variables in its own process (for an Aries
 # started from there); the parent builds problems for several engines at once (the portfolio's
@@ -134,14 +135,18 @@ class UpAdapter(EngineAdapter):
                      ) -> dict[str, str]:
         pb, env = build_up_problem(spec, problem)
         dump_up_problem(pb, workdir / PICKLE_FILE)
+        reading = spec.reading
+        horizon = not getattr(problem, "is_window", True)
+        if reading is not None and (reading.ground or (reading.ground_horizon and horizon)):
+            (workdir / GROUND_FILE).write_text("", encoding="utf-8")
         return env
 
     def problem_for_engine(self, spec: EngineSpec, workdir: Path) -> tuple[object, object]:
         """Worker side: the problem the engine solves and the map of its action instances
         back to the pickled problem's (None when it is that problem): grounded with constant
-        action costs when ``spec.reading.ground``."""
+        action costs when the parent asked for it (``GROUND_FILE``)."""
         pb = load_up_problem(spec, workdir)
-        if spec.reading is not None and spec.reading.ground:
+        if (workdir / GROUND_FILE).exists():
             from sacoplan.planners import compiler
 
             return compiler.ground_costs(pb)

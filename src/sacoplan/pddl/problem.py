@@ -16,12 +16,13 @@ from sacoplan.atomic import write_text
 from sacoplan.model.instance import Instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate
-from sacoplan.pddl.domain import build_domain
+from sacoplan.pddl.domain import LOCK_RUNS, build_domain
 from sacoplan.pddl.facts import ProblemBuilder
 from sacoplan.pddl.options import Options
 from sacoplan.pddl.weights import Scalarisation
 from sacoplan.pddl.writer import domain_text as _domain_text
 from sacoplan.pddl.writer import problem_text as _problem_text
+from sacoplan.rules.colours import K
 
 __all__ = ["CompiledProblem", "domain_text", "write_compiled", "header", "problem_stats"]
 
@@ -91,7 +92,8 @@ def problem_stats(b: ProblemBuilder, opts: Options, cands: Mapping[tuple[str, in
     choose per candidate, a check per candidate and joint — three lock-run variants for a
     locked one — the direction and phase bookkeeping)."""
     n_cands = sum(len(cs) for cs in cands.values())
-    checks = sum(3 if m == 2 else 1 for cs in cands.values() for c in cs for m, _ in c.targets)
+    checks = sum(len(LOCK_RUNS) if m == K else 1
+                 for cs in cands.values() for c in cs for m, _ in c.targets)
     movers = len({j for _, j, _, _ in opts.turn})
     events = b.count("event")
     spans = b.count("span")

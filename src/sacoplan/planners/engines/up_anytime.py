@@ -26,8 +26,7 @@ class UpAnytimeAdapter(UpAdapter):
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
         t_end = time.monotonic() + seconds
-        pb, back = self.problem_for_engine(spec, workdir)
-        left = max(0.5, t_end - time.monotonic() - RESULT_MARGIN_S)  # loading took some
+        pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
         state: dict = {"best": None, "last": None, "at": time.monotonic()}
         done = threading.Event()
 

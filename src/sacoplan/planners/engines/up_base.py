@@ -13,6 +13,7 @@ import copyreg
 import os
 import pickle
 import threading
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -140,6 +141,14 @@ class UpAdapter(EngineAdapter):
         if reading is not None and (reading.ground or (reading.ground_horizon and horizon)):
             (workdir / GROUND_FILE).write_text("", encoding="utf-8")
         return env
+
+    def problem_and_time(self, spec: EngineSpec, workdir: Path, seconds: float,
+                         margin: float) -> tuple[object, object, float]:
+        """``problem_for_engine`` and the seconds left for the engine once it is loaded (and
+        grounded), ``margin`` kept back for the worker to write its result."""
+        t_end = time.monotonic() + seconds
+        pb, back = self.problem_for_engine(spec, workdir)
+        return pb, back, max(0.5, t_end - time.monotonic() - margin)
 
     def problem_for_engine(self, spec: EngineSpec, workdir: Path) -> tuple[object, object]:
         """Worker side: the problem the engine solves and the map of its action instances

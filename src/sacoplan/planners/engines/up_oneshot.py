@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from sacoplan.planners.engines.result import EngineOutcome
@@ -17,9 +16,7 @@ RESULT_MARGIN_S = 0.3
 class UpOneshotAdapter(UpAdapter):
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
-        t_end = time.monotonic() + seconds
-        pb, back = self.problem_for_engine(spec, workdir)
-        left = max(0.5, t_end - time.monotonic() - RESULT_MARGIN_S)  # loading took some
+        pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
         factory = pb.environment.factory  # type: ignore[attr-defined]
         with factory.OneshotPlanner(name=spec.up_name, params=options or None) as planner:
             planner.skip_checks = True  # engines under-declare TILs (UP #670); we validate

@@ -148,3 +148,24 @@ def test_aries_solves_a_compiled_window_through_the_integer_problem():
     out = solve_problem("aries", problem, timeout=WINDOW_TIMEOUT_S)
     assert out.solved, out.error
     assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""
+
+
+@pytest.mark.parametrize("engine", ["lpg", "aries"])
+def test_engines_solve_the_easy_1_horizon_as_one_problem_val_accepts(engine):
+    """The whole horizon as one problem (no windows): the plan as the engine gave it is valid
+    under PDDL 2.1's semantics (VAL) for the problem text we write, and the stitched plan under
+    our validator. LPG crashed here until its copy of the problem added back the timed
+    literals it cannot count (``lpg_input``) and spans lost their arity-4 fact."""
+    from sacoplan.model.instance import load_instance
+    from sacoplan.pddl.val import val_binary, validate_plan_text
+    from sacoplan.planners import plan_external
+
+    if engine not in available_engines() or val_binary() is None:
+        pytest.skip(f"{engine} or VAL is not installed")
+    inst = load_instance(INSTANCES / "easy-1")
+    sol = plan_external(inst, engine, windows=False, timeout=WINDOW_TIMEOUT_S)
+    assert sol.report.valid, sol.report.violations[:3]
+    (w,) = sol.windows
+    r = validate_plan_text(w.problem.domain_text, w.problem.problem_text,
+                           "\n".join(w.result.plan_lines) + "\n")
+    assert r.ok, (r.problems(), w.result.plan_lines)

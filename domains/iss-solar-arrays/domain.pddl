@@ -36,7 +36,9 @@
     (can-turn-pos ?j - joint ?a - angle ?a2 - angle)
     (can-turn-neg ?j - joint ?a - angle ?a2 - angle)
     (can-autotrack ?j - joint ?a - angle ?a2 - angle)
-    (span-of ?o - span ?j - joint ?a - angle ?a2 - angle)
+    (span-joint ?o - span ?j - joint)
+    (span-from ?o - span ?a - angle)
+    (span-to ?o - span ?a - angle)
     (can-lock ?j - joint ?a - angle)
     (can-track ?j - joint ?a - angle)
     (stop-open ?j - joint ?a - angle)
@@ -491,7 +493,9 @@
   (:durative-action sc-autotrack-span
     :parameters (?o - span ?j - joint ?from - angle ?to - angle)
     :duration (= ?duration 1)
-    :condition (at start (span-of ?o ?j ?from ?to))
+    :condition (and (at start (span-joint ?o ?j))
+                    (at start (span-from ?o ?from))
+                    (at start (span-to ?o ?to)))
     :effect (at start (assign (autotrack-seconds ?j ?from ?to) (span-seconds ?o))))
 
   ;; Window problems only: a parked joint's autotrack that starts at the window's end (its

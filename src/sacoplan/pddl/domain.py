@@ -60,7 +60,9 @@ _PREDICATES = {
     "lk-unowed": ("joint",),
     "can-turn-pos": ("joint", "angle", "angle"), "can-turn-neg": ("joint", "angle", "angle"),
     "can-autotrack": ("joint", "angle", "angle"),
-    "span-of": ("span", "joint", "angle", "angle"),
+    # a span's joint and end angles, three facts rather than one of arity 4: LPG addresses a
+    # fact by constants^arity in 32 bits, so medium-1's 800 constants overflow it (segfault)
+    "span-joint": ("span", "joint"), "span-from": ("span", "angle"), "span-to": ("span", "angle"),
     "can-lock": ("joint", "angle"), "can-track": ("joint", "angle"),
     "stop-open": ("joint", "angle"), "carry": ("joint",),
     "seg-open": ("event",), "unsegmented": ("event",), "segmented": ("event",),
@@ -345,7 +347,8 @@ def _small(v: _Vocab) -> list[tuple[_Act, str]]:
                        "to happen at any time, the changes were a loop that TAMER's search "
                        "went round (easy-2 window 1: no plan in 300 s; 19 s without them)."))
     x = _Act("sc-autotrack-span", [("o", "span"), J, FROM, TO], v, 1)
-    x.at(S, "span-of", "?o", "?j", "?from", "?to")
+    x.at(S, "span-joint", "?o", "?j").at(S, "span-from", "?o", "?from")
+    x.at(S, "span-to", "?o", "?to")
     x.a.add_effect(StartTiming(), x.f("autotrack-seconds", "?j", "?from", "?to"),
                    x.f("span-seconds", "?o"))
     out.append((x, "Bookkeeping: the next (autotrack ?j ?from ?to) lasts (span-seconds ?o), "

@@ -103,7 +103,9 @@ def write_options(b: ProblemBuilder, opts: Options, sc: Scalarisation) -> None:
         b.autotrack_initial[(j, fa, fc)] = d
         for dd in opts.spans.get((j, a, c), []):
             o = b.obj("span", f"o{b.count('span'):03d}")
-            b.fact("span-of", o, j, fa, fc)
+            b.fact("span-joint", o, j)
+            b.fact("span-from", o, fa)
+            b.fact("span-to", o, fc)
             b.value("span-seconds", o, v=dd)
             b.autotrack_spans.setdefault((j, fa, fc), {})[dd] = o
     for j, a in sorted(opts.lock):

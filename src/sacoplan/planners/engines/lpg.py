@@ -10,21 +10,27 @@ plan with the shared plan-line reader (``planlines``).
 
 from __future__ import annotations
 
+import bisect
 import importlib.util
+import math
 import re
-import struct
 import subprocess
 import sys
 import time
 from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sacoplan.planners.engines.adapter import DOMAIN_FILE, PROBLEM_FILE, EngineAdapter
+from sacoplan.planners.engines.lpg_input import lpg_problem_text
 from sacoplan.planners.engines.planlines import PlanLine, last_complete_plan
 from sacoplan.planners.engines.result import EngineOutcome
 from sacoplan.planners.engines.spec import EngineSpec
 from sacoplan.planners.engines.status import EngineStatus
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sacoplan.planners.engines.problem import EngineProblem
 
 
 def lpg_binary() -> Path | None:
@@ -51,11 +57,6 @@ AFTER_TIL = Fraction(1, 1000)  # how far after a timed literal an action is put 
 FOLLOWS = Fraction(3, 1000)  # an action starting this close after another's end follows it
 
 
-def _single(x: Fraction) -> float:
-    """``x`` as LPG holds it: a 32-bit float."""
-    return struct.unpack("f", struct.pack("f", float(x)))[0]
-
-
 def after_timed_literals(plan: list[PlanLine], problem_text: str) -> list[PlanLine]:
     """LPG's plan in PDDL 2.1's reading of time. LPG keeps times in single precision and
     starts an action at the very instant of the timed literal that enables it (at 9000.1,
@@ -65,12 +66,11 @@ def after_timed_literals(plan: list[PlanLine], problem_text: str) -> list[PlanLi
     moved one (within ``FOLLOWS``: medium-1 window 8, the BGA phase switch after a SARJ turn),
     so LPG's order stays; every other time is LPG's."""
     tils = sorted({Fraction(t) for t in _TIL.findall(problem_text)})
-    by_single = {round(_single(t), 3): t for t in tils}
     start = [p.start for p in plan]
     moved = [False] * len(plan)
     for i, p in enumerate(plan):
-        t = by_single.get(round(_single(p.start), 3))
-        if t is not None and abs(float(p.start) - _single(t)) < 5e-4:
+        t = _literal_at(tils, p.start)
+        if t is not None:
             start[i], moved[i] = t + AFTER_TIL, True
     queue = [i for i, m in enumerate(moved) if m]
     while queue:
@@ -123,6 +123,19 @@ def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,
                          f"LPG exited {proc.returncode} without a plan: {tail}")
 
 
+def _literal_at(tils: list[Fraction], x: Fraction) -> Fraction | None:
+    """The timed literal LPG meant by a start printed as ``x``, if any: LPG's single-precision
+    times land within a few units in the last place of the literal's (30599.9 came back as
+    30599.8984, one unit below the nearest single, 30599.9004)."""
+    i = bisect.bisect_left(tils, x)
+    near = tils[max(0, i - 1):i + 1]
+    if not near:
+        return None
+    t = min(near, key=lambda t: abs(t - x))
+    ulp = 2.0 ** (math.frexp(float(t) or 1.0)[1] - 24)
+    return t if abs(float(x - t)) <= max(5e-4, 3 * ulp) else None
+
+
 class LpgAdapter(EngineAdapter):
     """LPG on the PDDL text files. Options: ``quality`` (``-n 3``), ``seed``."""
 
@@ -131,6 +144,14 @@ class LpgAdapter(EngineAdapter):
         if why is None and lpg_binary() is None:
             why = "the up-lpg package has no LPG binary"
         return why
+
+    def write_inputs(self, spec: EngineSpec, problem: EngineProblem, workdir: Path
+                     ) -> dict[str, str]:
+        """Our text, with the timed literals LPG cannot count added back (``lpg_input``)."""
+        (workdir / DOMAIN_FILE).write_text(problem.domain_text, encoding="utf-8")
+        (workdir / PROBLEM_FILE).write_text(lpg_problem_text(problem.problem_text),
+                                            encoding="utf-8")
+        return {}
 
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:

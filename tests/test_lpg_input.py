@@ -1,0 +1,90 @@
+"""LPG's copy of a problem (``planners.engines.lpg_input``): every timed delete LPG-td cannot
+count gets a timed add before it, and nothing else changes but the end of ``current``.
+
+LPG sizes its interval table as "each timed add, plus one per fact whose first timed literal is
+a delete" and needs one entry per add and per delete that closes no open interval
+(``make_timed_fct_vector``); the emulation below is that count, literal by literal in time
+order, as LPG sorts them."""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+
+import pytest
+from support import INSTANCES
+
+from sacoplan.model.instance import load_instance
+from sacoplan.planners.engines.lpg_input import CURRENT_LEAD, PAD, lpg_problem_text
+from sacoplan.rules.preferences import DEFAULT
+
+LITERAL = re.compile(r"\(at ([0-9.]+) (\(not )?\(([^()]+)\)\)?\)")
+
+
+def literals(text: str) -> list[tuple[Fraction, bool, str]]:
+    return sorted(((Fraction(t), not neg, fact) for t, neg, fact in LITERAL.findall(text)),
+                  key=lambda x: x[0])
+
+
+def lpg_table(text: str) -> tuple[int, int]:
+    """(entries LPG allocates, entries it fills)."""
+    allocated, seen = 0, set()
+    for _, add, fact in literals(text):
+        if add:
+            allocated += 1
+            seen.add(fact)
+        elif fact not in seen:
+            allocated += 1
+            seen.add(fact)
+    filled, open_add, open_del = 0, {}, {}
+    for t, add, fact in literals(text):
+        if add:
+            if fact in open_del and t < open_del[fact]:
+                del open_del[fact]
+            else:
+                filled += 1
+                open_add[fact] = t
+        else:
+            if fact in open_add:
+                del open_add[fact]
+            else:
+                filled += 1
+    return allocated, filled
+
+
+@pytest.fixture(scope="module")
+def horizon_text():
+    from sacoplan.pddl import build_model, compile_horizon
+
+    inst = load_instance(INSTANCES / "easy-2")
+    model = build_model(inst, DEFAULT, 1)
+    return compile_horizon(inst, DEFAULT, 1, model=model).problem_text
+
+
+def test_our_horizon_overflows_lpgs_table_and_its_copy_does_not(horizon_text):
+    allocated, filled = lpg_table(horizon_text)
+    assert filled > allocated  # what made LPG crash (malloc(): corrupted top size)
+    allocated, filled = lpg_table(lpg_problem_text(horizon_text))
+    assert filled <= allocated
+
+
+def test_the_copy_only_adds_facts_back_just_before_they_are_deleted(horizon_text):
+    before, after = literals(horizon_text), literals(lpg_problem_text(horizon_text))
+    added = sorted(set(after) - set(before))
+    deleted_at = {(t, fact) for t, add, fact in before if not add}
+    assert added
+    moved_current = [x for x in added if x[2].startswith("current")]
+    pads = [x for x in added if not x[2].startswith("current")]
+    for t, add, fact in pads:
+        assert add and (t + PAD, fact) in deleted_at
+        assert fact.split()[0] in ("released", "may-turn")
+    # the configuration ending there stops being current before the added stretch
+    for t, add, fact in moved_current:
+        assert not add and (t + PAD + CURRENT_LEAD, fact) in deleted_at
+    assert set(before) - set(after) == {(t + PAD + CURRENT_LEAD, False, f)
+                                         for t, _, f in moved_current}
+
+
+def test_a_window_is_left_as_it_is():
+    text = "\n".join(["(:init", "(at 5.1 (not (released j1)))", "(at 5.1 (due j1))", ")"])
+    assert lpg_problem_text(text) == text

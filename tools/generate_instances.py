@@ -1,6 +1,7 @@
 """Regenerate sacoplan's bundled ISS solar-array instances, byte for byte, from fixed seeds.
 
     python tools/generate_instances.py [--only NAME] [--out instances]
+    python tools/generate_instances.py --weeks N --out DIR     # DIR/scale-Nw, not bundled
 
 Each instance is scripted in ``tools/sacogen/scenarios.py``; tables are synthesised by
 ``tools/sacogen/tables.py`` from seeds derived from the instance seed and each table's header
@@ -22,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import initial_state  # noqa: E402
 from sacogen.build import Built, build, distinct_tables, write_instance  # noqa: E402
 from sacogen.model import NO_TURN_EVENTS, fmt_time  # noqa: E402
-from sacogen.scenarios import SCENARIOS, Scenario  # noqa: E402
+from sacogen.scenarios import SCENARIOS, Scenario, scale_weeks  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE.parent / "instances"
@@ -109,12 +110,19 @@ def sanity(sc: Scenario, b: Built) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=sorted(SCENARIOS), help="one instance")
+    ap.add_argument("--weeks", type=int, metavar="N",
+                    help="instead: a scale-Nw instance of N weeks (1-52) from day 1")
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
     args = ap.parse_args(argv)
-    names = [args.only] if args.only else list(SCENARIOS)
+    if args.weeks is not None and not 1 <= args.weeks <= 52:
+        ap.error(f"--weeks must be 1 to 52 (times are days of one year), not {args.weeks}")
+    if args.weeks is not None and args.only:
+        ap.error("--weeks and --only exclude each other")
+    names = [f"scale-{args.weeks}w"] if args.weeks else [args.only] if args.only \
+        else list(SCENARIOS)
     for name in names:
         t = time.time()
-        sc = SCENARIOS[name]()
+        sc = scale_weeks(args.weeks) if args.weeks else SCENARIOS[name]()
         b = build(sc.events, sc.thrusters, sc.profile, sc.seed)
         sanity(sc, b)
         if name.startswith("hard"):

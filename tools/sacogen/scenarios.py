@@ -159,6 +159,36 @@ def medium_2() -> Scenario:
         wildcard="*")
 
 
+def _quiet_fill(b: ScenarioBuilder, rng: np.random.Generator, until: int) -> None:
+    """Quiet-time activities up to ``until``; the last one is fixed so the next starts on
+    time, and it is at least 120 minutes (room for turns and a lock before no-turn events).
+    """
+    while until - b.t > 0:
+        left = until - b.t
+        if left <= 480:
+            b.hold(left)
+            return
+        r = rng.random()
+        if r < 0.16 and left >= 90 + 240:
+            loc = "Orbiter" if ("Orbiter" in b.docked.values() and rng.random() < 0.5) \
+                else "Lab"
+            b.seg("Water Dump", int(rng.integers(9, 16)) * 10, (loc,),
+                  flexible=rng.random() < 0.45)
+        elif r < 0.25 and left >= 240 + 240:
+            b.seg("Prop Purge", int(rng.integers(12, 25)) * 10,
+                  ("SM" if rng.random() < 0.5 else "DC1",), flexible=rng.random() < 0.3)
+        else:
+            dur = int(rng.integers(12, 37)) * 10
+            b.hold(min(dur, left - 240), flexible=rng.random() < 0.35)
+
+
+# the severity of hard-1, shared by the long-horizon instances (issue "Scale")
+HARD_PROFILE = Profile(power_red_beta=20, power_red_attitudes=frozenset({"XPH", "YVV"}),
+                       shadow_red_beta=15, shadow_generic_below=6, loads=True, loads_red=True,
+                       env=True, env_red=True, ypr_specific=True, contingency_tables=True,
+                       library_margin=2)
+
+
 def hard_1() -> Scenario:
     """Four weeks, day 170 to day 198, procedurally filled around scripted milestones."""
     seed = 3001
@@ -199,26 +229,7 @@ def hard_1() -> Scenario:
     end = at(198, 0)
 
     def fill(until: int) -> None:
-        """Quiet-time activities up to ``until``; the last one is fixed so the next starts on
-        time, and it is at least 120 minutes (room for turns and a lock before no-turn events).
-        """
-        while until - b.t > 0:
-            left = until - b.t
-            if left <= 480:
-                b.hold(left)
-                return
-            r = rng.random()
-            if r < 0.16 and left >= 90 + 240:
-                loc = "Orbiter" if ("Orbiter" in b.docked.values() and rng.random() < 0.5) \
-                    else "Lab"
-                b.seg("Water Dump", int(rng.integers(9, 16)) * 10, (loc,),
-                      flexible=rng.random() < 0.45)
-            elif r < 0.25 and left >= 240 + 240:
-                b.seg("Prop Purge", int(rng.integers(12, 25)) * 10,
-                      ("SM" if rng.random() < 0.5 else "DC1",), flexible=rng.random() < 0.3)
-            else:
-                dur = int(rng.integers(12, 37)) * 10
-                b.hold(min(dur, left - 240), flexible=rng.random() < 0.35)
+        _quiet_fill(b, rng, until)
 
     for day, hour, action in milestones:
         fill(at(day, hour))
@@ -233,11 +244,66 @@ def hard_1() -> Scenario:
          "betas just outside each attitude's range)", "beta drifting over weeks (one power and one "
          "shadow context per beta and attitude)", "every rule of medium-1/medium-2",
          "YPR-specific power tables", "many flexible events"],
-        Profile(power_red_beta=20, power_red_attitudes=frozenset({"XPH", "YVV"}),
-                shadow_red_beta=15, shadow_generic_below=6, loads=True, loads_red=True,
-                env=True, env_red=True, ypr_specific=True, contingency_tables=True,
-                library_margin=2),
-        ev, th)
+        HARD_PROFILE, ev, th)
+
+
+def _week(b: ScenarioBuilder, w: int, day0: int) -> list[tuple[int, int, Callable[[], None]]]:
+    """Week ``w``'s milestones, starting on day ``day0``: hard-1's kinds of operations on a
+    rota — a Progress swap and a reboost every week, an Orbiter visit in YVV/LVLH every fourth
+    week, XPH/XPOP or XVV/XPOP spells, debris avoidance, a contingency period every fifth."""
+    ms: list[tuple[int, int, Callable[[], None]]] = [
+        (day0 + 1, 10, lambda: b.undock("Progress", port="DC1")),
+        (day0 + 2, 14, lambda: b.reboost(60 + 10 * (w % 3))),
+        (day0 + 3, 8, lambda: b.dock("Progress", "DC1", approach=150)),
+    ]
+    if w % 5 == 3:
+        ms += [(day0 + 2, 2, lambda: setattr(b, "contingency", True)),
+               (day0 + 2, 12, lambda: setattr(b, "contingency", False))]
+    if w % 4 == 1:
+        ms += [(day0 + 4, 6, lambda: b.dock("Orbiter", "FGB", approach=180)),
+               (day0 + 4, 12, lambda: b.maneuver("attitude", attitude=("YVV", "LVLH"))),
+               (day0 + 5, 16, lambda: b.maneuver("attitude", attitude=("XVV", "LVLH"))),
+               (day0 + 6, 6, lambda: b.undock("Orbiter"))]
+    elif w % 6 == 4:
+        attitude = ("XPH", "XPOP") if w % 12 == 4 else ("XVV", "XPOP")
+        ms += [(day0 + 4, 12, lambda: b.maneuver("attitude", attitude=attitude)),
+               (day0 + 5, 20, lambda: b.maneuver("attitude", attitude=("XVV", "LVLH")))]
+    if w % 3 == 2:
+        ms.append((day0 + 6, 18, lambda: b.maneuver("debris-avoidance", dur=25)))
+    return sorted(ms, key=lambda m: (m[0], m[1]))
+
+
+def scale_weeks(weeks: int) -> Scenario:
+    """``weeks`` weeks from day 1 (at most 52: day-of-year times within one year), with
+    hard-1's kinds of events, attitudes, beta drift and table density, for the scale benchmark
+    (``--weeks N``: not bundled, generated on demand)."""
+    if not 1 <= weeks <= 52:
+        raise ValueError(f"--weeks must be 1 to 52 (times are days of one year), not {weeks}")
+    seed = 5200 + weeks
+    rng = np.random.default_rng(seed)
+    t0 = at(1, 0)
+
+    def beta_of(t: int) -> int:
+        d = t / 1440.0
+        return int(round(60.0 * math.sin(2 * math.pi * (d - 15.0) / 56.0)))
+
+    b = ScenarioBuilder(start=t0, beta_of=beta_of, rng=rng, sarj_rate=9,
+                        docked={"DC1": "Progress", "SM": "Progress"})
+    for w in range(weeks):
+        for day, hour, action in _week(b, w, 1 + 7 * w):
+            _quiet_fill(b, rng, at(day, hour))
+            before = b.t
+            action()
+            if b.t > before:  # an event, not a flag: a turnable hold after it, as before it
+                b.hold(150)
+    _quiet_fill(b, rng, at(1 + 7 * weeks, 0))
+    ev, th = b.finish()
+    return Scenario(
+        f"scale-{weeks}w", seed, f"{weeks} week(s) from day 1: hard-1's kinds of events on a "
+        "weekly rota (Progress swap and reboost weekly, an Orbiter visit in YVV/LVLH every "
+        "fourth week, XPOP spells, debris avoidance, contingency periods), beta sweeping "
+        "between -60 and 60 every 56 days.",
+        ["scale: cost per configuration over long horizons"], HARD_PROFILE, ev, th)
 
 
 SCENARIOS: dict[str, Callable[[], Scenario]] = {

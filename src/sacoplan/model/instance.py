@@ -19,6 +19,7 @@ from sacoplan.model.configurations import (
     resolve_tables,
 )
 from sacoplan.model.headers import HeaderRow
+from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Timeline
 from sacoplan.model.windows import schedule_windows
 from sacoplan.parse.headers_xlsx import read_headers
@@ -44,6 +45,7 @@ class Instance:
     tables: dict[str, ReducedTable]  # by file name as the header file gives it
     initial_state: dict[str, JointState]
     unresolved: list[Unresolved] = field(default_factory=list)
+    restrictions: tuple[FailedJoint, ...] = ()  # failed joints (what-if, re-plan)
     load_seconds: float = 0.0
     cache_hits: int = 0
     cache_misses: int = 0
@@ -68,6 +70,22 @@ class Instance:
         return ArrayTables(*(self.table(cfg, array, t) for t in ("P", "L", "S", "E")))
 
 
+def configure(timeline: Timeline, headers: list[HeaderRow], headers_file: str, *,
+              strict: bool = True) -> tuple[list[Configuration], list[Unresolved]]:
+    """Check the timeline, cut it into configurations and attach their tables: what loading
+    derives from the events, and what a changed timeline (``sacoplan whatif``) derives again.
+
+    Fills ``timeline.windows``. ``strict``: an unresolved applicability is an error.
+    """
+    schedule_windows(timeline)
+    configs = build_configurations(timeline)
+    unresolved = resolve_tables(configs, headers)
+    if strict and unresolved:
+        raise InputError(unresolved[0].message(headers_file)
+                         + (f" (and {len(unresolved) - 1} more)" if len(unresolved) > 1 else ""))
+    return configs, unresolved
+
+
 def load_instance(
     path: str | Path,
     *,
@@ -88,14 +106,9 @@ def load_instance(
         raise InputError("instance folder not found", file=str(path))
     timeline = read_timeline(path / TIMELINE_FILE)
     timeline.horizon_end_override = horizon_end
-    schedule_windows(timeline)
     headers = read_headers(path / HEADERS_FILE)
     initial = read_initial_state(path / INITIAL_STATE_FILE)
-    configs = build_configurations(timeline)
-    unresolved = resolve_tables(configs, headers)
-    if strict and unresolved:
-        raise InputError(unresolved[0].message(str(path / HEADERS_FILE))
-                         + (f" (and {len(unresolved) - 1} more)" if len(unresolved) > 1 else ""))
+    configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE), strict=strict)
     cache = cache or TableCache()
     files: dict[str, tuple[str, Path, str]] = {}
     for h in headers:

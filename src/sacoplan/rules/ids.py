@@ -25,6 +25,9 @@ RULES: dict[str, str] = {
     "NO-TURN-MANEUVER": "no joint turns during a maneuver",
     "SARJ-BEFORE-BGA": "on each side, SARJ turns of a transition complete before BGA turns start",
     "IN-POSITION": "each joint is at its planned angle and mode when a configuration starts",
+    # a failed joint (sacoplan whatif --stuck, model/restrictions.py)
+    "JOINT-STUCK": "a failed joint stays at its angle from the failure on: no turn or "
+                   "autotrack on it then (lock/latch at that angle remain possible)",
     # plan well-formedness (RULINGS §8)
     "OVERLAP": "actions on one joint do not overlap",
     "FROM-ANGLE": "an action starts from the joint's current angle and mode",

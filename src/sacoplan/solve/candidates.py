@@ -20,6 +20,7 @@ from sacoplan.optimize.side import SideOptimum, optimize_side
 from sacoplan.rules.colours import A
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.horizon import Candidate, CandidateFn
+from sacoplan.solve.restrict import keeps_stuck, stuck_message, stuck_on, stuck_tables
 from sacoplan.solve.transition import JointLabel, Target
 from sacoplan.timefmt import format_minutes
 
@@ -29,13 +30,16 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
     memo: dict[tuple, SideOptimum] = {}
 
     def optimum(cfg: Configuration, side: str) -> SideOptimum:
+        stuck = stuck_on(inst, cfg, side)
         sig = (side, cfg.context.contingency,
-               tuple(cfg.table(a, t).file for a in SIDES[side] for t in TABLE_TYPES))
+               tuple(cfg.table(a, t).file for a in SIDES[side] for t in TABLE_TYPES), stuck)
         opt = memo.get(sig)
         if opt is None:
-            opt = optimize_side([inst.array_tables(cfg, a) for a in SIDES[side]],
-                                cfg.context.contingency, prefs, codec=codec, names=SIDES[side],
-                                side=side)
+            tables = [inst.array_tables(cfg, a) for a in SIDES[side]]
+            if stuck:
+                tables = stuck_tables(tables, stuck)
+            opt = optimize_side(tables, cfg.context.contingency, prefs, codec=codec,
+                                names=SIDES[side], side=side)
             memo[sig] = opt
         return opt
 
@@ -44,6 +48,9 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
     def candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
                    ) -> list[Candidate]:
         opt = optimum(cfg, side)
+        stuck = stuck_on(inst, cfg, side)
+        if stuck and not opt.feasible:
+            raise PlanningError(stuck_message(inst, cfg, side, stuck))
         if not opt.feasible:
             where = f"configuration {cfg.index} ({cfg.event.id} {cfg.event.name}, " \
                     f"{format_minutes(cfg.start)})"
@@ -52,6 +59,8 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
         key = (id(opt), tuple(current) if current else None)
         if key not in listed:
             listed[key] = _list(opt, current)
+            if stuck:  # the optimizer saw tables that allow nothing else; make sure
+                listed[key] = [c for c in listed[key] if keeps_stuck(stuck, c.targets)]
         return listed[key]
 
     def _list(opt: SideOptimum, current: list[int | None] | None) -> list[Candidate]:

@@ -13,12 +13,16 @@ from sacoplan.model.instance import Instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.colours import judge
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, array_colour_levels
+from sacoplan.solve.restrict import keeps_stuck, stuck_on
 from sacoplan.solve.transition import Target
 
 
 def side_levels(inst: Instance, cfg: Configuration, side: str,
                 targets: list[Target]) -> dict[str, int] | None:
-    """Levels of the side state ``targets`` (SARJ first), or None if it breaks a rule."""
+    """Levels of the side state ``targets`` (SARJ first), or None if it breaks a rule (a
+    failed joint not parked where it failed included)."""
+    if not keeps_stuck(stuck_on(inst, cfg, side), targets):
+        return None
     sarj = targets[0]
     levels = dict.fromkeys(CONFIG_LEVELS, 0)
     levels["mode"] = MODE_COST[sarj.mode]

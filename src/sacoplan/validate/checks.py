@@ -201,3 +201,28 @@ def check_autotrack_start(placement: Placement, actions: list, out: list[PlanVio
             f"autotrack starts at {a.start} s inside configuration {c.index} ({c.event.id} "
             f"{c.event.name}, {c.start_s}-{c.end_s} s): start it when the configuration that "
             f"plans it starts{at_line(a)}", a.line))
+
+
+def check_stuck(inst: Instance, timelines: dict[str, JointTimeline],
+                out: list[PlanViolation]) -> None:
+    """A failed joint (``Instance.restrictions``) is fixed at its angle at the failure, and
+    no turn or autotrack on it runs at or after it (``JOINT-STUCK``); lock/latch and unlock at
+    that angle stay possible."""
+    for f in inst.restrictions:
+        tl = timelines[f.joint]
+        actions = sorted(list(tl.turns) + list(tl.autotracks), key=lambda a: a.start)
+        late = [a for a in actions if a.end > f.from_s or a.start >= f.from_s]
+        for a in late:
+            out.append(PlanViolation(
+                "JOINT-STUCK", f.joint, max(a.start, f.from_s),
+                f"{a.name} ({a.start}-{a.end} s{at_line(a)}) moves {f.joint}, which is stuck "
+                f"at a{f.angle:03d} from {f.from_s} s", a.line))
+        if late and late[0].start <= f.from_s:
+            continue  # already reported: the joint is in that action at the failure
+        r = tl.rest_at(f.from_s)
+        if tl.moving_at(f.from_s) is None and r is not None and (r.mode == A
+                                                                  or r.angle != f.angle):
+            out.append(PlanViolation(
+                "JOINT-STUCK", f.joint, f.from_s,
+                f"{f.joint} is {r.describe(f.joint)} when it fails at {f.from_s} s; it is "
+                f"stuck at a{f.angle:03d}"))

@@ -12,6 +12,7 @@ from sacoplan.validate.checks import (
     check_autotrack_start,
     check_no_turn,
     check_sarj_before_bga,
+    check_stuck,
     judge_configurations,
 )
 from sacoplan.validate.report import PlanViolation, ValidationReport
@@ -43,6 +44,7 @@ def validate_plan(instance: Instance, actions: list[Action],
     check_no_turn(instance, placement, timelines, out)
     check_sarj_before_bga(placement, timelines, out)
     check_autotrack_start(placement, kept, out)
+    check_stuck(instance, timelines, out)
     levels, configs = score_levels(placement, timelines, judged)
     out.sort(key=lambda v: (v.time_s, v.rule, v.joint or ""))
     return ValidationReport(violations=out, levels=levels, score=prefs.score(levels),

@@ -93,16 +93,9 @@ def run(args: argparse.Namespace) -> int:
 def _states(inst, report) -> list[list[tuple[int, int]]]:
     """Planned (mode, angle) of every joint (JOINTS order) at each configuration start, as the
     validator judged them."""
-    from sacoplan.model.joints import JOINTS
-    from sacoplan.rules.colours import MODE_CODE
+    from sacoplan.solve.output import judged_states
 
-    rows = []
-    for cfg in report.configurations:
-        rows.append([(MODE_CODE.get(cfg.joints[j].mode, 0), cfg.joints[j].angle)
-                     if j in cfg.joints else (0, 0) for j in JOINTS])
-    while len(rows) < len(inst.configurations):
-        rows.append([(0, 0)] * len(JOINTS))
-    return rows
+    return judged_states(inst, report)
 
 
 def run_external(args: argparse.Namespace, inst, prefs) -> int:

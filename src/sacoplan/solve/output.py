@@ -47,6 +47,20 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
     return "\n".join(lines) + "\n"
 
 
+def judged_states(inst: Instance, report) -> list[list[tuple[int, int]]]:
+    """Planned (mode, angle) of every joint (JOINTS order) at each configuration start, as the
+    validator judged them: the ``states`` of ``write_solution``."""
+    from sacoplan.rules.colours import MODE_CODE
+
+    rows = []
+    for cfg in report.configurations:
+        rows.append([(MODE_CODE.get(cfg.joints[j].mode, 0), cfg.joints[j].angle)
+                     if j in cfg.joints else (0, 0) for j in JOINTS])
+    while len(rows) < len(inst.configurations):
+        rows.append([(0, 0)] * len(JOINTS))
+    return rows
+
+
 def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
                    seconds: float, states: list[list]) -> None:
     header = plan_header(inst, planner, report.score, report.tiers)

@@ -1,0 +1,100 @@
+"""A plan before and after a change: the score tier by tier, and the configurations and
+joints whose planned state differs.
+
+Configurations are matched by event and by their order within the event (a move shifts their
+times, a cancel renames the event, neither changes how many an event has unless a thruster
+change moves across it), so "configuration 9 (e10)" means the same thing on both sides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sacoplan.timefmt import format_seconds
+
+
+@dataclass(frozen=True)
+class StateChange:
+    configuration: int  # index in the changed instance
+    event: str
+    start_s: int  # in the changed instance
+    joint: str
+    before: str  # "park@120", "autotrack", "lock@0"; "-" when the configuration is new
+    after: str
+
+    def as_dict(self, horizon_start_s: int) -> dict:
+        return {"configuration": self.configuration, "event": self.event,
+                "start": format_seconds(horizon_start_s + self.start_s),
+                "start_s": self.start_s, "joint": self.joint, "before": self.before,
+                "after": self.after}
+
+
+def _state(j) -> str:
+    return "autotrack" if j.mode == "autotrack" else f"{j.mode}@{j.angle}"
+
+
+def _keyed(report) -> dict[tuple[str, int], object]:
+    out, seen = {}, {}
+    for c in report.configurations:
+        k = seen.get(c.event, 0)
+        seen[c.event] = k + 1
+        out[(c.event, k)] = c
+    return out
+
+
+def state_changes(before, after) -> list[StateChange]:
+    """Joint states that differ between two ``ValidationReport``s' judged configurations.
+    An autotracking joint is one state whatever its angle (its angle is where tracking took
+    it, not a choice)."""
+    old = _keyed(before)
+    out = []
+    seen: dict[str, int] = {}
+    for c in after.configurations:
+        k = seen.get(c.event, 0)
+        seen[c.event] = k + 1
+        prev = old.get((c.event, k))
+        for joint, j in c.joints.items():
+            now = _state(j)
+            was = _state(prev.joints[joint]) if prev is not None and joint in prev.joints \
+                else "-"
+            if now != was:
+                out.append(StateChange(c.index, c.event, c.start_s, joint, was, now))
+    return out
+
+
+@dataclass(frozen=True)
+class ScoreComparison:
+    tiers: tuple[str, ...]
+    original: tuple[int, ...]
+    new: tuple[int, ...]
+
+    @property
+    def delta(self) -> tuple[int, ...]:
+        return tuple(n - o for o, n in zip(self.original, self.new, strict=True))
+
+    @property
+    def verdict(self) -> str:
+        """better / worse / equal, comparing the vectors as the solver does."""
+        if self.new == self.original:
+            return "equal"
+        return "better" if self.new < self.original else "worse"
+
+    def as_dict(self) -> dict:
+        return {"tiers": list(self.tiers), "original": list(self.original),
+                "new": list(self.new), "delta": list(self.delta), "verdict": self.verdict}
+
+    def text(self) -> str:
+        w = max(len(t) for t in self.tiers)
+        lines = [f"  {'tier':<{w + 4}} {'original':>9} {'new':>9} {'change':>8}"]
+        for i, (t, o, n, d) in enumerate(zip(self.tiers, self.original, self.new, self.delta,
+                                              strict=True), start=1):
+            lines.append(f"  {i:>2}. {t:<{w}} {o:>9} {n:>9} {d:>+8}" if d else
+                         f"  {i:>2}. {t:<{w}} {o:>9} {n:>9} {'':>8}")
+        return "\n".join(lines)
+
+
+def compare_scores(original, new) -> ScoreComparison:
+    """Two ``ValidationReport``s scored with the same preferences."""
+    if list(original.tiers) != list(new.tiers):
+        raise ValueError("scores under different preferences do not compare tier by tier")
+    return ScoreComparison(tuple(new.tiers), tuple(original.score), tuple(new.score))

@@ -50,7 +50,7 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
         opt = optimum(cfg, side)
         stuck = stuck_on(inst, cfg, side)
         if stuck and not opt.feasible:
-            raise PlanningError(stuck_message(inst, cfg, side, stuck))
+            raise PlanningError(stuck_message(cfg, side, stuck, opt.infeasible))
         if not opt.feasible:
             where = f"configuration {cfg.index} ({cfg.event.id} {cfg.event.name}, " \
                     f"{format_minutes(cfg.start)})"

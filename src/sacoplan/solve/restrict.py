@@ -54,8 +54,16 @@ def stuck_tables(tables: list[ArrayTables], stuck: Stuck) -> list[ArrayTables]:
     return out
 
 
-def stuck_message(inst: Instance, cfg: Configuration, side: str, stuck: Stuck) -> str:
+def stuck_message(cfg: Configuration, side: str, stuck: Stuck, infeasible) -> str:
+    """Where planning around the failure fails: configuration, side, arrays (``infeasible``:
+    the ``SideInfeasibility`` of the optimum on the stuck tables; its reasons would blame the
+    red power standing for the other angles, so only its arrays are named)."""
     joints = (f"sarj-{side}", *side_bgas(side))
     what = ", ".join(f"{joints[pos]} stuck at a{angle:03d}" for pos, angle in stuck)
+    blamed = [b.array for b in infeasible.arrays_without_state]
+    why = (f"array(s) {', '.join(blamed)} have no legal state then" if blamed else
+           "each array has legal states, but no SARJ state serves all four: "
+           + "; ".join(f"{a} allows the SARJ {s}" for a, s in infeasible.allowed.items()))
     return (f"configuration {cfg.index} ({cfg.event.id} {cfg.event.name}, "
-            f"{format_minutes(cfg.start)}) side {side}: no legal orientation with {what}")
+            f"{format_minutes(cfg.start)}) side {side}: no legal orientation with {what}: "
+            f"{why}")

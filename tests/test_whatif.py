@@ -1,0 +1,250 @@
+"""``sacoplan whatif``: change records, ``apply_changes``, the solver and validator around a
+failed joint, and the command's outputs and exit codes, on bundled instances."""
+
+from __future__ import annotations
+
+import json
+import pickle
+
+import pytest
+from support import INSTANCES, load
+
+from sacoplan.cli import main
+from sacoplan.errors import InputError
+from sacoplan.model.vocabulary import ATTITUDE_HOLD
+from sacoplan.rules.preferences import DEFAULT, read_preferences
+from sacoplan.solve.solver import solve
+from sacoplan.timefmt import parse_mission_time
+from sacoplan.validate import validate_plan
+from sacoplan.whatif import (
+    CancelEvent,
+    MoveEvent,
+    StuckJoint,
+    apply_changes,
+    changed_preferences,
+    changes_from_table,
+    parse_cancel,
+    parse_move,
+    parse_stuck,
+)
+from sacoplan.whatif.compare import compare_scores, state_changes
+
+
+@pytest.fixture(scope="module")
+def medium():
+    return load("medium-1")
+
+
+@pytest.fixture(scope="module")
+def base_plan(medium):
+    return solve(medium, DEFAULT)
+
+
+# --- records ------------------------------------------------------------------------------
+
+def test_cli_strings_and_toml_table_give_the_same_records(tmp_path):
+    prefs = tmp_path / "p.toml"
+    prefs.write_text('order = ["mode", "yellow-power"]\n')
+    cli = [parse_move("e09=201/03:10"), parse_cancel("E5"), parse_stuck("SARJ-PORT=120@201/00:00"),
+           parse_stuck("bga-s3=7")]
+    table = changes_from_table({"name": "x", "move": "e09=201/03:10", "cancel": ["e05"],
+                                "stuck": ["sarj-port=120@201/00:00", "bga-s3=7"],
+                                "preferences": "p.toml"}, base=tmp_path)
+    assert table[:4] == cli
+    assert cli[1] == CancelEvent("e05")
+    assert cli[2] == StuckJoint("sarj-port", 120, parse_mission_time("201/00:00"))
+    assert cli[3].at is None
+    assert changed_preferences(table, DEFAULT) == read_preferences(prefs)
+    assert changed_preferences(cli, DEFAULT) is DEFAULT
+    for ch in table:  # a sweep ships them to workers
+        assert pickle.loads(pickle.dumps(ch)) == ch
+        assert ch.text().startswith("--")
+
+
+@pytest.mark.parametrize("parse, text", [
+    (parse_move, "e09"), (parse_move, "x9=201/03:10"), (parse_move, "e09=201/25:00"),
+    (parse_cancel, "9"), (parse_stuck, "sarj-x=10"), (parse_stuck, "bga-p1=360"),
+    (parse_stuck, "bga-p1=-1"), (parse_stuck, "bga-p1=ten"), (parse_stuck, "bga-p1=10@tomorrow"),
+])
+def test_malformed_changes_are_input_errors(parse, text):
+    with pytest.raises(InputError):
+        parse(text)
+
+
+def test_unknown_key_in_a_variant_table():
+    with pytest.raises(InputError, match="unknown key"):
+        changes_from_table({"mvoe": "e01=1/00:00"}, source="v.toml")
+
+
+# --- apply_changes ------------------------------------------------------------------------
+
+def test_move_shifts_the_event_and_its_hold_by_exactly_the_shift(medium):
+    before = [(c.event.id, c.start_s, c.end_s, c.context) for c in medium.configurations]
+    ev = medium.timeline.events[8]  # e09 Docking (Progress, DC1), fixed 201/02:40-03:25
+    assert ev.id == "e09" and ev.fixed
+    changed = apply_changes(medium, [MoveEvent("e09", ev.start + 30)])
+    # the input is untouched
+    assert [(c.event.id, c.start_s, c.end_s, c.context) for c in medium.configurations] == before
+    assert medium.timeline.events[8].start == ev.start
+    shift = {c.index: c.start_s - b[1] for c, b in zip(changed.configurations, before,
+                                                       strict=True)}
+    assert shift[8] == shift[9] == 1800  # the docking and the Attitude Hold after it
+    assert all(d == 0 for i, d in shift.items() if i not in (8, 9))
+    new = changed.timeline.events
+    assert new[8].stop - new[8].start == ev.stop - ev.start  # keeps its length
+    assert new[7].latest_start == medium.timeline.events[7].latest_start  # flexible: window
+    assert new[9].stop == medium.timeline.events[9].stop  # the hold gives the time
+    # the docked Progress's thrusters start when the docking ends, as before
+    assert changed.configurations[9].context == medium.configurations[9].context
+
+
+def test_move_of_a_flexible_event_pins_it(medium):
+    e = medium.timeline.events[7]  # e08 Approach, flexible
+    t = parse_mission_time("201/00:00")
+    changed = apply_changes(medium, [MoveEvent("e08", t)])
+    assert changed.timeline.events[7].start == t
+    assert changed.timeline.windows[7] == (t, t)
+    assert changed.configurations[7].start_s == (t - medium.horizon_start) * 60
+    assert not e.fixed and medium.timeline.windows[7] != (t, t)
+
+
+def test_cancel_turns_the_event_into_an_attitude_hold(medium):
+    e = medium.timeline.events[10]  # e11 Reboost: no turns
+    assert e.no_turn
+    changed = apply_changes(medium, [CancelEvent("e11")])
+    c = changed.timeline.events[10]
+    assert c.name.kind == ATTITUDE_HOLD and not c.no_turn
+    assert (c.attitude, c.frame, c.yaw, c.pitch, c.roll, c.start, c.stop) == (
+        e.attitude, e.frame, e.yaw, e.pitch, e.roll, e.start, e.stop)
+    assert medium.timeline.events[10].name.kind == "Reboost"
+
+
+@pytest.mark.parametrize("change, words", [
+    (MoveEvent("e30", parse_mission_time("201/00:00")), "unknown event e30"),
+    (MoveEvent("e09", parse_mission_time("199/00:00")), "outside the horizon"),
+    (MoveEvent("e01", parse_mission_time("200/01:00")), "starts the horizon"),
+    (MoveEvent("e10", parse_mission_time("201/04:00")), "gap after fixed event e09"),
+    (MoveEvent("e09", parse_mission_time("201/08:00")), "overlaps"),
+    (CancelEvent("e10"), "already an Attitude Hold"),
+    (StuckJoint("bga-p1", 10, parse_mission_time("203/00:00")), "outside the horizon"),
+])
+def test_changes_that_do_not_fit_the_instance(medium, change, words):
+    with pytest.raises(InputError, match=words):
+        apply_changes(medium, [change])
+
+
+# --- a failed joint: the solver plans around it, the validator flags the old plan ------
+
+def _motions(actions, joint):
+    return [a for a in actions if a.joint == joint and a.name in ("turn-pos", "turn-neg",
+                                                                  "autotrack")]
+
+
+def test_stuck_joint_new_plan_never_moves_it_and_old_plan_is_flagged(medium, base_plan):
+    cfg = medium.configurations[8]  # e09 Docking
+    angle = base_plan.report.configurations[8].joints["sarj-port"].angle
+    at = medium.horizon_start + cfg.start_s // 60
+    changed = apply_changes(medium, [StuckJoint("sarj-port", angle, at)])
+    new = solve(changed, DEFAULT)  # validated inside: raises on any violation
+    assert new.report.valid
+    assert all(a.end <= cfg.start_s for a in _motions(new.actions, "sarj-port"))
+    for jc in new.report.configurations[8:]:
+        s = jc.joints["sarj-port"]
+        assert s.mode != "autotrack" and s.angle == angle
+    # the old plan: every motion of the joint still running at the failure, or after it
+    old = validate_plan(changed, base_plan.actions, DEFAULT)
+    stuck = [v for v in old.violations if v.rule == "JOINT-STUCK"]
+    late = [a for a in _motions(base_plan.actions, "sarj-port") if a.end > cfg.start_s]
+    assert late, "the base plan moves sarj-port after e09 (else the case tests nothing)"
+    assert [v.time_s for v in stuck] == [max(a.start, cfg.start_s) for a in late]
+    assert validate_plan(medium, base_plan.actions, DEFAULT).valid
+
+
+def test_stuck_from_the_horizon_start_starts_parked_there(medium):
+    changed = apply_changes(medium, [StuckJoint("bga-p2", 140)])
+    assert changed.initial_state["bga-p2"].mode == "park"
+    assert medium.initial_state["bga-p2"].mode == "autotrack"
+    new = solve(changed, DEFAULT)
+    assert not [a for a in new.actions if a.joint == "bga-p2" and a.name != "latch"
+                and a.name != "unlatch"]
+    assert {jc.joints["bga-p2"].angle for jc in new.report.configurations} == {140}
+
+
+def test_stuck_at_another_angle_flags_the_state_at_the_failure(medium, base_plan):
+    cfg = medium.configurations[5]
+    angle = base_plan.report.configurations[5].joints["bga-p2"].angle
+    assert base_plan.report.configurations[5].joints["bga-p2"].mode == "park"
+    at = medium.horizon_start + cfg.start_s // 60
+    changed = apply_changes(medium, [StuckJoint("bga-p2", (angle + 1) % 360, at)])
+    old = validate_plan(changed, base_plan.actions, DEFAULT)
+    first = [v for v in old.violations if v.rule == "JOINT-STUCK"][0]
+    assert first.joint == "bga-p2" and first.time_s == cfg.start_s
+    assert f"a{angle:03d}" in first.message
+
+
+def test_state_changes_and_scores(medium, base_plan):
+    same = compare_scores(base_plan.report, base_plan.report)
+    assert same.verdict == "equal" and not any(same.delta)
+    assert state_changes(base_plan.report, base_plan.report) == []
+    angle = base_plan.report.configurations[8].joints["sarj-port"].angle
+    at = medium.horizon_start + medium.configurations[8].start_s // 60
+    changed = apply_changes(medium, [StuckJoint("sarj-port", angle, at)])
+    new = solve(changed, DEFAULT)
+    moved = state_changes(base_plan.report, new.report)
+    # sarj-port autotracked in every configuration from e09 on except the reboost (locked)
+    expect = [jc.index for jc in base_plan.report.configurations[8:]
+              if jc.joints["sarj-port"].mode == "autotrack"]
+    assert [m.configuration for m in moved if m.joint == "sarj-port"] == expect
+    cmp = compare_scores(base_plan.report, new.report)
+    assert cmp.new == new.score and cmp.original == base_plan.score
+    assert cmp.new >= cmp.original  # the failure can only cost (the solver is exact per side)
+
+
+# --- the command --------------------------------------------------------------------------
+
+def test_whatif_json_writes_the_new_plan(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(["whatif", str(INSTANCES / "easy-1"), "--move", "e05=171/01:00", "--json",
+                 "-o", str(out)])
+    data = json.loads(capsys.readouterr().out)
+    assert data["feasible"] and data["changes"] == ["--move e05=171/01:00"]
+    # the built-in plan placed the water dump at its latest start: the move breaks SEGMENTS
+    assert code == 1 and not data["given_plan"]["valid"]
+    assert {v["rule"] for v in data["given_plan"]["violations"]} == {"SEGMENTS"}
+    assert {"tiers", "original", "new", "delta", "verdict"} <= set(data["score"])
+    inst = load("easy-1")
+    changed = apply_changes(inst, [parse_move("e05=171/01:00")])
+    plan = json.loads((out / "plan.json").read_text())
+    seg = [a for a in plan["actions"] if a["action"] == "segment" and a["args"] == ["e05"]]
+    assert seg[0]["start"] == (parse_mission_time("171/01:00") - inst.horizon_start) * 60
+    from sacoplan.commands.validate_cmd import read_plan_file
+    assert validate_plan(changed, read_plan_file(str(out / "plan.pddl"))).valid
+
+
+def test_whatif_given_plan_still_valid_exits_0(tmp_path, capsys):
+    assert main(["whatif", str(INSTANCES / "easy-1"), "--cancel", "e03"]) == 0
+    out = capsys.readouterr().out
+    assert "still valid" in out and "(2)" in out and "(3)" in out
+
+
+def test_whatif_infeasible_says_where_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(["whatif", str(INSTANCES / "medium-1"), "--stuck", "bga-p2=40", "-o", str(out)])
+    text = capsys.readouterr().out
+    assert code == 1 and not out.exists()
+    line = next(x for x in text.splitlines() if x.startswith("(2)"))
+    assert "configuration 7" in line and "side port" in line and "P2" in line
+
+
+@pytest.mark.parametrize("args", [
+    ["--move", "e30=170/10:00"], ["--cancel", "e99"], ["--stuck", "bga-x1=10"],
+    ["--stuck", "bga-p1=360"], ["--stuck", "bga-p1=10@172/00:00"],
+    ["--move", "e03=170/14:00"], ["--move", "e02=170/13:00"], ["--move", "e03=169/10:00"],
+    [],
+])
+def test_whatif_bad_input_exit_2_nothing_written(tmp_path, capsys, args):
+    out = tmp_path / "out"
+    assert main(["whatif", str(INSTANCES / "easy-1"), *args, "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sacoplan: error: ") and len(err.strip().splitlines()) == 1
+    assert not out.exists()

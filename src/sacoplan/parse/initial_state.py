@@ -1,6 +1,9 @@
-"""Read the optional ``initial-state.toml``: each joint's mode and angle at the horizon start.
+"""Read joint states: ``initial-state.toml`` (each joint's mode and angle at the horizon start)
+and a live ``STATE.toml`` (``sacoplan replan``: the same format, where a joint may also be in
+the middle of a turn or of an autotrack).
 
-Joints not listed start in Autotrack at angle 0 (RULINGS §1).
+In ``initial-state.toml`` joints not listed start in Autotrack at angle 0 (RULINGS §1); a live
+state names every joint, since a default would hide a joint the operator forgot.
 """
 
 from __future__ import annotations
@@ -12,6 +15,8 @@ from pathlib import Path
 from sacoplan.errors import InputError
 from sacoplan.model.joints import AUTOTRACK, JOINTS, LOCK, PARK, is_sarj
 
+TURN = "turn"  # a live state only: the joint is turning
+
 
 @dataclass(frozen=True)
 class JointState:
@@ -19,18 +24,28 @@ class JointState:
     angle: int
 
 
+@dataclass(frozen=True)
+class LiveJoint:
+    """A joint's state now: at rest or autotracking (as ``JointState``; ``angle`` where it is
+    now), or turning from ``angle`` (where it is now) to ``to``, the positive way round or not
+    (None: the shorter way)."""
+
+    mode: str  # autotrack | park | lock | turn
+    angle: int
+    to: int | None = None
+    positive: bool | None = None
+
+
 def default_initial_state() -> dict[str, JointState]:
     return {j: JointState(AUTOTRACK, 0) for j in JOINTS}
 
 
-def read_initial_state(path: str | Path) -> dict[str, JointState]:
-    path = Path(path)
-    state = default_initial_state()
-    if not path.exists():
-        return state
+def _read_joints(path: Path) -> dict:
     src = str(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("file not found", file=src) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"not valid TOML ({exc})", file=src) from None
     joints = data.get("joints", {})
@@ -40,14 +55,64 @@ def read_initial_state(path: str | Path) -> dict[str, JointState]:
         if joint not in JOINTS:
             raise InputError(f"unknown joint {joint!r} (expected one of {', '.join(JOINTS)})",
                              file=src, where=f"[joints.{joint}]")
-        mode = str(spec.get("mode", AUTOTRACK)).lower()
-        allowed = {AUTOTRACK: AUTOTRACK, PARK: PARK, "lock" if is_sarj(joint) else "latch": LOCK}
-        if mode not in allowed:
-            raise InputError(f"mode {mode!r} (expected one of {', '.join(allowed)})",
-                             file=src, where=f"[joints.{joint}]")
-        angle = spec.get("angle", 0)
-        if not isinstance(angle, int) or not 0 <= angle < 360:
-            raise InputError(f"angle {angle!r} (expected an integer 0-359)", file=src,
+        if not isinstance(spec, dict):
+            raise InputError("expected a table (mode, angle)", file=src,
                              where=f"[joints.{joint}]")
-        state[joint] = JointState(allowed[mode], angle)
+    return joints
+
+
+def _angle(spec: dict, key: str, src: str, where: str, default: int | None = 0) -> int:
+    angle = spec.get(key, default)
+    if angle is None:
+        raise InputError(f"{key} is missing", file=src, where=where)
+    if isinstance(angle, bool) or not isinstance(angle, int) or not 0 <= angle < 360:
+        raise InputError(f"{key} {angle!r} (expected an integer 0-359)", file=src, where=where)
+    return angle
+
+
+def _joint(joint: str, spec: dict, src: str, live: bool) -> LiveJoint:
+    where = f"[joints.{joint}]"
+    mode = str(spec.get("mode", AUTOTRACK)).lower()
+    allowed = {AUTOTRACK: AUTOTRACK, PARK: PARK, "lock" if is_sarj(joint) else "latch": LOCK}
+    if live:
+        allowed[TURN] = TURN
+    if mode not in allowed:
+        raise InputError(f"mode {mode!r} (expected one of {', '.join(allowed)})",
+                         file=src, where=where)
+    mode = allowed[mode]
+    extra = set(spec) - {"mode", "angle"} - ({"to", "direction"} if mode == TURN else set())
+    if extra:
+        raise InputError(f"unexpected key(s) {', '.join(sorted(extra))} for mode {mode}",
+                         file=src, where=where)
+    angle = _angle(spec, "angle", src, where)
+    if mode == TURN:
+        to = _angle(spec, "to", src, where, default=None)
+        direction = str(spec.get("direction", "shortest")).lower()
+        if direction not in ("pos", "neg", "shortest"):
+            raise InputError(f"direction {direction!r} (expected pos, neg or shortest)",
+                             file=src, where=where)
+        positive = None if direction == "shortest" else direction == "pos"
+        return LiveJoint(TURN, angle, to=to, positive=positive)
+    return LiveJoint(mode, angle)
+
+
+def read_initial_state(path: str | Path) -> dict[str, JointState]:
+    path = Path(path)
+    state = default_initial_state()
+    if not path.exists():
+        return state
+    for joint, spec in _read_joints(path).items():
+        j = _joint(joint, spec, str(path), live=False)
+        state[joint] = JointState(j.mode, j.angle)
     return state
+
+
+def read_live_state(path: str | Path) -> dict[str, LiveJoint]:
+    """A live ``STATE.toml``: every joint, at rest, autotracking or turning."""
+    path = Path(path)
+    joints = _read_joints(path)
+    missing = [j for j in JOINTS if j not in joints]
+    if missing:
+        raise InputError(f"joint(s) {', '.join(missing)} not given (a live state names all "
+                         "ten)", file=str(path))
+    return {j: _joint(j, joints[j], str(path), live=True) for j in JOINTS}

@@ -80,11 +80,12 @@ def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int
     """
     h0 = inst.horizon_start
     events = inst.timeline.events
+    position = {e.number: i for i, e in enumerate(events)}  # a cut timeline starts past e01
     out = []
     for ci, cfg in enumerate(configs):
         opts = [cfg.start_s]
         first_of_event = ci == 0 or configs[ci - 1].event is not cfg.event
-        i = cfg.event.number - 1
+        i = position[cfg.event.number]
         if first_of_event and i > 0:
             lo, hi = inst.timeline.windows[i]
             if lo < hi and not cfg.event.no_turn and not events[i - 1].no_turn:

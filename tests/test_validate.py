@@ -249,6 +249,23 @@ def test_autotrack_angle(base):
     assert rejects(base, mutant, "AUTOTRACK-ANGLE") == {"AUTOTRACK-ANGLE"}
 
 
+def test_joint_stuck(base):
+    """A failed joint (whatif --stuck): no turn or autotrack on it from the failure on, and it
+    is at its angle then; latching it there stays allowed."""
+    from sacoplan.model.restrictions import FailedJoint
+
+    plan = busy_plan(base)  # bga-p2: autotrack 0-5400 (a180), turn 12000-12067 to a200, latch
+    ok = dataclasses.replace(base, restrictions=(FailedJoint("bga-p2", 200, 13000),))
+    assert validate_plan(ok, plan).valid
+    during = dataclasses.replace(base, restrictions=(FailedJoint("bga-p2", 200, 12030),))
+    assert rejects(during, plan, "JOINT-STUCK") == {"JOINT-STUCK"}
+    (v,) = validate_plan(during, plan).violations
+    assert (v.joint, v.time_s) == ("bga-p2", 12030)
+    elsewhere = dataclasses.replace(base, restrictions=(FailedJoint("bga-p2", 180, 30000),))
+    (v,) = validate_plan(elsewhere, plan).violations
+    assert (v.rule, v.time_s) == ("JOINT-STUCK", 30000) and "a200" in v.message
+
+
 def test_autotrack_advances_at_the_joint_rate(base):
     a = track("sarj-port", 0, 0, 5400)
     assert a.args[2] == angle_name(RATE * 90 % 360)

@@ -27,6 +27,7 @@ from sacoplan.whatif import (
     parse_move,
     parse_stuck,
 )
+from sacoplan.whatif.apply import plan_under_change
 from sacoplan.whatif.compare import compare_scores, state_changes
 
 
@@ -208,9 +209,8 @@ def test_whatif_json_writes_the_new_plan(tmp_path, capsys):
                  "-o", str(out)])
     data = json.loads(capsys.readouterr().out)
     assert data["feasible"] and data["changes"] == ["--move e05=171/01:00"]
-    # the built-in plan placed the water dump at its latest start: the move breaks SEGMENTS
-    assert code == 1 and not data["given_plan"]["valid"]
-    assert {v["rule"] for v in data["given_plan"]["violations"]} == {"SEGMENTS"}
+    # all green: the plan's joints do not care where the water dump is
+    assert code == 0 and data["given_plan"]["valid"]
     assert {"tiers", "original", "new", "delta", "verdict"} <= set(data["score"])
     inst = load("easy-1")
     changed = apply_changes(inst, [parse_move("e05=171/01:00")])
@@ -219,6 +219,25 @@ def test_whatif_json_writes_the_new_plan(tmp_path, capsys):
     assert seg[0]["start"] == (parse_mission_time("171/01:00") - inst.horizon_start) * 60
     from sacoplan.commands.validate_cmd import read_plan_file
     assert validate_plan(changed, read_plan_file(str(out / "plan.pddl"))).valid
+
+
+def test_given_plan_runs_on_the_moved_timeline(medium, base_plan):
+    """The plan's segments follow the move, so its joints are judged at the new times: the
+    reboost 30 minutes early finds the plan still autotracking (the loads forbid it)."""
+    t = medium.timeline.events[10].start - 30
+    changed = apply_changes(medium, [MoveEvent("e11", t)])
+    moved = plan_under_change(medium, changed, base_plan.actions)
+    segs = {a.args[0]: a.start for a in moved if a.name == "segment"}
+    h0 = medium.horizon_start
+    assert segs["e11"] == (t - h0) * 60
+    assert [a for a in moved if a.name != "segment"] == [
+        a for a in base_plan.actions if a.name != "segment"]
+    report = validate_plan(changed, moved)
+    assert "SEGMENTS" not in report.rules()
+    assert report.violations[0].time_s == (t - h0) * 60
+    assert validate_plan(changed, base_plan.actions).rules() >= {"SEGMENTS"}  # unretimed
+    assert plan_under_change(medium, apply_changes(medium, [StuckJoint("bga-p1", 3)]),
+                             base_plan.actions) == base_plan.actions
 
 
 def test_whatif_given_plan_still_valid_exits_0(tmp_path, capsys):

@@ -28,6 +28,7 @@ from sacoplan.whatif import (
     parse_stuck,
     read_preferences_change,
 )
+from sacoplan.whatif.apply import plan_under_change
 from sacoplan.whatif.compare import compare_scores, state_changes
 
 
@@ -99,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         source = args.plan
     original = validate_plan(inst, given, prefs)
-    under_change = validate_plan(changed, given, prefs)
+    under_change = validate_plan(changed, plan_under_change(inst, changed, given), prefs)
     print(f"{inst.name}: re-planning under the change", file=sys.stderr)
     result: dict = {"instance": inst.name, "changes": [c.text() for c in changes],
                     "given_plan": {"source": source, "valid": under_change.valid,

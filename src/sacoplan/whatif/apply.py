@@ -20,7 +20,9 @@ from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, EventName
 from sacoplan.parse.initial_state import JointState
+from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
+from sacoplan.solve.segments import nominal_event_starts, segment_actions
 from sacoplan.timefmt import format_minutes as fm
 from sacoplan.whatif.changes import (
     CancelEvent,
@@ -171,3 +173,26 @@ def _move(instance: Instance, events: list[Event], thrusters: list[ThrusterRow],
                              stop=r.stop + delta if r.stop in edges and r.stop is not None
                              else r.stop) for r in thrusters]
     return events, thrusters
+
+
+def plan_under_change(original: Instance, changed: Instance, actions: list[Action]
+                      ) -> list[Action]:
+    """The given plan as it would run on the changed timeline: its joint actions as they are,
+    its ``segment``s following the events where the change put them (an event keeps the time
+    the plan gave it where the changed timeline still allows it, else takes its new nominal
+    time). Without this a moved event would only show as SEGMENTS findings, and the joints
+    would be judged at the old times."""
+    if changed.timeline is original.timeline:
+        return list(actions)
+    h0 = changed.horizon_start
+    planned = {a.args[0]: a.start for a in actions if a.name == "segment"}
+    nominal = nominal_event_starts(changed)
+    starts = []
+    for e, (lo, hi), nom in zip(changed.timeline.events, changed.timeline.windows, nominal,
+                                strict=True):
+        t = planned.get(e.id)
+        ok = t is not None and (lo - h0) * 60 <= t <= (hi - h0) * 60
+        starts.append(t if ok else nom)
+    if any(b <= a for a, b in zip(starts, starts[1:], strict=False)):
+        starts = nominal
+    return [a for a in actions if a.name != "segment"] + segment_actions(changed, starts)

@@ -21,6 +21,7 @@ COMMAND_MODULES = [
     "sacoplan.commands.png2txt_cmd",
     "sacoplan.commands.replan_cmd",
     "sacoplan.commands.solve_cmd",
+    "sacoplan.commands.sweep_cmd",
     "sacoplan.commands.validate_cmd",
     "sacoplan.commands.whatif_cmd",
     "sacoplan.energy.cli",

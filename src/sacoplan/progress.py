@@ -6,7 +6,15 @@ import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 
 @contextmanager
@@ -26,3 +34,20 @@ def table_progress(label: str, enabled: bool | None = None
             return lambda n: bar.advance(task, n)
 
         yield factory
+
+
+@contextmanager
+def task_progress(label: str, total: int, done: int = 0, enabled: bool | None = None
+                  ) -> Iterator[Callable[[], None]]:
+    """Yields an ``advance()`` for a run of ``total`` tasks (``done`` already finished), with
+    the estimated time left."""
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled:
+        yield lambda: None
+        return
+    bar = Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   TextColumn("ETA"), TimeRemainingColumn(), console=Console(stderr=True))
+    with bar:
+        task = bar.add_task(label, total=total, completed=done)
+        yield lambda: bar.advance(task, 1)

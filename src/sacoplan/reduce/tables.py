@@ -53,3 +53,31 @@ class ReducedTable:
 
     def col_all_green(self, beta: int) -> bool:
         return bool(self.col_worst[beta] == GREEN)
+
+    def __reduce__(self):
+        """Pickled run-length encoded (a sweep ships an instance's thousands of tables to its
+        workers once; whole cells would be 130 kB a table), expanded again on first use."""
+        cells = self._cells if self._cells is not None else self._expand()  # type: ignore[misc]
+        return (ReducedTable, (self.row_worst, self.col_worst, None, RunLengthCells.of(cells)))
+
+
+class RunLengthCells:
+    """A table's cells as runs: a picklable ``expand`` for ``ReducedTable``."""
+
+    __slots__ = ("values", "lengths", "shape")
+
+    def __init__(self, values: np.ndarray, lengths: np.ndarray, shape: tuple[int, ...]):
+        self.values, self.lengths, self.shape = values, lengths, shape
+
+    @classmethod
+    def of(cls, cells: np.ndarray) -> RunLengthCells:
+        flat = cells.ravel()
+        starts = np.concatenate(([0], np.flatnonzero(flat[1:] != flat[:-1]) + 1))
+        lengths = np.diff(np.append(starts, flat.size)).astype(np.uint32)
+        return cls(flat[starts].copy(), lengths, cells.shape)
+
+    def __call__(self) -> np.ndarray:
+        return np.repeat(self.values, self.lengths).reshape(self.shape)
+
+    def __reduce__(self):
+        return (RunLengthCells, (self.values, self.lengths, self.shape))

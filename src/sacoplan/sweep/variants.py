@@ -1,0 +1,130 @@
+"""The variants a sweep re-plans: each a tuple of ``whatif`` change records with a stable id.
+
+The id is a hash of the variant's name and changes, so the same sweep asked again (``--resume``)
+finds the rows it already has whatever order the variants are made or finish in.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import tomllib
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from sacoplan.errors import InputError
+from sacoplan.model.instance import Instance
+from sacoplan.model.joints import JOINTS
+from sacoplan.plan.actions import Action
+from sacoplan.timefmt import format_minutes
+from sacoplan.validate.simulate import simulate
+from sacoplan.whatif import (
+    Change,
+    MoveEvent,
+    StuckJoint,
+    changes_from_table,
+    read_preferences_change,
+)
+
+
+@dataclass(frozen=True)
+class Variant:
+    id: str
+    name: str
+    changes: tuple[Change, ...]
+
+    @property
+    def text(self) -> str:
+        """The changes as ``sacoplan whatif`` arguments."""
+        return " ".join(c.text() for c in self.changes)
+
+
+def variant(name: str, changes: Sequence[Change]) -> Variant:
+    changes = tuple(changes)
+    text = " ".join(c.text() for c in changes)
+    digest = hashlib.sha1(f"{name}\n{text}".encode()).hexdigest()[:12]
+    return Variant(digest, name, changes)
+
+
+def stuck_each(instance: Instance, plan: Sequence[Action], report) -> list[Variant]:
+    """Every joint stuck from each configuration's start on, at the angle the plan has it at
+    then (``report``: the plan's ``ValidationReport``, for where it placed the configurations;
+    an autotracking joint fails where tracking has taken it)."""
+    timelines = simulate(list(plan), instance.initial_state, instance.timeline.sarj_rate, [])
+    for tl in timelines.values():
+        tl.freeze()
+    h0 = instance.horizon_start
+    out = []
+    for cfg in report.configurations:
+        at = h0 + math.ceil(cfg.start_s / 60)  # a whole minute, not before the start
+        at_s = (at - h0) * 60
+        for joint in JOINTS:
+            rest = timelines[joint].rest_at(at_s)
+            angle = rest.angle_at(at_s) % 360 if rest is not None else cfg.joints[joint].angle
+            name = (f"{joint} stuck at a{angle:03d} from configuration {cfg.index} "
+                    f"({cfg.event}, {format_minutes(at)})")
+            out.append(variant(name, [StuckJoint(joint, angle, at)]))
+    return out
+
+
+def move_each(instance: Instance) -> list[Variant]:
+    """Every flexible event pinned at the earliest and at the latest start its window allows."""
+    out = []
+    for e, (lo, hi) in zip(instance.timeline.events, instance.timeline.windows, strict=True):
+        if e.fixed:
+            continue
+        ends = (("earliest", lo), ("latest", hi)) if lo != hi else (("only", lo),)
+        for word, t in ends:
+            out.append(variant(f"{e.id} {e.name} at its {word} start {format_minutes(t)}",
+                               [MoveEvent(e.id, t)]))
+    return out
+
+
+def preference_variants(paths: Iterable[str]) -> list[Variant]:
+    out = []
+    for p in paths:
+        change = read_preferences_change(p)
+        out.append(variant(f"preferences {p}", [change]))
+    return out
+
+
+def read_variants(path: str | Path) -> list[Variant]:
+    """A TOML file of ``[[variant]]`` tables, each with the changes of ``sacoplan whatif``
+    (docs/whatif.md) and an optional ``name``."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"not TOML: {exc}", file=str(path)) from None
+    tables = data.get("variant")
+    extra = sorted(set(data) - {"variant"})
+    if extra:
+        raise InputError(f"unknown key(s) {', '.join(extra)} (expected [[variant]] tables)",
+                         file=str(path))
+    if not isinstance(tables, list) or not tables:
+        raise InputError("no [[variant]] table", file=str(path))
+    out = []
+    for n, table in enumerate(tables, start=1):
+        where = f"[[variant]] {n}"
+        changes = changes_from_table(table, source=str(path), where=where, base=path.parent)
+        if not changes:
+            raise InputError("a variant without changes", file=str(path), where=where)
+        name = table.get("name", "")
+        if not isinstance(name, str):
+            raise InputError("name must be a string", file=str(path), where=where)
+        out.append(variant(name or " ".join(c.text() for c in changes), changes))
+    return out
+
+
+def unique(variants: Iterable[Variant]) -> list[Variant]:
+    """The variants without repeats (the same name and changes asked twice), in order."""
+    seen: set[str] = set()
+    out = []
+    for v in variants:
+        if v.id not in seen:
+            seen.add(v.id)
+            out.append(v)
+    return out

@@ -51,7 +51,8 @@ def run_tasks(fn: Callable[[S, T], R], shared: S, items: Iterable[T], *,
     """``(index, fn(shared, item))`` for every item, in the order they complete.
 
     ``scheduler``: a Dask scheduler address (``tcp://HOST:PORT``); None runs a local pool of
-    ``workers`` processes (default: all cores). An exception raised by a task is raised here.
+    ``workers`` processes (default: all cores; 1 runs the tasks here, one after the other).
+    An exception raised by a task is raised here.
     Closing the generator early (an interrupt) cancels the tasks not yet started.
     """
     items = list(items)
@@ -59,7 +60,10 @@ def run_tasks(fn: Callable[[S, T], R], shared: S, items: Iterable[T], *,
         return iter(())
     if scheduler:
         return _run_dask(fn, shared, items, scheduler)
-    return _run_local(fn, shared, items, workers or default_workers())
+    workers = workers or default_workers()
+    if workers == 1:
+        return ((i, fn(shared, item)) for i, item in enumerate(items))
+    return _run_local(fn, shared, items, workers)
 
 
 def _run_local(fn, shared, items: list, workers: int) -> Iterator[tuple[int, Any]]:
@@ -97,7 +101,7 @@ def _run_dask(fn, shared, items: list, scheduler: str) -> Iterator[tuple[int, An
         ref = client.scatter(shared, broadcast=True, hash=False)
         futures = [client.submit(fn, ref, item, pure=False) for item in items]
         index = {f.key: i for i, f in enumerate(futures)}
-        for fut in as_completed(futures):
+        for fut in as_completed(futures, loop=client.loop):
             yield index[fut.key], fut.result()
     finally:
         if futures:

@@ -68,7 +68,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     if args.runs <= 0:
         raise InputError(f"--runs must be > 0, got {args.runs}")
-    report = simulate(args.scenario, runs=args.runs, seed=args.seed, latency=args.latency)
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    report = simulate(args.scenario, runs=args.runs, seed=args.seed, latency=args.latency,
+                      scheduler=args.scheduler, workers=args.workers)
     if args.json:
         _emit(json.dumps(report.to_json(), indent=2) + "\n", args.output)
     else:
@@ -105,6 +108,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ps.add_argument("--runs", "-n", type=int, default=20, help="sampled energy profiles")
     ps.add_argument("--seed", type=int, default=1)
     ps.add_argument("--latency", type=int, default=None)
+    ps.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                    help="run on this Dask cluster (default: a process pool on this machine)")
+    ps.add_argument("--workers", type=int, default=None,
+                    help="local pool size (default: all cores; 1: in this process)")
     ps.add_argument("--json", action="store_true")
     ps.add_argument("-o", "--output")
     ps.set_defaults(func=cmd_simulate)

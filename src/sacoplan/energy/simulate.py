@@ -14,11 +14,12 @@ import statistics
 from dataclasses import dataclass, field
 from typing import Any
 
-from sacoplan.energy.ground import plan_ground
+from sacoplan.energy.ground import GroundPlan, plan_ground
 from sacoplan.energy.model import EnergyModel, Simulator, initial_state
 from sacoplan.energy.onboard import run_onboard
 from sacoplan.energy.rules import activity, instantiate
 from sacoplan.energy.scenario import Scenario, load_scenario, scenario_from_dict
+from sacoplan.execute import run_tasks
 
 DAY = 86400
 ORBIT = 5760
@@ -111,30 +112,53 @@ def _robust_run(sc: Scenario, plan, actual: EnergyModel) -> tuple[int, int, int,
     return n_acq, n_dl, 0 if state.valid else len(plan), state.min_energy, state.valid
 
 
+@dataclass(frozen=True)
+class MonteCarlo:
+    """What every run shares: the scenario and its ground plan (shipped to each worker once)."""
+
+    scenario: Scenario
+    ground: GroundPlan
+    latency: int | None
+
+
+def simulate_run(mc: MonteCarlo, actual: EnergyModel) -> tuple[tuple, tuple]:
+    """One sampled profile met by both plans: (robust, hybrid) outcomes as
+    (acquisitions, downloads, mandatory lost, min energy, invalid). Top level, so a process
+    pool or a Dask worker can run it."""
+    sc = mc.scenario
+    a, d, lost, emin, valid = _robust_run(sc, mc.ground.robust, actual)
+    res = run_onboard(sc, mc.ground.synthetic, mc.latency, actual)
+    w = res.world
+    assert w is not None
+    return ((a, d, lost, emin, not valid),
+            (res.acquisitions, res.downloads, len(res.mandatory_lost), w.min_energy,
+             not w.valid))
+
+
 def simulate(scenario: str | None = None, runs: int = 20, seed: int = 1,
-             latency: int | None = None) -> Report:
+             latency: int | None = None, *, scheduler: str | None = None,
+             workers: int | None = 1) -> Report:
+    """``runs`` sampled profiles, run through ``sacoplan.execute`` (``workers`` local
+    processes, or the Dask cluster at ``scheduler``). The profiles are drawn here, in order,
+    before any run starts, so the report is the same wherever the runs go."""
     sc = load_scenario(scenario) if scenario else scenario_from_dict(generate_day(seed),
                                                                     "<generated day>")
     g = plan_ground(sc)
     rng = random.Random(seed * 7919 + 1)
+    actuals = [sample_actual(sc, rng) for _ in range(runs)]
+    outcomes: list = [None] * runs
+    for i, out in run_tasks(simulate_run, MonteCarlo(sc, g, latency), actuals,
+                            scheduler=scheduler, workers=workers):
+        outcomes[i] = out
     rep = Report(runs, seed, len(g.robust), sum(1 for s in g.synthetic if not s.mandatory),
                  emin=sc.system.emin)
     for d in (rep.robust, rep.hybrid):
         for k in ("acq", "dl", "lost", "emin", "invalid"):
             d[k] = []
-    for _ in range(runs):
-        actual = sample_actual(sc, rng)
-        a, d, lost, emin, valid = _robust_run(sc, g.robust, actual)
-        for k, v in zip(("acq", "dl", "lost", "emin", "invalid"), (a, d, lost, emin, not valid),
-                        strict=True):
-            rep.robust[k].append(v)
-        res = run_onboard(sc, g.synthetic, latency, actual)
-        w = res.world
-        assert w is not None
-        vals = (res.acquisitions, res.downloads, len(res.mandatory_lost), w.min_energy,
-                not w.valid)
-        for k, v in zip(("acq", "dl", "lost", "emin", "invalid"), vals, strict=True):
-            rep.hybrid[k].append(v)
+    for robust, hybrid in outcomes:
+        for d, vals in ((rep.robust, robust), (rep.hybrid, hybrid)):
+            for k, v in zip(("acq", "dl", "lost", "emin", "invalid"), vals, strict=True):
+                d[k].append(v)
     return rep
 
 

@@ -69,13 +69,13 @@ def stuck_each(instance: Instance, plan: Sequence[Action], report) -> list[Varia
 
 
 def move_each(instance: Instance) -> list[Variant]:
-    """Every flexible event pinned at the earliest and at the latest start its window allows."""
+    """Every flexible event pinned at the earliest and at the latest start its window allows
+    (an event whose neighbours leave it one start has nothing to vary)."""
     out = []
     for e, (lo, hi) in zip(instance.timeline.events, instance.timeline.windows, strict=True):
-        if e.fixed:
+        if e.fixed or lo == hi:
             continue
-        ends = (("earliest", lo), ("latest", hi)) if lo != hi else (("only", lo),)
-        for word, t in ends:
+        for word, t in (("earliest", lo), ("latest", hi)):
             out.append(variant(f"{e.id} {e.name} at its {word} start {format_minutes(t)}",
                                [MoveEvent(e.id, t)]))
     return out

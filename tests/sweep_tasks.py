@@ -21,3 +21,22 @@ def square_blocking_once(flag_dir: str, item: int) -> int:
             while not (d / "go").exists():
                 time.sleep(0.05)
     return item * item
+
+
+class CountsUnpickling:
+    """Shared input that appends a line to ``log`` each time it is unpickled."""
+
+    def __init__(self, log: str):
+        self.log = log
+
+    def __getstate__(self) -> dict:
+        return {"log": self.log}
+
+    def __setstate__(self, state: dict) -> None:
+        self.log = state["log"]
+        with open(self.log, "a") as fh:
+            fh.write(f"{os.getpid()}\n")
+
+
+def log_of(shared: CountsUnpickling, item: int) -> tuple[str, int]:
+    return shared.log, os.getpid()

@@ -351,6 +351,18 @@ def test_cluster_energy_simulate_equals_local(cluster):
             == simulate(runs=4, seed=5).to_json())
 
 
+def test_cluster_gets_the_shared_input_once_per_worker(cluster, tmp_path):
+    from sweep_tasks import CountsUnpickling, log_of
+
+    address, _, _ = cluster
+    log = tmp_path / "unpickled"
+    got = dict(run_tasks(log_of, CountsUnpickling(str(log)), range(20), scheduler=address))
+    assert sorted(got) == list(range(20))
+    workers = {pid for _, pid in got.values()}
+    unpickled = log.read_text().split()
+    assert {int(p) for p in unpickled} >= workers and len(unpickled) <= 2  # not per task
+
+
 def test_killed_worker_loses_no_task(cluster, tmp_path):
     """Item 0 blocks on a worker until the test kills that worker: Dask runs it again on a
     worker that is alive, and every index comes back once."""

@@ -303,7 +303,8 @@ def cluster(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("dask")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [str(ROOT / "src"), str(ROOT / "tests"), os.environ.get("PYTHONPATH", "")]))
+        [str(ROOT / "src"), str(ROOT / "tests"), os.environ.get("PYTHONPATH", "")]),
+        DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False")  # docs/sweep.md: it slows tasks
     info = d / "scheduler.json"
     procs = []
 

@@ -6,9 +6,9 @@ Per instance (default: medium-1 and hard-1): the stuck-each variants (every join
 the built-in plan has it at each configuration start; ``--limit N``: the first N of them),
 run with 1 local worker (in process), a pool of 2, and a local Dask cluster of 2 worker
 processes (one thread each, started here, on 127.0.0.1), once as Dask configures workers by
-default and once with the workers' statistical profiler off
-(``distributed.worker.profile.enabled: false``; it samples the task thread's stack every
-10 ms, which costs a pure-Python solver dearly). Prints seconds, variants per second and the
+default and once without the ``MALLOC_TRIM_THRESHOLD_`` its nannies set (setting it turns off
+glibc's dynamic mmap threshold, so every table-sized numpy array, 360 x 360 bytes, is mapped
+and unmapped again: docs/sweep.md). Prints seconds, variants per second and the
 ratio to 1 worker, and checks that every run gives the same rows. The timing covers the
 variants only (the instance load and the baseline plan come first, once).
 """
@@ -46,8 +46,9 @@ def _where(where: str):
     import dask
     from distributed import LocalCluster
 
-    profile = "no profiler" not in where
-    with dask.config.set({"distributed.worker.profile.enabled": profile}), \
+    cfg = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None} \
+        if "no trim" in where else {}
+    with dask.config.set(cfg), \
             LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                          dashboard_address="127.0.0.1:0") as cluster:
         yield {"scheduler": cluster.scheduler_address}
@@ -68,7 +69,8 @@ def main() -> int:
         ctx = SweepContext(inst, tuple(plan))
         base = None
         first = None
-        for where in ("1 worker", "pool of 2", "dask 2 workers", "dask 2 workers, no profiler"):
+        for where in ("1 worker", "pool of 2", "dask 2 workers",
+                      "dask 2 workers, no trim env"):
             with _where(where) as kw, tempfile.TemporaryDirectory() as out:
                 t0 = time.perf_counter()
                 rows, _ = run_sweep(ctx, variants, Path(out), **kw)

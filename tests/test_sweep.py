@@ -294,6 +294,14 @@ def _wait_for(pred, what: str, timeout: float = TIMEOUT):
     raise AssertionError(f"timed out waiting for {what}")
 
 
+NO_TRIM_YAML = """\
+distributed:
+  nanny:
+    pre-spawn-environ:
+      MALLOC_TRIM_THRESHOLD_: null
+"""
+
+
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     """``dask scheduler`` and two ``dask worker`` processes (process groups of their own,
@@ -302,9 +310,11 @@ def cluster(tmp_path_factory):
     from distributed import Client
 
     d = tmp_path_factory.mktemp("dask")
+    (d / "config").mkdir()
+    (d / "config" / "sweep.yaml").write_text(NO_TRIM_YAML)  # as docs/sweep.md advises
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(ROOT / "src"), str(ROOT / "tests"), os.environ.get("PYTHONPATH", "")]),
-        DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False")  # docs/sweep.md: it slows tasks
+        DASK_CONFIG=str(d / "config"))
     info = d / "scheduler.json"
     procs = []
 
@@ -324,6 +334,8 @@ def cluster(tmp_path_factory):
                          f"worker{i}.log") for i in (1, 2)]
         with Client(address, timeout=120) as client:
             client.wait_for_workers(2, timeout=120)
+            trim = client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+            assert list(trim.values()) == [None, None]
         yield address, workers, d
     finally:
         for p in reversed(procs):

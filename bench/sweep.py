@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -46,8 +47,11 @@ def _where(where: str):
     import dask
     from distributed import LocalCluster
 
-    cfg = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None} \
-        if "no trim" in where else {}
+    cfg = {}
+    if "no trim" in where:
+        cfg = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+        # a nanny puts it in this process's environment for good, for the next ones to inherit
+        os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
     with dask.config.set(cfg), \
             LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                          dashboard_address="127.0.0.1:0") as cluster:

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from sacoplan.errors import InputError
+from sacoplan.execute import connect
 from sacoplan.model.instance import load_instance
 from sacoplan.progress import task_progress
 from sacoplan.rules.preferences import DEFAULT
@@ -72,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
     if args.top < 0:
         raise InputError(f"--top must be at least 0, got {args.top}")
+    if args.scheduler:  # unreachable: say so before any work, with nothing written
+        connect(args.scheduler).close()
     given = read_plan_file(args.plan) if args.plan else None
     from_files = [v for f in args.variants for v in read_variants(f)]
     from_prefs = preference_variants(args.preferences)

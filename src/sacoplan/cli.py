@@ -19,6 +19,7 @@ COMMAND_MODULES = [
     "sacoplan.commands.compile_cmd",
     "sacoplan.commands.inspect_cmd",
     "sacoplan.commands.png2txt_cmd",
+    "sacoplan.commands.report_cmd",
     "sacoplan.commands.solve_cmd",
     "sacoplan.commands.validate_cmd",
     "sacoplan.energy.cli",

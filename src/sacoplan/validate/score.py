@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from sacoplan.model.joints import JOINTS
 from sacoplan.rules.colours import MODE_NAME, K, P
-from sacoplan.rules.preferences import LEVELS, MODE_COST, array_colour_levels
+from sacoplan.rules.preferences import LEVELS, MODE_COST, PLAN_LEVELS, array_colour_levels
 from sacoplan.rules.timing import distance
 from sacoplan.validate.checks import Judged
 from sacoplan.validate.report import JudgedConfiguration, JudgedJoint
@@ -50,23 +50,30 @@ def score_levels(placement: Placement, timelines: dict[str, JointTimeline], judg
             jc.joints[j] = JudgedJoint(MODE_NAME[r.mode], r.angle_at(at), at, cost)
         out.append(jc)
     for tl in timelines.values():
-        motions = sorted([(a.start, 1, a, f) for a, f in zip(tl.turns, tl.turn_from,
-                                                              strict=True)]
-                         + [(a.start, 0, a, 0) for a in tl.autotracks],
-                         key=lambda x: (x[0], x[2].line))
-        prev_dir = 0
-        for _, is_turn, a, frm in motions:
-            if not is_turn:
-                prev_dir = 1
-                continue
-            positive = a.name == "turn-pos"
-            deg = distance(frm, a.to_angle, positive)
-            levels["turn-distance"] += deg
-            if deg == 0:
-                continue
-            d = 1 if positive else -1
-            if prev_dir and d != prev_dir:
-                levels["direction-changes"] += 1
-            prev_dir = d
-        levels["lock-cycles"] += sum(1 for m in tl.moves if m.action.name in ("lock", "latch"))
+        for name, value in joint_plan_levels(tl).items():
+            levels[name] += value
     return levels, out
+
+
+def joint_plan_levels(tl: JointTimeline) -> dict[str, int]:
+    """One joint's share of the plan levels, so reports can say which joint costs what."""
+    levels = dict.fromkeys(PLAN_LEVELS, 0)
+    motions = sorted([(a.start, 1, a, f) for a, f in zip(tl.turns, tl.turn_from, strict=True)]
+                     + [(a.start, 0, a, 0) for a in tl.autotracks],
+                     key=lambda x: (x[0], x[2].line))
+    prev_dir = 0
+    for _, is_turn, a, frm in motions:
+        if not is_turn:
+            prev_dir = 1
+            continue
+        positive = a.name == "turn-pos"
+        deg = distance(frm, a.to_angle, positive)
+        levels["turn-distance"] += deg
+        if deg == 0:
+            continue
+        d = 1 if positive else -1
+        if prev_dir and d != prev_dir:
+            levels["direction-changes"] += 1
+        prev_dir = d
+    levels["lock-cycles"] = sum(1 for m in tl.moves if m.action.name in ("lock", "latch"))
+    return levels

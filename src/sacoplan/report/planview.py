@@ -1,0 +1,35 @@
+"""The plan as the validator sees it: where it places the events and what each joint does.
+
+The report draws exactly what was judged, so it asks the validator's own stages
+(``place_events``, ``simulate``) rather than reading the actions again; their violations are
+already in the ``ValidationReport`` and are dropped here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+from sacoplan.model.instance import Instance
+from sacoplan.plan.actions import Action
+from sacoplan.validate.segments import Placement, place_events
+from sacoplan.validate.simulate import JointTimeline, simulate, well_formed
+
+
+@dataclass(frozen=True)
+class PlanView:
+    placement: Placement
+    timelines: Mapping[str, JointTimeline]
+    horizon_s: int  # plan seconds from the horizon start to its end
+    h0: int  # absolute seconds of plan time 0
+
+
+def plan_view(instance: Instance, actions: list[Action]) -> PlanView:
+    kept = [a for a in actions if well_formed(a) is None]
+    scratch: list = []  # the violations: the ValidationReport has them
+    placement = place_events(instance, kept, scratch)
+    timelines = simulate(kept, instance.initial_state, instance.timeline.sarj_rate, scratch)
+    h0 = instance.horizon_start * 60
+    return PlanView(placement=placement, timelines=MappingProxyType(timelines),
+                    horizon_s=instance.horizon_end * 60 - h0, h0=h0)

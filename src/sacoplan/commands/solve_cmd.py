@@ -24,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("solve", help="plan the solar arrays over the horizon",
                        description="Find safe, preferred states for the ten joints through every "
                        "configuration, schedule the turns and mode changes, validate the plan "
-                       "and write OUT/plan.pddl, OUT/plan.json and OUT/summary.txt. Exit 0 "
+                       "and write OUT/plan.pddl, OUT/plan.json, OUT/summary.txt and "
+                       "OUT/report.html. Exit 0 "
                        "with a valid plan, 1 when no valid plan was found (nothing written), "
                        "2 on unreadable input.")
     p.add_argument("instance", help="instance folder")
@@ -54,6 +55,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="reorder/reweight the score levels (docs/preferences.md)")
     p.add_argument("-k", type=int, default=6, help="candidate states per configuration and side")
     p.add_argument("--quiet", action="store_true", help="do not print the summary")
+    p.add_argument("--no-report", action="store_true",
+                   help="do not write OUT/report.html (the plan report, docs/report.md)")
     p.set_defaults(func=run)
 
 
@@ -82,12 +85,28 @@ def run(args: argparse.Namespace) -> int:
     # joints in JOINTS order: sarj-port, sarj-stbd, then the BGAs
     states = [[row[0], row[5], *row[1:5], *row[6:10]] for row in states]
     out = Path(args.output)
-    write_solution(out, inst, planner, sol.actions, sol.report, sol.seconds, states)
+    extra = report_files(args, inst, sol.actions, sol.report, prefs, planner)
+    write_solution(out, inst, planner, sol.actions, sol.report, sol.seconds, states, extra)
     if not args.quiet:
         print((out / "summary.txt").read_text(encoding="utf-8"), end="")
-    print(f"wrote {out / 'plan.pddl'}, {out / 'plan.json'}, {out / 'summary.txt'}",
-          file=sys.stderr)
+    print(wrote_line(out, extra), file=sys.stderr)
     return 0
+
+
+def report_files(args: argparse.Namespace, inst, actions, report, prefs, planner: str
+                 ) -> dict[str, str]:
+    """``report.html`` for ``write_solution``, unless ``--no-report``."""
+    if args.no_report:
+        return {}
+    from sacoplan.report import render_report
+
+    return {"report.html": render_report(inst, actions, report, prefs=prefs,
+                                         plan_name=f"{args.output}/plan.pddl ({planner})")}
+
+
+def wrote_line(out: Path, extra: dict[str, str]) -> str:
+    names = ["plan.pddl", "plan.json", "summary.txt", *extra]
+    return "wrote " + ", ".join(str(out / n) for n in names)
 
 
 def _states(inst, report) -> list[list[tuple[int, int]]]:
@@ -155,10 +174,10 @@ def run_external(args: argparse.Namespace, inst, prefs) -> int:
         print(f"score: {compare_text(sol.score, builtin.score, list(report.tiers))}",
               file=sys.stderr)
     out = Path(args.output)
+    extra = report_files(args, inst, sol.actions, report, prefs, sol.label())
     write_solution(out, inst, sol.label(), sol.actions, report, sol.seconds,
-                   _states(inst, report))
+                   _states(inst, report), extra)
     if not args.quiet:
         print((out / "summary.txt").read_text(encoding="utf-8"), end="")
-    print(f"wrote {out / 'plan.pddl'}, {out / 'plan.json'}, {out / 'summary.txt'}",
-          file=sys.stderr)
+    print(wrote_line(out, extra), file=sys.stderr)
     return 0

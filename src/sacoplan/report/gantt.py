@@ -168,7 +168,9 @@ def gantt_figure(inst: Instance, view: PlanView, report: ValidationReport) -> go
     rows = gantt_rows(bool(windows.rows))
     fig = go.Figure()
     fig.add_trace(events.trace(textposition="inside", insidetextanchor="start",
-                               textfont={"color": "white"}, meta="events", showlegend=False))
+                               constraintext="none",
+                               textfont={"color": events.text_colours, "size": 11},
+                               meta="events", showlegend=False))
     if windows.rows:
         fig.add_trace(windows.trace(meta="windows", pattern={
             "shape": "/", "fgcolor": "#6b6b6b", "bgcolor": "#f2f2f2", "size": 6}))

@@ -7,6 +7,7 @@ previous outputs or the new ones, never half a plan.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 
 from sacoplan.atomic import write_text
@@ -48,7 +49,10 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
 
 
 def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
-                   seconds: float, states: list[list]) -> None:
+                   seconds: float, states: list[list],
+                   files: Mapping[str, str] | None = None) -> None:
+    """``files``: more outputs rendered by the caller (name in ``out`` -> text), e.g.
+    ``report.html``, written with the others."""
     header = plan_header(inst, planner, report.score, report.tiers)
     plan_text = format_plan(actions, header)
     data = {"instance": inst.name, "planner": planner, "seconds": round(seconds, 3),
@@ -61,3 +65,5 @@ def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action
     write_text(out / "plan.pddl", plan_text)
     write_text(out / "plan.json", json.dumps(data, indent=1) + "\n")
     write_text(out / "summary.txt", summary)
+    for name, text in (files or {}).items():
+        write_text(out / name, text)

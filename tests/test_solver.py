@@ -102,7 +102,8 @@ def test_validator_rejects_a_solver_plan_without_its_locks() -> None:
 def test_solve_cli_writes_a_plan_validate_accepts(tmp_path, capsys) -> None:
     out = tmp_path / "out"
     assert main(["solve", str(INSTANCES / "easy-2"), "-o", str(out), "--quiet"]) == 0
-    assert {p.name for p in out.iterdir()} == {"plan.pddl", "plan.json", "summary.txt"}
+    assert {p.name for p in out.iterdir()} == {"plan.pddl", "plan.json", "summary.txt",
+                                               "report.html"}
     capsys.readouterr()
     assert main(["validate", str(INSTANCES / "easy-2"), str(out / "plan.pddl")]) == 0
     assert "plan is valid" in capsys.readouterr().out

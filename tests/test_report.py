@@ -54,6 +54,13 @@ def embedded(page: str) -> dict:
     return json.loads(m.group(1))
 
 
+def row_names(fig: dict, ys: list[float]) -> list[str]:
+    """The Gantt row each y lies on (a violation mark sits on its row's top edge)."""
+    axis = fig["layout"]["yaxis"]
+    name = dict(zip(axis["tickvals"], axis["ticktext"], strict=True))
+    return [name[round(y)] for y in ys]
+
+
 def trace(fig: dict, meta: str) -> dict:
     (t,) = [t for t in fig["data"] if t.get("meta") == meta]
     return t
@@ -87,9 +94,9 @@ def test_gantt_has_one_row_per_joint_and_a_bar_per_event_at_the_plans_times() ->
     acts = plan("medium-1")
     inst, _, page = report_of("medium-1", acts)
     gantt = embedded(page)["figures"]["gantt"]
-    rows = gantt["layout"]["yaxis"]["categoryarray"]
+    rows = gantt["layout"]["yaxis"]["ticktext"]
     assert sorted(r for r in rows if r in JOINTS) == sorted(JOINTS)
-    assert len(rows) == len(set(rows)) and rows[-1] == EVENTS_ROW
+    assert len(rows) == len(set(rows)) and rows[0] == EVENTS_ROW
     events = trace(gantt, "events")
     assert len(events["base"]) == len(inst.timeline.events)
     assert [t.split()[0] for t in events["text"]] == [e.id for e in inst.timeline.events]
@@ -109,7 +116,7 @@ def test_each_joint_row_covers_the_horizon_once() -> None:
     for t in gantt["data"]:
         if t.get("meta") != "joint-bars":
             continue
-        for row, base, x in zip(t["y"], t["base"], t["x"], strict=True):
+        for row, base, x in zip(row_names(gantt, t["y"]), t["base"], t["x"], strict=True):
             start = plan_seconds(h0, base)
             spans[row].append((start, start + x / 1000))
     for joint, ss in spans.items():
@@ -126,7 +133,8 @@ def test_turn_bars_say_from_and_to_as_the_plan_does() -> None:
     turns = trace(gantt, "turn-marks")
     want = sorted((a.joint, a.args[2]) for a in acts if a.name.startswith("turn"))
     got = sorted((y, re.search(r"→ (a\d{3})", h).group(1))
-                 for y, h in zip(turns["y"], turns["customdata"], strict=True))
+                 for y, h in zip(row_names(gantt, turns["y"]), turns["customdata"],
+                                 strict=True))
     assert got == want
 
 
@@ -138,8 +146,9 @@ def test_a_broken_plan_marks_every_violation_at_its_joint_and_time() -> None:
     marks = trace(data["figures"]["gantt"], "violations")
     assert len(marks["x"]) == len(rep.violations) == data["violations"]
     h0 = inst.horizon_start * 60
-    for v, x, y, hover in zip(rep.violations, marks["x"], marks["y"], marks["customdata"],
-                              strict=True):
+    for v, x, y, hover in zip(rep.violations, marks["x"],
+                              row_names(data["figures"]["gantt"], marks["y"]),
+                              marks["customdata"], strict=True):
         assert plan_seconds(h0, x) == v.time_s
         assert y == (v.joint or EVENTS_ROW)
         assert v.rule in hover

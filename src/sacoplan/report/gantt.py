@@ -29,6 +29,9 @@ COLOURS = {
 }
 DARK = {COLOURS["no-turn"], COLOURS["lock"]}
 DAY_S = 86400
+# rows sit at integers, bars 0.6 high: a violation mark sits on its row's top edge, outside
+# every bar, so hovering it shows the violation rather than the bar underneath
+MARK_LIFT = 0.36
 
 
 class _Bars:
@@ -55,12 +58,13 @@ class _Bars:
         self.hovers.append(hover)
         self.texts.append(text)
 
-    def trace(self, pattern: dict | None = None, **extra) -> go.Bar:
+    def trace(self, level: dict[str, int], pattern: dict | None = None, **extra) -> go.Bar:
         marker = {"color": self.bar_colours or self.colour,
                   "line": {"width": 0.5, "color": "white"}}
         if pattern:
             marker["pattern"] = pattern
-        return go.Bar(name=self.name, orientation="h", y=self.rows, base=self.starts,
+        return go.Bar(name=self.name, orientation="h", y=[level[r] for r in self.rows],
+                      base=self.starts,
                       x=self.lengths_ms, customdata=self.hovers, text=self.texts,
                       hovertemplate="%{customdata}<extra></extra>", width=self.width,
                       marker=marker, **extra)
@@ -166,25 +170,27 @@ def gantt_figure(inst: Instance, view: PlanView, report: ValidationReport) -> go
     events, windows, shapes = event_bars(inst, view)
     bars, turn_marks = joint_bars(view)
     rows = gantt_rows(bool(windows.rows))
+    level = {r: len(rows) - 1 - i for i, r in enumerate(rows)}  # top row highest
     fig = go.Figure()
-    fig.add_trace(events.trace(textposition="inside", insidetextanchor="start",
-                               constraintext="none",
-                               textfont={"color": events.text_colours, "size": 11},
-                               meta="events", showlegend=False))
+    # names as annotations where they fit (report.js), so the range slider stays clean
+    fig.add_trace(events.trace(level, textposition="none", meta="events", showlegend=False,
+                               textfont={"color": events.text_colours}))
     if windows.rows:
-        fig.add_trace(windows.trace(meta="windows", pattern={
+        fig.add_trace(windows.trace(level, meta="windows", pattern={
             "shape": "/", "fgcolor": "#6b6b6b", "bgcolor": "#f2f2f2", "size": 6}))
     for b in bars:
-        fig.add_trace(b.trace(meta="joint-bars", legendgroup=b.name))
+        fig.add_trace(b.trace(level, meta="joint-bars", legendgroup=b.name))
     fig.add_trace(go.Scatter(
-        name="turn (marker)", x=turn_marks["x"], y=turn_marks["y"], mode="markers",
+        name="turn (marker)", x=turn_marks["x"],
+        y=[level[r] for r in turn_marks["y"]], mode="markers",
         marker={"symbol": turn_marks["symbol"], "size": 8, "color": COLOURS["turn"],
                 "line": {"width": 0.5, "color": "#6b3d00"}},
         customdata=turn_marks["hover"], hovertemplate="%{customdata}<extra></extra>",
         legendgroup="turn", showlegend=False, meta="turn-marks"))
     marks = violation_marks(view, report)
     fig.add_trace(go.Scatter(
-        name=f"violation ({len(marks['x'])})", x=marks["x"], y=marks["y"], mode="markers",
+        name=f"violation ({len(marks['x'])})", x=marks["x"],
+        y=[level[r] + MARK_LIFT for r in marks["y"]], mode="markers",
         marker={"symbol": "x", "size": 12, "color": "#d00000",
                 "line": {"width": 1.5, "color": "#5a0000"}},
         customdata=marks["hover"], hovertemplate="%{customdata}<extra></extra>",
@@ -206,7 +212,8 @@ def gantt_figure(inst: Instance, view: PlanView, report: ValidationReport) -> go
                             {"step": "all", "label": "all"}], "y": 1.0, "yanchor": "bottom",
                             "x": 1, "xanchor": "right"},
                         showgrid=True, gridcolor="#eeeeee"),
-        yaxis={"type": "category", "categoryorder": "array",
-               "categoryarray": list(reversed(rows)), "fixedrange": True},
+        yaxis={"type": "linear", "tickvals": [level[r] for r in rows], "ticktext": rows,
+               "range": [-0.6, len(rows) - 0.4], "fixedrange": True, "showgrid": False,
+               "zeroline": False},
     )
     return fig

@@ -34,25 +34,34 @@
     Plotly.newPlot(gantt, data.figures.gantt.data, data.figures.gantt.layout, plotConfig),
     Plotly.newPlot(anglePlot, data.figures.angles.data, data.figures.angles.layout, plotConfig),
   ];
-  // Event names where they fit, the id where only that fits, nothing in a sliver.
+  // Event names where they fit, the id where only that fits, nothing in a sliver; drawn as
+  // annotations, which the range slider does not copy.
   const eventTrace = data.figures.gantt.data.findIndex((t) => t.meta === "events");
-  const eventLabels = data.figures.gantt.data[eventTrace].text.slice();
+  const events = data.figures.gantt.data[eventTrace];
+  const fixedNotes = (data.figures.gantt.layout.annotations || []).slice();
   function labelEvents() {
     const ax = gantt._fullLayout.xaxis;
-    const msPerPx = (ax.r2l(ax.range[1]) - ax.r2l(ax.range[0])) / ax._length;
-    const lengths = gantt.data[eventTrace].x;
-    const text = eventLabels.map((label, i) => {
-      const px = lengths[i] / msPerPx;
-      if (px > 6.2 * label.length + 10) return label;
+    const lo = ax.r2l(ax.range[0]), hi = ax.r2l(ax.range[1]);
+    const msPerPx = (hi - lo) / ax._length;
+    const notes = fixedNotes.slice();
+    events.text.forEach((label, i) => {
+      const start = ax.d2l(events.base[i]), end = start + events.x[i];
+      if (end <= lo || start >= hi) return;
+      const from = Math.max(start, lo);
+      const px = (Math.min(end, hi) - from) / msPerPx;
       const id = label.split(" ")[0];
-      return px > 6.2 * id.length + 10 ? id : "";
+      const text = px > 6.2 * label.length + 10 ? label : (px > 6.2 * id.length + 10 ? id : "");
+      if (!text) return;
+      notes.push({ x: ax.l2d(from), y: events.y[i], xref: "x", yref: "y", text, showarrow: false,
+        xanchor: "left", xshift: 3, font: { size: 11, color: events.textfont.color[i] } });
     });
-    return Plotly.restyle(gantt, { text: [text] }, [eventTrace]);
+    return Plotly.relayout(gantt, { annotations: notes });
   }
   Promise.all(drawn).then(labelEvents).then(() => {
     gantt.on("plotly_relayout", (ev) => {
       if (Object.keys(ev).some((k) => k.startsWith("xaxis"))) labelEvents();
     });
+    window.addEventListener("resize", () => labelEvents());
     follow(gantt, anglePlot);
     document.body.dataset.figures = "drawn";
   });

@@ -1,0 +1,212 @@
+"""The plan report in a real browser: Debian's headless Chromium driven by Playwright, the
+network off. It must draw without a console error or a request leaving the file, show one
+Gantt row per joint and a bar per event, one mark per violation, the planned state on the
+tables, and a screenshot that is not blank.
+
+Marked ``browser`` (``pytest -m "not browser"`` leaves it out); one Chromium serves the
+module. Skipped where Chromium or Playwright is missing, except under CI, which installs
+both (.ci/run) and must not pass by skipping.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+from support import load
+from test_report import broken_medium1, fixed_state_at, plan
+
+from sacoplan.model.joints import JOINTS
+from sacoplan.report import write_report
+from sacoplan.report.rows import gantt_rows
+from sacoplan.rules.preferences import DEFAULT
+from sacoplan.validate import validate_plan
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync", "--no-first-run"]
+DRAWN = ("document.body.dataset.figures === 'drawn' && "
+         "(document.body.dataset.tables || '').startsWith('drawn')")
+VIOLATION_RGB = (208, 0, 0)  # the marks' colour, #d00000 (gantt.py)
+
+pytestmark = pytest.mark.browser
+
+try:
+    from playwright.sync_api import sync_playwright
+except ImportError:  # pragma: no cover - dev dependency
+    sync_playwright = None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    missing = [what for what, ok in (("playwright", sync_playwright is not None),
+                                     ("chromium", os.path.exists(CHROMIUM))) if not ok]
+    if missing:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must install {', '.join(missing)} (.ci/run, pyproject dev)")
+        pytest.skip(f"{', '.join(missing)} not installed")
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+class Opened:
+    """A report opened offline: its page, console errors and attempted requests."""
+
+    def __init__(self, browser, path):
+        self.context = browser.new_context(viewport={"width": 1400, "height": 900},
+                                           offline=True)
+        self.errors: list[str] = []
+        self.requests: list[str] = []
+
+        def route(r):
+            if r.request.url.startswith("file:"):
+                r.continue_()
+            else:
+                self.requests.append(r.request.url)
+                r.abort()
+
+        self.context.route("**/*", route)
+        self.page = self.context.new_page()
+        self.page.on("console", lambda m: self.errors.append(m.text)
+                     if m.type == "error" else None)
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.goto(path.as_uri())
+        self.page.wait_for_function(DRAWN, timeout=90_000)
+
+    def js(self, expr: str):
+        return self.page.evaluate(expr)
+
+    def screenshot(self, selector: str, out) -> np.ndarray:
+        self.page.locator(selector).screenshot(path=str(out))
+        img = cv2.imread(str(out), cv2.IMREAD_COLOR)
+        assert img is not None
+        return img
+
+    def close(self) -> None:
+        self.context.close()
+
+
+def _write(tmp_path, name, acts):
+    inst = load(name)
+    rep = validate_plan(inst, acts, DEFAULT)
+    out = tmp_path / f"{name}.html"
+    write_report(out, inst, acts, rep, plan_name=name)
+    return inst, rep, out
+
+
+def _not_blank(img: np.ndarray) -> None:
+    grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    assert grey.std() > 20, "the screenshot is flat"
+    assert (grey < 200).mean() > 0.05, "the screenshot is mostly white"
+
+
+def _red_pixels(img: np.ndarray) -> int:
+    b, g, r = VIOLATION_RGB[2], VIOLATION_RGB[1], VIOLATION_RGB[0]
+    near = np.abs(img.astype(int) - np.array([b, g, r])).sum(axis=2) < 40
+    return int(near.sum())
+
+
+GANTT_COUNTS = """() => {
+  // counted in the drawn SVG of the main plot (not the range slider's copy); a trace's
+  // group carries its trace through d3's __data__
+  const gd = document.getElementById('gantt');
+  const idx = (m) => gd.data.findIndex((t) => t.meta === m);
+  const main = gd.querySelector('.cartesianlayer');
+  const drawn = (m) => [...main.querySelectorAll('.trace')]
+    .filter((g) => g.__data__ && g.__data__[0] && g.__data__[0].trace.meta === m)
+    .reduce((n, g) => n + g.querySelectorAll('.point').length, 0);
+  const ticks = [...gd.querySelectorAll('.yaxislayer-above .ytick text')]
+    .map((t) => t.textContent);
+  return {ticks, eventBars: drawn('events'), eventData: gd.data[idx('events')].base.length,
+          marksData: gd.data[idx('violations')].x.length, marksDrawn: drawn('violations')};
+}"""
+
+
+def test_valid_plan_draws_offline_with_a_row_per_joint(browser, tmp_path) -> None:
+    inst, rep, out = _write(tmp_path, "easy-1", plan("easy-1"))
+    o = Opened(browser, out)
+    try:
+        counts = o.js(GANTT_COUNTS)
+        flexible = any(not e.fixed for e in inst.timeline.events)
+        assert sorted(counts["ticks"]) == sorted(gantt_rows(flexible))
+        assert set(JOINTS) <= set(counts["ticks"])
+        assert counts["eventBars"] == counts["eventData"] == len(inst.timeline.events)
+        assert counts["marksData"] == counts["marksDrawn"] == 0 == len(rep.violations)
+        img = o.screenshot("#timeline", tmp_path / "easy-1-timeline.png")
+        _not_blank(img)
+        assert _red_pixels(img) == 0
+        _not_blank(o.screenshot("#tables", tmp_path / "easy-1-tables.png"))
+        assert o.errors == [] and o.requests == []
+    finally:
+        o.close()
+
+
+def test_broken_plan_marks_each_violation_and_the_tables_mark_the_plan(browser,
+                                                                       tmp_path) -> None:
+    acts = broken_medium1()
+    inst, rep, out = _write(tmp_path, "medium-1", acts)
+    o = Opened(browser, out)
+    try:
+        counts = o.js(GANTT_COUNTS)
+        assert counts["eventBars"] == len(inst.timeline.events)
+        assert counts["marksData"] == counts["marksDrawn"] == len(rep.violations) > 0
+        assert o.page.locator("table.findings tbody tr").count() == len(rep.violations)
+        img = o.screenshot("#timeline", tmp_path / "medium-1-timeline.png")
+        _not_blank(img)
+        assert _red_pixels(img) > 0, "the violation marks show"
+        # a configuration where port joints are all fixed: the marker sits on the plan
+        cfg = next(c for c in inst.configurations
+                   if all(fixed_state_at(acts, j, c.start_s, inst.initial_state[j])[0]
+                          != "autotrack" for j in ("sarj-port", "bga-p1")))
+        o.page.select_option("#config-select", str(cfg.index))
+        o.page.wait_for_function(
+            f"document.body.dataset.tables === 'drawn:{cfg.index}:all'", timeout=60_000)
+        marker = o.js("""() => {
+          const gd = document.querySelector('.array-plot[data-array="P1"]');
+          const t = gd.data.filter((t) => t.meta === 'planned-state');
+          return {n: t.length, x: t.map((t) => t.x[0]), y: t.map((t) => t.y[0]),
+                  tables: gd.data.filter((t) => t.meta === 'table').length,
+                  rows: gd.data.find((t) => t.meta === 'table').z.length};
+        }""")
+        sarj = fixed_state_at(acts, "sarj-port", cfg.start_s, inst.initial_state["sarj-port"])
+        bga = fixed_state_at(acts, "bga-p1", cfg.start_s, inst.initial_state["bga-p1"])
+        assert marker["tables"] == 4 and marker["rows"] == 360
+        assert marker["x"] == [bga[1]] * 4 and marker["y"] == [sarj[1]] * 4
+        _not_blank(o.screenshot('.array-plot[data-array="P1"]', tmp_path / "p1.png"))
+        assert o.errors == [] and o.requests == []
+    finally:
+        o.close()
+
+
+def test_hard1_report_opens(browser, tmp_path) -> None:
+    """Four weeks, 189 events, 2,000+ tables: drawn, and the last configuration's tables
+    inflate on demand."""
+    from test_report import _first_per_event
+
+    from sacoplan.plan.actions import Action
+
+    inst = load("hard-1")
+    starts = [c.start_s for c in _first_per_event(inst)]
+    ends = starts[1:] + [(inst.horizon_end - inst.horizon_start) * 60]
+    acts = [Action(s, "segment", (e.id,), t - s)
+            for e, s, t in zip(inst.timeline.events, starts, ends, strict=True)]
+    _, rep, out = _write(tmp_path, "hard-1", acts)
+    o = Opened(browser, out)
+    try:
+        counts = o.js(GANTT_COUNTS)
+        assert counts["eventData"] == len(inst.timeline.events)
+        assert counts["marksData"] == len(rep.violations)
+        last = len(inst.configurations) - 1
+        o.page.select_option("#config-select", str(last))
+        o.page.wait_for_function(f"document.body.dataset.tables === 'drawn:{last}:all'",
+                                 timeout=60_000)
+        assert o.page.locator(".array-plot").count() == 8
+        assert o.errors == [] and o.requests == []
+    finally:
+        o.close()

@@ -100,6 +100,15 @@ def _write(tmp_path, name, acts):
     return inst, rep, out
 
 
+def _axis_ms(inst, plan_s: int) -> float:
+    from datetime import UTC, datetime
+
+    from sacoplan.report.axis import axis_time
+
+    t = datetime.fromisoformat(axis_time(inst.horizon_start * 60, plan_s)).replace(tzinfo=UTC)
+    return t.timestamp() * 1000
+
+
 def _not_blank(img: np.ndarray) -> None:
     grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     assert grey.std() > 20, "the screenshot is flat"
@@ -157,6 +166,14 @@ def test_broken_plan_marks_each_violation_and_the_tables_mark_the_plan(browser,
         assert counts["eventBars"] == len(inst.timeline.events)
         assert counts["marksData"] == counts["marksDrawn"] == len(rep.violations) > 0
         assert o.page.locator("table.findings tbody tr").count() == len(rep.violations)
+        # a finding's time zooms the timeline to it
+        last = rep.violations[-1]
+        o.page.locator("table.findings tbody tr a.goto").last.click()
+        o.page.wait_for_function("""(t) => {
+          const ax = document.getElementById('gantt')._fullLayout.xaxis;
+          const [lo, hi] = ax.range.map((v) => ax.r2l(v));
+          return hi - lo <= 3 * 3600 * 1000 && lo < t && t < hi;
+        }""", arg=_axis_ms(inst, last.time_s), timeout=10_000)
         img = o.screenshot("#timeline", tmp_path / "medium-1-timeline.png")
         _not_blank(img)
         assert _red_pixels(img) > 0, "the violation marks show"

@@ -55,9 +55,10 @@ def findings_section(rows: list[Finding]) -> str:
     return (f'<section id="findings"><h2>Findings ({len(rows)})</h2>'
             '<p class="note">The list <code>sacoplan validate</code> prints, in time order; '
             'each is a red ✕ on the timeline. Click a time to zoom the timeline there.</p>'
-            '<table class="findings"><thead><tr><th>#</th><th>rule</th><th>joint</th>'
+            '<div class="findings-wrap"><table class="findings"><thead><tr><th>#</th>'
+            '<th>rule</th><th>joint</th>'
             '<th>time</th><th>what</th><th>plan line</th></tr></thead>'
-            f'<tbody>{body}</tbody></table></section>')
+            f'<tbody>{body}</tbody></table></div></section>')
 
 
 def _shares(pairs: tuple[tuple[str, int], ...]) -> str:

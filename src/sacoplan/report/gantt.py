@@ -18,7 +18,7 @@ from sacoplan.report.findings import violation_marks
 from sacoplan.report.planview import PlanView
 from sacoplan.report.rows import EVENTS_ROW, JOINT_ROWS, WINDOWS_ROW, gantt_rows
 from sacoplan.rules import timing
-from sacoplan.rules.colours import A, K, P
+from sacoplan.rules.colours import A, P
 from sacoplan.validate.report import ValidationReport
 
 COLOURS = {
@@ -64,8 +64,8 @@ class _Bars:
         if pattern:
             marker["pattern"] = pattern
         return go.Bar(name=self.name, orientation="h", y=[level[r] for r in self.rows],
-                      base=self.starts,
-                      x=self.lengths_ms, customdata=self.hovers, text=self.texts,
+                      base=self.starts, x=self.lengths_ms, customdata=self.hovers,
+                      text=self.texts,
                       hovertemplate="%{customdata}<extra></extra>", width=self.width,
                       marker=marker, **extra)
 
@@ -136,10 +136,9 @@ def joint_bars(view: PlanView) -> tuple[list[_Bars], dict]:
                 kind = "autotrack"
             elif r.mode == P:
                 text, kind = f"<b>{joint} parked</b> at {angle_name(r.angle)}", "park"
-            else:
+            else:  # K: locked (SARJ) or latched (BGA)
                 text = f"<b>{joint} {lock_word(joint)}ed</b> at {angle_name(r.angle)}"
                 kind = "lock"
-            assert r.mode in (A, P, K)
             kinds[kind].add(h0, joint, lo, hi, f"{text}<br>{_span(h0, lo, hi)}")
         turn_from = iter(tl.turn_from)
         for m in tl.moves:

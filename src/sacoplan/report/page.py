@@ -99,10 +99,11 @@ def page(title: str, facts: list[tuple[str, str]], banner_html: str, findings_ht
 </header>
 {findings_html}
 <section id="timeline"><h2>Timeline</h2>
-<p class="note">Events as the plan places them (dark: no-turn events, also shaded grey behind
-every row; orange shade: contingency), flexible start windows, and each joint's states and
-moves. Drag to zoom, use the slider or the buttons (6 h … all); double-click resets.
-Hover for times (DDD/HH:MM:SS), angles and durations.</p>
+<p class="note">Events as the plan places them (light: Attitude Hold; dark: no-turn
+events, also shaded grey behind every row; orange shade: contingency), flexible start windows
+(hatched: earliest to latest start), and each joint's states and moves. Drag to zoom, use
+the slider or the buttons (6 h … all); double-click resets. Hover for times (DDD/HH:MM:SS),
+angles and durations.</p>
 <div id="gantt" class="plot"></div></section>
 <section id="angles"><h2>Angles</h2>
 <p class="note">Each joint's angle over time (ramps: autotrack; steep strokes: turns); the

@@ -156,6 +156,10 @@ def test_a_broken_plan_marks_every_violation_at_its_joint_and_time() -> None:
     rows = re.findall(r'<tr data-time-s="(\d+)"[^>]*>.*?<code>([A-Z-]+)</code>', page)
     assert [(int(t), r) for t, r in rows] == [(v.time_s, v.rule) for v in rep.violations]
     assert "INVALID: " in page
+    # each finding is listed under the configuration it falls in, once
+    listed = [f for c in data["tables"]["configurations"] for f in c["findings"]]
+    assert sorted(listed) == sorted(f"#{k} {v.rule} {v.joint or '-'}"
+                                    for k, v in enumerate(rep.violations, start=1))
 
 
 def test_tables_carry_the_applicable_tables_exactly() -> None:

@@ -39,7 +39,8 @@ def render_report(instance: Instance, actions: list[Action], report: ValidationR
     findings marked). ``plan_name`` is how the page names the plan (a file, a planner)."""
     view = plan_view(instance, actions)
     gantt = gantt_figure(instance, view, report)
-    angles = angles_figure(view, gantt.layout.xaxis.range)
+    angles = angles_figure(view, gantt.layout.xaxis.range,
+                           tuple(sh.to_plotly_json() for sh in gantt.layout.shapes))
     n_joint = sum(a.joint is not None for a in actions)
     h0 = view.h0
     facts = [("plan", plan_name), ("instance", str(instance.path)),

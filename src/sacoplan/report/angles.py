@@ -85,8 +85,9 @@ def path(ps: list[Piece]) -> tuple[list[float], list[float | None]]:
     return ts, ys
 
 
-def angles_figure(view: PlanView, x_range=None) -> go.Figure:
-    """``x_range``: the initial time range, the Gantt's (report.js keeps them together)."""
+def angles_figure(view: PlanView, x_range=None, shapes: tuple = ()) -> go.Figure:
+    """``x_range``: the initial time range, the Gantt's (report.js keeps them together);
+    ``shapes``: the Gantt's shaded periods (no-turn events, contingency)."""
     fig = make_subplots(rows=len(JOINT_ROWS), cols=1, shared_xaxes=True,
                         vertical_spacing=0.012)
     for row, joint in enumerate(JOINT_ROWS, start=1):
@@ -102,5 +103,6 @@ def angles_figure(view: PlanView, x_range=None) -> go.Figure:
     fig.update_xaxes(**date_axis(showgrid=True, gridcolor="#eeeeee",
                                  range=list(x_range) if x_range else None))
     fig.update_layout(height=70 * len(JOINT_ROWS) + 60, hovermode="closest",
+                      shapes=[{**sh, "showlegend": False} for sh in shapes],
                       margin={"l": 90, "r": 20, "t": 20, "b": 30}, plot_bgcolor="white")
     return fig

@@ -186,7 +186,8 @@
       document.body.dataset.tables = "drawing";
       const side = sideSelect.value;
       status.textContent = `${cfg.start} – ${cfg.end}, ${cfg.attitude}, beta ${cfg.beta}°, ` +
-        `thrusters ${cfg.thrusters}${cfg.contingency ? ", contingency" : ""}`;
+        `thrusters ${cfg.thrusters}${cfg.contingency ? ", contingency" : ""}` +
+        (cfg.findings.length ? `; findings: ${cfg.findings.join(", ")}` : "");
       for (const [array, entry] of Object.entries(cfg.arrays)) {
         if (side === "all" || entry.side === side) await drawArray(array, entry, cfg);
       }
@@ -196,10 +197,11 @@
   }
 
   tables.configurations.forEach((c, i) => {
-    const flag = c.findings ? ` — ${c.findings} finding${c.findings > 1 ? "s" : ""}` : "";
+    const n = c.findings.length;
+    const flag = n ? ` — ${n} finding${n > 1 ? "s" : ""}` : "";
     select.add(new Option(`${c.index}: ${c.start} ${c.event} ${c.name}${flag}`, String(i)));
   });
-  const firstBad = tables.configurations.findIndex((c) => c.findings);
+  const firstBad = tables.configurations.findIndex((c) => c.findings.length);
   select.value = String(Math.max(firstBad, 0));
   select.addEventListener("change", drawTables);
   sideSelect.addEventListener("change", drawTables);

@@ -9,7 +9,6 @@ a few megabytes and opens at once. Row = SARJ angle, column = BGA angle (docs/fo
 from __future__ import annotations
 
 import base64
-import bisect
 import zlib
 
 import numpy as np
@@ -49,7 +48,6 @@ def tables_payload(inst: Instance, view: PlanView, report: ValidationReport) -> 
     files: dict[str, dict] = {}
     configs = []
     judged = {c.index: c for c in report.configurations}
-    times = sorted(v.time_s for v in report.violations)
     for cfg in view.placement.configurations:
         jc = judged.get(cfg.index)
         arrays = {}
@@ -79,6 +77,7 @@ def tables_payload(inst: Instance, view: PlanView, report: ValidationReport) -> 
             "contingency": cfg.context.contingency,
             "thrusters": "/".join(cfg.thrusters), "attitude": f"{e.attitude}/{e.frame}",
             "beta": e.solar_beta, "arrays": arrays,
-            "findings": bisect.bisect_left(times, cfg.end_s) - bisect.bisect_left(times,
-                                                                                cfg.start_s)})
+            "findings": [f"#{k} {v.rule} {v.joint or '-'}"
+                         for k, v in enumerate(report.violations, start=1)
+                         if cfg.start_s <= v.time_s < cfg.end_s]})
     return {"files": files, "configurations": configs}

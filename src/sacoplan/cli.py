@@ -20,6 +20,7 @@ COMMAND_MODULES = [
     "sacoplan.commands.inspect_cmd",
     "sacoplan.commands.png2txt_cmd",
     "sacoplan.commands.replan_cmd",
+    "sacoplan.commands.report_cmd",
     "sacoplan.commands.solve_cmd",
     "sacoplan.commands.validate_cmd",
     "sacoplan.commands.whatif_cmd",

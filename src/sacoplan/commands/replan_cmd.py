@@ -128,12 +128,17 @@ def run(args: argparse.Namespace) -> int:
         # is placed): a committed plan that stays valid and scores no worse is kept
         plan, report, seconds, label = kept[0], kept[1], 0.0, "committed plan, kept"
     out = Path(args.output)
-    write_solution(out, cut, label, plan, report, seconds, judged_states(cut, report))
+    from sacoplan.report import render_report
+
+    page = render_report(cut, plan, report, prefs=prefs, plan_name="re-plan")
+    write_solution(out, cut, label, plan, report, seconds, judged_states(cut, report),
+                   files={"report.html": page})
     result.update(new_plan={"source": label, "valid": report.valid,
                             "score_vector": list(report.score), "tiers": list(report.tiers),
                             "time_0": format_seconds(h0_s + t0_s)},
                   infeasible=None,
-                  written=[str(out / n) for n in ("plan.pddl", "plan.json", "summary.txt")])
+                  written=[str(out / n) for n in ("plan.pddl", "plan.json", "summary.txt",
+                                                  "report.html")])
     _print(args, result)
     return 0 if ok else 1
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
 from sacoplan.model.configurations import (
     Configuration,
     Unresolved,
@@ -68,6 +68,29 @@ class Instance:
         return ArrayTables(*(self.table(cfg, array, t) for t in ("P", "L", "S", "E")))
 
 
+def table_path(instance: Path, h: HeaderRow) -> Path:
+    """The PNG a header row names, which must be a file inside ``tables/``: no ``..``, no
+    absolute path, no symlink leading out (a header file cannot make us read other files)."""
+    where = f"row {h.row}, column 'file'"
+    src = str(instance / HEADERS_FILE)
+    name = PurePosixPath(h.file)
+    if "\0" in h.file or name.is_absolute() or ".." in name.parts or not name.parts:
+        raise InputError(f"File {excerpt(h.file)} must name a PNG inside {TABLES_DIR}/ "
+                         "(a relative path without '..')", file=src, where=where)
+    try:
+        tables = (instance / TABLES_DIR).resolve()
+        target = (tables / name).resolve()
+    except (OSError, RuntimeError) as exc:  # a symlink loop
+        raise InputError(f"File {excerpt(h.file)} cannot be resolved ({exc})", file=src,
+                         where=where) from None
+    if not target.is_relative_to(tables):
+        raise InputError(f"File {excerpt(h.file)} leads outside {TABLES_DIR}/ (a symlink to "
+                         f"{excerpt(str(target))})", file=src, where=where)
+    if target.exists() and not target.is_file():
+        raise InputError(f"File {excerpt(h.file)} is not a regular file", file=src, where=where)
+    return instance / TABLES_DIR / name
+
+
 def load_instance(
     path: str | Path,
     *,
@@ -99,8 +122,8 @@ def load_instance(
     cache = cache or TableCache()
     files: dict[str, tuple[str, Path, str]] = {}
     for h in headers:
-        files.setdefault(h.file, (h.file, path / TABLES_DIR / h.file,
-                                  f"{HEADERS_FILE} row {h.row}"))
+        if h.file not in files:
+            files[h.file] = (h.file, table_path(path, h), f"{HEADERS_FILE} row {h.row}")
     tick = progress(len(files), 0) if progress else None
     tables = load_tables(files.values(), cache, tick)
     return Instance(path=path, timeline=timeline, headers=headers, configurations=configs,

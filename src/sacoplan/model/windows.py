@@ -1,8 +1,9 @@
 """Earliest/latest start of every event, and the consistency checks of the timeline.
 
 A forward pass gives earliest starts (one minute after the previous start, or the fixed start),
-a backward pass the latest ones (the given latest start, one minute before the next latest);
-an empty window, a gap or an overlap between fixed events is an input error naming the rows.
+a backward pass the latest ones (the given latest start, which must leave the next event its
+minute); an empty window, a latest start the next event does not leave room for, a gap or an
+overlap between fixed events is an input error naming the rows.
 """
 
 from __future__ import annotations
@@ -66,6 +67,12 @@ def schedule_windows(timeline: Timeline) -> list[tuple[int, int]]:
             latest[i] = pinned
         elif i == 0:
             latest[i] = e.latest_start  # type: ignore[assignment]
+        elif i + 1 < n and e.latest_start > nxt - MIN_EVENT_MINUTES:  # type: ignore[operator]
+            raise InputError(
+                f"latest start {fm(e.latest_start)} cannot be honoured: the next event (row "
+                f"{events[i + 1].number}) starts by {fm(nxt)} and this one lasts at least "
+                f"{MIN_EVENT_MINUTES} minute (the start is not clamped)",
+                file=src, where=f"event row {e.number}")
         else:
             latest[i] = min(e.latest_start, nxt - MIN_EVENT_MINUTES)  # type: ignore[type-var]
         if e.stop is not None and i + 1 < n and events[i + 1].start is None:

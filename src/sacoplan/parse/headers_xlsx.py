@@ -2,15 +2,19 @@
 
 Columns are found by name in the first row, in any order; each cell is checked against the
 vocabularies of spec §2.2–2.3 and a bad one is reported with its spreadsheet row and column.
+Cells must hold literal values: the workbook is read with its formulas (not the values a
+spreadsheet program cached for them), and a formula is an error, never a wildcard.
 """
 
 from __future__ import annotations
 
+import datetime
+import math
 from pathlib import Path
 
 import openpyxl
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
 from sacoplan.model.headers import HeaderRow
 from sacoplan.model.vocabulary import (
     ARRAYS,
@@ -24,6 +28,9 @@ from sacoplan.model.vocabulary import (
 REQUIRED = ("array", "type", "solar beta", "attitude", "reference frame", "roll", "pitch", "yaw",
             "event", "roll thruster", "pitch thruster", "yaw thruster", "file")
 OPTIONAL = ("contingency",)
+ANGLE_LIMIT = 360.0  # |roll|, |pitch|, |yaw| in degrees
+_LITERALS = (str, int, float, bool, datetime.datetime, datetime.date, datetime.time,
+             datetime.timedelta)
 
 
 def _blank(value: object) -> bool:
@@ -36,29 +43,15 @@ def read_headers(path: str | Path) -> list[HeaderRow]:
     if not path.is_file():
         raise InputError("file not found", file=src)
     try:
-        wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
-    except Exception as exc:
-        raise InputError(f"not a readable xlsx workbook ({exc.__class__.__name__}: {exc})",
-                         file=src) from None
+        wb = openpyxl.load_workbook(path, read_only=True, data_only=False)
+    except Exception as exc:  # openpyxl and zipfile raise many kinds on a damaged file
+        raise InputError(f"not a readable xlsx workbook ({_reason(exc)})", file=src) from None
     try:
-        ws = wb.worksheets[0]
-        rows = ws.iter_rows(values_only=True)
-        try:
-            header = next(rows)
-        except StopIteration:
-            raise InputError("the worksheet is empty (expected a header row)", file=src) from None
-        names = [" ".join(str(h or "").split()).lower() for h in header]
-        missing = [c for c in REQUIRED if c not in names]
-        if missing:
-            raise InputError(f"missing column(s) {', '.join(repr(m) for m in missing)} in the "
-                             f"header row (found {', '.join(repr(n) for n in names if n)})",
-                             file=src, where="row 1")
-        col = {name: names.index(name) for name in REQUIRED + OPTIONAL if name in names}
-        result = []
-        for excel_row, values in enumerate(rows, start=2):
-            if values is None or all(_blank(v) for v in values):
-                continue
-            result.append(_row(values, col, excel_row, src))
+        result = _rows(wb, src)
+    except InputError:
+        raise
+    except Exception as exc:  # damage found while reading the sheet (bad CRC, broken XML)
+        raise InputError(f"not a readable xlsx workbook ({_reason(exc)})", file=src) from None
     finally:
         wb.close()
     if not result:
@@ -66,20 +59,55 @@ def read_headers(path: str | Path) -> list[HeaderRow]:
     return result
 
 
-def _row(values: tuple, col: dict[str, int], excel_row: int, src: str) -> HeaderRow:
-    def cell(name: str) -> object:
-        i = col.get(name)
-        return values[i] if i is not None and i < len(values) else None
+def _reason(exc: Exception) -> str:
+    return f"{exc.__class__.__name__}: {excerpt(str(exc))[1:-1]}"
 
+
+def _rows(wb, src: str) -> list[HeaderRow]:  # noqa: ANN001
+    if not wb.worksheets:
+        raise InputError("the workbook has no worksheet", file=src)
+    rows = wb.worksheets[0].iter_rows(values_only=True)
+    try:
+        header = next(rows)
+    except StopIteration:
+        raise InputError("the worksheet is empty (expected a header row)", file=src) from None
+    names = [" ".join(str(h or "").split()).lower() for h in header]
+    missing = [c for c in REQUIRED if c not in names]
+    if missing:
+        found = ", ".join(repr(n) for n in names if n)
+        raise InputError(f"missing column(s) {', '.join(repr(m) for m in missing)} in the "
+                         f"header row (found {excerpt(found)[1:-1]})", file=src, where="row 1")
+    col = {name: names.index(name) for name in REQUIRED + OPTIONAL if name in names}
+    result = []
+    for excel_row, values in enumerate(rows, start=2):
+        if values is None or all(_blank(v) for v in values):
+            continue
+        result.append(_row(values, col, excel_row, src))
+    return result
+
+
+def _row(values: tuple, col: dict[str, int], excel_row: int, src: str) -> HeaderRow:
     def fail(name: str, message: str) -> InputError:
         return InputError(message, file=src, where=f"row {excel_row}, column '{name}'")
 
+    def cell(name: str) -> object:
+        i = col.get(name)
+        v = values[i] if i is not None and i < len(values) else None
+        if v is not None and not isinstance(v, _LITERALS):
+            raise fail(name, f"{type(v).__name__} cell (expected a literal value)")
+        if isinstance(v, str) and v.startswith("="):
+            raise fail(name, f"formula {excerpt(v)} (enter the value itself: formulas are "
+                       "not evaluated)")
+        if isinstance(v, str | bytes) and len(v) > 1000:
+            raise fail(name, f"{len(v)} characters, far more than any field holds")
+        return v
+
     array = str(cell("array") or "").strip().upper()
     if array not in ARRAYS:
-        raise fail("array", f"unknown array {cell('array')!r} (expected P1-P4 or S1-S4)")
+        raise fail("array", f"unknown array {excerpt(cell('array'))} (expected P1-P4 or S1-S4)")
     ttype = str(cell("type") or "").strip().upper()
     if ttype not in TABLE_TYPES:
-        raise fail("type", f"unknown table type {cell('type')!r} (expected P, L, S or E)")
+        raise fail("type", f"unknown table type {excerpt(cell('type'))} (expected P, L, S or E)")
     file = str(cell("file") or "").strip()
     if not file:
         raise fail("file", "no PNG file name")
@@ -88,10 +116,16 @@ def _row(values: tuple, col: dict[str, int], excel_row: int, src: str) -> Header
         v = cell(name)
         if _blank(v):
             return None
+        if isinstance(v, bool):
+            raise fail(name, f"{v!r} is not a number")
         try:
             f = float(str(v).strip())
         except ValueError:
-            raise fail(name, f"{v!r} is not a number") from None
+            raise fail(name, f"{excerpt(v)} is not a number") from None
+        if not math.isfinite(f):
+            raise fail(name, f"{excerpt(v)} is not a finite number")
+        if kind is float and abs(f) > ANGLE_LIMIT:
+            raise fail(name, f"{f:g} outside -{ANGLE_LIMIT:g}..{ANGLE_LIMIT:g} degrees")
         if kind is int:
             if f != int(f):
                 raise fail(name, f"{v!r} is not an integer")
@@ -104,7 +138,7 @@ def _row(values: tuple, col: dict[str, int], excel_row: int, src: str) -> Header
             return None
         s = str(v).strip().upper()
         if s not in allowed:
-            raise fail(name, f"{v!r} (expected one of {', '.join(allowed)})")
+            raise fail(name, f"{excerpt(v)} (expected one of {', '.join(allowed)})")
         return s
 
     def thruster(name: str) -> str | None:
@@ -126,7 +160,7 @@ def _row(values: tuple, col: dict[str, int], excel_row: int, src: str) -> Header
     if not _blank(cell("contingency")):
         c = str(cell("contingency")).strip().upper()
         if c not in ("Y", "N", "YES", "NO", "TRUE", "FALSE"):
-            raise fail("contingency", f"{cell('contingency')!r} (expected Y or N)")
+            raise fail("contingency", f"{excerpt(cell('contingency'))} (expected Y or N)")
         contingency = c in ("Y", "YES", "TRUE")
     beta = number("solar beta", int)
     if beta is not None and not -60 <= beta <= 60:

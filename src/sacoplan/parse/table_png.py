@@ -13,7 +13,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
+from sacoplan.parse.png_structure import check_png
 
 SIZE = 360
 MAX_DISTANCE = 120  # RGB Euclidean distance to the nearest pure colour
@@ -37,21 +38,23 @@ def _bad_pixel(name: str, img: np.ndarray, row: int, col: int, why: str) -> Inpu
         file=name, where=f"pixel row {row} (SARJ {row}°), column {col} (BGA {col}°)")
 
 
-_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-_GREY_TYPES = (0, 4)  # PNG colour types: grey, grey + alpha
-
-
 def decode_table(data: bytes, name: str) -> np.ndarray:
     """PNG bytes -> (360, 360) uint8 classes. ``name`` is used in error messages only.
 
-    The PNG header's colour type says whether the table is greyscale; every other mode is read
-    with ``IMREAD_COLOR`` (8-bit BGR: palette expanded, alpha dropped, 16-bit scaled), which is
+    The structure is checked first (``png_structure``: size, bit depth, chunk lengths and CRCs,
+    bounded inflation), so the decoder only sees a well-formed 360 × 360 PNG. The PNG header's
+    colour type says whether the table is greyscale; every other mode is read with
+    ``IMREAD_COLOR`` (8-bit BGR: palette expanded, alpha dropped, 16-bit scaled), which is
     also OpenCV's fastest path.
     """
-    buf = np.frombuffer(data, dtype=np.uint8)
-    grey = data[:8] == _PNG_SIGNATURE and len(data) > 25 and data[25] in _GREY_TYPES
+    png = check_png(data, name, (SIZE, SIZE))
+    grey = png.grey
     flag = cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR
-    img = cv2.imdecode(buf, flag) if buf.size else None
+    try:
+        img = cv2.imdecode(np.frombuffer(png.minimal, dtype=np.uint8), flag)
+    except cv2.error as exc:
+        raise InputError(f"unreadable image ({excerpt(str(exc).strip().splitlines()[-1])})",
+                         file=name) from None
     if img is None:
         raise InputError("unreadable image (not a PNG OpenCV can decode)", file=name)
     if img.shape[:2] != (SIZE, SIZE):

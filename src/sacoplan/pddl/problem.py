@@ -12,7 +12,7 @@ from types import MappingProxyType
 
 import unified_planning.model as up_model
 
-from sacoplan.atomic import write_text
+from sacoplan.atomic import write_output_set
 from sacoplan.model.instance import Instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate
@@ -111,15 +111,13 @@ def write_compiled(out_dir: str | Path, horizon: CompiledProblem | None,
                    windows: Sequence[CompiledProblem] = (), plan_text: str | None = None
                    ) -> list[Path]:
     """``OUT/domain.pddl``, ``OUT/problem.pddl`` (horizon), ``OUT/plan.pddl`` (its complete
-    plan, when given), ``OUT/windows/NNN/problem.pddl``; every file written atomically."""
-    out = Path(out_dir)
-    files = [(out / "domain.pddl", domain_text())]
+    plan, when given), ``OUT/windows/NNN/problem.pddl``; written as one set (the previous set or
+    this one, never a mix)."""
+    files = {"domain.pddl": domain_text()}
     if horizon is not None:
-        files.append((out / "problem.pddl", horizon.problem_text))
+        files["problem.pddl"] = horizon.problem_text
     if plan_text is not None:
-        files.append((out / "plan.pddl", plan_text))
+        files["plan.pddl"] = plan_text
     for wp in windows:
-        files.append((out / "windows" / f"{wp.window:03d}" / "problem.pddl", wp.problem_text))
-    for path, text in files:
-        write_text(path, text)
-    return [p for p, _ in files]
+        files[f"windows/{wp.window:03d}/problem.pddl"] = wp.problem_text
+    return write_output_set(Path(out_dir), files)

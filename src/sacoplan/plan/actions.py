@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
 from sacoplan.model.joints import JOINTS, is_sarj
 
 JOINT_ACTIONS = ("turn-pos", "turn-neg", "autotrack", "lock", "latch", "unlock", "unlatch")
@@ -54,6 +54,8 @@ _LINE = re.compile(
     r"^\s*(\d+(?:\.\d+)?)\s*:\s*\(\s*([^()]*?)\s*\)\s*(?:\[\s*(\d+(?:\.\d+)?)\s*\])?\s*$"
 )
 _ANGLE = re.compile(r"^a\d{3}$")
+MAX_LINE = 1000  # characters; a plan line is about 60
+MAX_SECONDS = 10**8  # about three years: far beyond any horizon
 
 
 def parse_plan(text: str, source: str = "plan") -> list[Action]:
@@ -64,30 +66,35 @@ def parse_plan(text: str, source: str = "plan") -> list[Action]:
         line = raw.split(";", 1)[0].strip()
         if not line:
             continue
-        m = _LINE.match(line)
+        m = _LINE.match(line) if len(line) <= MAX_LINE else None
         if not m:
-            raise InputError(f"cannot read {raw.strip()!r} (expected 'START: (ACTION ARG ...) "
-                             "[DURATION]')", file=source, where=f"line {no}")
+            raise InputError(f"cannot read {excerpt(raw.strip())} (expected 'START: (ACTION "
+                             "ARG ...) [DURATION]')", file=source, where=f"line {no}")
         words = m.group(2).lower().split()
         if not words:
             raise InputError("empty action", file=source, where=f"line {no}")
         name, args = words[0], tuple(words[1:])
-        start = _seconds(m.group(1))
-        duration = _seconds(m.group(3)) if m.group(3) is not None else 0
+        start = _seconds(m.group(1), source, no)
+        duration = _seconds(m.group(3), source, no) if m.group(3) is not None else 0
         _check_args(name, args, source, no)
         actions.append(Action(start=start, name=name, args=args, duration=duration, line=no))
     return actions
 
 
-def _seconds(text: str) -> int:
-    value = float(text)
-    return int(value) if value == int(value) else int(value) + 1
+def _seconds(text: str, source: str, no: int) -> int:
+    """Whole seconds, rounded up; the digits are checked before any float exists."""
+    whole, _, frac = text.partition(".")
+    value = int(whole.lstrip("0") or "0") if len(whole.lstrip("0")) <= 9 else MAX_SECONDS + 1
+    if value > MAX_SECONDS:
+        raise InputError(f"time {excerpt(text)} s is out of range (at most {MAX_SECONDS})",
+                         file=source, where=f"line {no}")
+    return value + (1 if frac.strip("0") else 0)
 
 
 def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
     where = f"line {no}"
     if name not in ACTIONS:
-        raise InputError(f"unknown action {name!r} (expected one of {', '.join(ACTIONS)})",
+        raise InputError(f"unknown action {excerpt(name)} (expected one of {', '.join(ACTIONS)})",
                          file=source, where=where)
     if name == "segment":
         if len(args) != 1 or not re.fullmatch(r"e\d{2,3}", args[0]):
@@ -100,10 +107,10 @@ def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
                          where=where)
     joint = args[0]
     if joint not in JOINTS:
-        raise InputError(f"unknown joint {joint!r}", file=source, where=where)
+        raise InputError(f"unknown joint {excerpt(joint)}", file=source, where=where)
     for a in args[1:]:
         if not _ANGLE.match(a) or int(a[1:]) >= 360:
-            raise InputError(f"bad angle {a!r} (expected a000 ... a359)", file=source,
+            raise InputError(f"bad angle {excerpt(a)} (expected a000 ... a359)", file=source,
                              where=where)
     if name in ("lock", "unlock") and not is_sarj(joint):
         raise InputError(f"{name} applies to a SARJ; a BGA uses latch/unlatch", file=source,

@@ -4,11 +4,18 @@ The key is a BLAKE2b digest of the PNG's bytes: a changed file gets a new key an
 again, a renamed or copied one is not. Tables are smooth bands and blobs, so the classes are
 stored run-length encoded (a few KB) with each row's and column's worst colour, so a warm load
 reads them and expands the cells (one ``np.repeat``) only when planning first needs them.
+
+An entry cannot lie: it carries the digest of the PNG it came from and a BLAKE2b checksum of its
+content (worst colours, runs), both checked at lookup together with the runs' shape; an entry
+that fails is discarded (the packs are rewritten without it at the next store) and the PNG
+decoded again, which ``--verbose`` says once per run. The checksum guards against damage
+(disk, truncation, a killed writer), not against someone forging entries with our own encoder.
 """
 
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 from pathlib import Path
 
@@ -17,9 +24,12 @@ import numpy as np
 from sacoplan.atomic import write_bytes
 from sacoplan.reduce.tables import ReducedTable
 
-_MAGIC = b"SCPRLE2\n"
+_MAGIC = b"SCPRLE3\n"
 _SHAPE = (360, 360)
 _N = _SHAPE[0]
+_DIGEST = 16  # bytes of a PNG digest and of an entry checksum
+_HEAD = len(_MAGIC) + 2 * _DIGEST  # magic, PNG digest, checksum; then the content
+log = logging.getLogger("sacoplan.cache")
 
 
 def default_cache_dir() -> Path:
@@ -31,27 +41,39 @@ def default_cache_dir() -> Path:
 
 
 def content_key(data: bytes) -> str:
-    return hashlib.blake2b(data, digest_size=16).hexdigest()
+    return hashlib.blake2b(data, digest_size=_DIGEST).hexdigest()
 
 
-def encode(table: ReducedTable) -> bytes:
-    """magic, run count, worst of each row and column, run lengths, run values."""
+def _checksum(content: bytes | memoryview) -> bytes:
+    return hashlib.blake2b(content, digest_size=_DIGEST).digest()
+
+
+def encode(table: ReducedTable, png_digest: bytes = bytes(_DIGEST)) -> bytes:
+    """magic, PNG digest, checksum of the rest; run count, worst of each row and column, run
+    lengths, run values."""
     flat = table.cells.reshape(-1)
     starts = np.flatnonzero(flat[1:] != flat[:-1]) + 1
     bounds = np.concatenate(([0], starts, [flat.size]))
     lengths = np.diff(bounds).astype(np.uint32)
     values = flat[bounds[:-1]].astype(np.uint8)
     n = np.array([values.size], dtype=np.uint32)
-    return (_MAGIC + n.tobytes() + table.row_worst.astype(np.uint8).tobytes()
-            + table.col_worst.astype(np.uint8).tobytes() + lengths.tobytes() + values.tobytes())
+    content = (n.tobytes() + table.row_worst.astype(np.uint8).tobytes()
+               + table.col_worst.astype(np.uint8).tobytes() + lengths.tobytes()
+               + values.tobytes())
+    return _MAGIC + png_digest + _checksum(content) + content
 
 
-def decode(blob: bytes) -> ReducedTable | None:
-    """The table from a cache blob (cells expanded on first use), or None if the blob is not
-    one — then the PNG is decoded again."""
-    off = len(_MAGIC)
-    if not blob.startswith(_MAGIC) or len(blob) < off + 4 + 2 * _N:
+def decode(blob: bytes, png_digest: bytes | None = None) -> ReducedTable | None:
+    """The table from a cache blob (cells expanded on first use), or None if the blob does
+    not verify — then the PNG is decoded again. ``png_digest``: the PNG it must come from."""
+    if not blob.startswith(_MAGIC) or len(blob) < _HEAD + 4 + 2 * _N:
         return None
+    view = memoryview(blob)
+    if png_digest is not None and view[len(_MAGIC):len(_MAGIC) + _DIGEST] != png_digest:
+        return None
+    if view[len(_MAGIC) + _DIGEST:_HEAD] != _checksum(view[_HEAD:]):
+        return None
+    off = _HEAD
     n = int(np.frombuffer(blob, dtype=np.uint32, count=1, offset=off)[0])
     off += 4
     if len(blob) != off + 2 * _N + 5 * n:
@@ -59,10 +81,13 @@ def decode(blob: bytes) -> ReducedTable | None:
     row_worst = np.frombuffer(blob, dtype=np.uint8, count=_N, offset=off)
     col_worst = np.frombuffer(blob, dtype=np.uint8, count=_N, offset=off + _N)
     off += 2 * _N
+    lengths = np.frombuffer(blob, dtype=np.uint32, count=n, offset=off)
+    values = np.frombuffer(blob, dtype=np.uint8, count=n, offset=off + 4 * n)
+    if (int(lengths.sum(dtype=np.uint64)) != _N * _N or int(values.max(initial=0)) > 2
+            or int(row_worst.max()) > 2 or int(col_worst.max()) > 2):
+        return None
 
     def expand() -> np.ndarray:
-        lengths = np.frombuffer(blob, dtype=np.uint32, count=n, offset=off)
-        values = np.frombuffer(blob, dtype=np.uint8, count=n, offset=off + 4 * n)
         return np.repeat(values, lengths).reshape(_SHAPE)
 
     return ReducedTable(row_worst, col_worst, expand=expand)
@@ -83,6 +108,7 @@ class TableCache:
         self.enabled = enabled
         self.hits = 0
         self.misses = 0
+        self.discarded = 0  # entries that failed verification in this run
 
     def _packs(self) -> list[Path]:
         try:
@@ -112,36 +138,46 @@ class TableCache:
         return out
 
     def lookup(self, keys: list[str]) -> dict[str, ReducedTable]:
-        """The cached tables among ``keys`` (hex digests)."""
+        """The cached tables among ``keys`` (hex digests of the PNGs) that verify."""
         if not self.enabled:
             return {}
         wanted = {bytes.fromhex(k): k for k in keys}
         found: dict[str, ReducedTable] = {}
+        bad = 0
         for pack in self._packs():
             for raw, blob in self._read_pack(pack).items():
                 k = wanted.get(raw)
                 if k is not None and k not in found:
-                    table = decode(bytes(blob))
+                    table = decode(bytes(blob), raw)
                     if table is not None:
                         found[k] = table
+                    else:
+                        bad += 1
             if len(found) == len(wanted):
                 break
+        if bad:
+            self.discarded += bad
+            log.info("%d cache entr%s in %s failed verification: discarded, the PNG%s decoded "
+                     "again", bad, "y" if bad == 1 else "ies", self.directory,
+                     "" if bad == 1 else "s")
         return found
 
     def store(self, tables: dict[str, ReducedTable]) -> None:
-        if not self.enabled or not tables:
+        if not self.enabled or not (tables or self.discarded):
             return
         try:
-            entries = {bytes.fromhex(k): encode(t) for k, t in tables.items()}
+            entries = {bytes.fromhex(k): encode(t, bytes.fromhex(k)) for k, t in tables.items()}
             packs = self._packs()
             merged: list[Path] = []
-            if len(packs) >= MAX_PACKS:
+            if len(packs) >= MAX_PACKS or self.discarded:  # merge, dropping what fails
                 for p in packs:
                     for raw, blob in self._read_pack(p).items():
-                        entries.setdefault(raw, bytes(blob))
+                        if raw not in entries and decode(bytes(blob), raw) is not None:
+                            entries[raw] = bytes(blob)
                 merged = packs
             name = content_key(b"".join(sorted(entries)))
-            write_bytes(self.directory / f"{name}.pack", _pack(entries))
+            if entries:
+                write_bytes(self.directory / f"{name}.pack", _pack(entries))
             for p in merged:
                 if p.name != f"{name}.pack":
                     p.unlink(missing_ok=True)

@@ -16,10 +16,18 @@ from sacoplan.parse.table_png import decode_table
 from sacoplan.reduce.cache import TableCache, content_key
 from sacoplan.reduce.tables import ReducedTable
 
+MAX_TABLE_BYTES = 16 << 20  # far above any 360 × 360 PNG (16-bit RGBA raw is 1 MB)
+
 
 def read_file(path: Path, named_by: str) -> bytes:
+    """The file's bytes; a file too large to be a table is refused before it is read."""
     try:
-        return path.read_bytes()
+        with path.open("rb") as fh:
+            size = os.fstat(fh.fileno()).st_size
+            if size > MAX_TABLE_BYTES:
+                raise InputError(f"{size} bytes, too large for a 360 × 360 table (named by "
+                                 f"{named_by})", file=str(path))
+            return fh.read(MAX_TABLE_BYTES + 1)
     except FileNotFoundError:
         raise InputError(f"file not found (named by {named_by})", file=str(path)) from None
     except OSError as exc:
@@ -58,9 +66,9 @@ def load_tables(
                 progress(1)
         else:
             todo.append((name, path, key, blob))
+    fresh: dict[str, ReducedTable] = {}
     if todo:
         workers = workers or min(3, (os.cpu_count() or 1) + 1)
-        fresh: dict[str, ReducedTable] = {}
         with ThreadPoolExecutor(max_workers=workers) as pool:
             futures = [pool.submit(_decode, blob, str(path)) for _, path, _, blob in todo]
             for (name, _, key, _), fut in zip(todo, futures, strict=True):
@@ -69,7 +77,7 @@ def load_tables(
                 cache.misses += 1
                 if progress:
                     progress(1)
-        cache.store(fresh)
+    cache.store(fresh)  # also rewrites the packs without the entries that failed
     return result
 
 

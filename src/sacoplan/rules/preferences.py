@@ -16,12 +16,12 @@ compatible with addition, the side and configuration sums can be optimised term 
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
 from sacoplan.model.vocabulary import RED, YELLOW
+from sacoplan.parse.toml_schema import AnyOf, Items, Table, check, load_toml
 
 COLOUR_LEVELS = ("yellow-power", "yellow-loads", "yellow-shadow", "red-environment",
                  "yellow-environment", "rank-sum")
@@ -56,6 +56,8 @@ class Preferences:
 
 
 DEFAULT = Preferences()
+SCHEMA = Table({"order": Items(AnyOf((str, Items(str)))), "weights": Table(values=int)})
+MAX_WEIGHT = 10**6
 
 
 def read_preferences(path: str | Path) -> Preferences:
@@ -65,27 +67,23 @@ def read_preferences(path: str | Path) -> Preferences:
     weights. Levels left out do not count.
     """
     src = str(path)
-    try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("file not found", file=src) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML ({exc})", file=src) from None
+    data = load_toml(path)
+    check(data, SCHEMA, src)
     order = data.get("order", [[n] for n in LEVELS])
     weights = data.get("weights", {})
     for name, w in weights.items():
         if name not in LEVELS:
-            raise InputError(f"unknown level {name!r} in [weights] (levels: "
+            raise InputError(f"unknown level {excerpt(name)} in [weights] (levels: "
                              f"{', '.join(LEVELS)})", file=src)
-        if not isinstance(w, int) or w < 0:
-            raise InputError(f"weight of {name!r} must be a non-negative integer", file=src)
+        if not 0 <= w <= MAX_WEIGHT:
+            raise InputError(f"weight of {name!r} must be an integer 0-{MAX_WEIGHT}", file=src)
     tiers = []
     seen: set[str] = set()
     for i, entry in enumerate(order, start=1):
         names = [entry] if isinstance(entry, str) else list(entry)
         for n in names:
             if n not in LEVELS:
-                raise InputError(f"unknown level {n!r} in order entry {i} (levels: "
+                raise InputError(f"unknown level {excerpt(n)} in order entry {i} (levels: "
                                  f"{', '.join(LEVELS)})", file=src)
             if n in seen:
                 raise InputError(f"level {n!r} appears twice in order", file=src)

@@ -1,15 +1,16 @@
 """Write a solution: ``plan.pddl`` (RULINGS §8), ``plan.json`` and ``summary.txt``.
 
-All three are rendered first and written atomically, so an interrupted run leaves either the
-previous outputs or the new ones, never half a plan.
+All are rendered first and written as one set (``atomic.write_output_set``), so an interrupted
+run leaves either the previous outputs or the new ones, never a mix.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 
-from sacoplan.atomic import write_text
+from sacoplan.atomic import write_output_set
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action, format_plan
@@ -48,7 +49,10 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
 
 
 def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
-                   seconds: float, states: list[list]) -> None:
+                   seconds: float, states: list[list],
+                   extra: Mapping[str, bytes | str] | None = None) -> list[Path]:
+    """OUT/plan.pddl, plan.json, summary.txt and any ``extra`` files (name -> content), as one
+    set; returns the paths written."""
     header = plan_header(inst, planner, report.score, report.tiers)
     plan_text = format_plan(actions, header)
     data = {"instance": inst.name, "planner": planner, "seconds": round(seconds, 3),
@@ -58,6 +62,6 @@ def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action
                          "duration": a.duration} for a in sorted(
                              actions, key=lambda a: (a.start, a.name != "segment", a.args))]}
     summary = summary_text(inst, planner, actions, report, seconds, states)
-    write_text(out / "plan.pddl", plan_text)
-    write_text(out / "plan.json", json.dumps(data, indent=1) + "\n")
-    write_text(out / "summary.txt", summary)
+    files = {"plan.pddl": plan_text, "plan.json": json.dumps(data, indent=1) + "\n",
+             "summary.txt": summary, **(extra or {})}
+    return write_output_set(out, files)

@@ -26,7 +26,7 @@ def pack_entries(pack: Path) -> list[tuple[int, int]]:
     blob = pack.read_bytes()
     n = int(np.frombuffer(blob, dtype="<u4", count=1, offset=len(_PACK_MAGIC))[0])
     index = np.frombuffer(blob, dtype=_ENTRY, count=n, offset=len(_PACK_MAGIC) + 4)
-    return [(int(o), int(l)) for o, l in zip(index["offset"], index["length"], strict=True)]
+    return [(int(o), int(n)) for o, n in zip(index["offset"], index["length"], strict=True)]
 
 
 def poison(blob: bytearray, off: int, length: int, kind: str, rng: random.Random) -> None:

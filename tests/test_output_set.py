@@ -31,7 +31,8 @@ def leftovers(out: Path) -> list[str]:
 
 
 # A child process writes NEW over OLD and is SIGKILLed at one step of the swap.
-KILLER = """
+KILLER = f"""
+NEW = {NEW!r}
 import os, signal, sys
 import sacoplan.atomic as atomic
 step, out = sys.argv[1], sys.argv[2]
@@ -56,8 +57,8 @@ elif step == "between-renames":  # a system without renameat2: rename OUT away, 
         if ".old-" in str(b):
             die()
     atomic.os.rename = rename
-atomic.write_output_set(out, %r)
-""" % NEW
+atomic.write_output_set(out, NEW)
+"""
 
 
 @pytest.mark.parametrize("step", ["while-writing", "before-swap", "between-renames"])

@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench fuzz clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -26,6 +26,9 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/load.py
 	$(PY) bench/solve.py
+
+fuzz: $(STAMP)
+	$(PY) bench/fuzz.py --n 30 --instances easy-1,easy-2 --rlimit-mb 3072
 
 clean:
 	rm -rf $(VENV)

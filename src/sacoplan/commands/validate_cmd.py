@@ -34,9 +34,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+MAX_PLAN_BYTES = 64 << 20  # a plan line is ~60 bytes: a million actions fit
+
+
 def read_plan_file(path: str):
     src = Path(path)
     try:
+        if src.stat().st_size > MAX_PLAN_BYTES:
+            raise InputError(f"{src.stat().st_size} bytes, more than a plan file may have "
+                             f"({MAX_PLAN_BYTES >> 20} MB)", file=path)
         text = src.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError("plan file not found", file=path) from None

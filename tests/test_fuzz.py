@@ -35,7 +35,7 @@ from sacoplan.parse.table_png import decode_table
 from sacoplan.plan.actions import ACTIONS, parse_plan
 
 BASE = INSTANCES / "easy-1"
-CORPUS_PER_KIND = 6
+CORPUS_PER_KIND = 15
 
 
 def prop(examples: int) -> settings:
@@ -56,7 +56,8 @@ def base_plan(tmp_path_factory) -> Path:
 # --- the seeded corpus ---------------------------------------------------------------------
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_seeded_corpus(kind, base_plan, tmp_path) -> None:
+def test_seeded_corpus(kind, base_plan, tmp_path, capfd) -> None:
+    capfd.readouterr()
     seen = set()
     for i in range(CORPUS_PER_KIND):
         rng = random.Random(f"suite-{kind}-{i}")
@@ -66,19 +67,22 @@ def test_seeded_corpus(kind, base_plan, tmp_path) -> None:
         assert not bad, (case.what, bad, result.err[-500:])
         seen.add(result.code)
     assert seen <= {0, 1, 2}
+    raw = capfd.readouterr()  # what C libraries wrote past Python (libpng, OpenCV logs)
+    assert raw.err == "" and raw.out == "", raw.err[-500:]
 
 
 def test_memory_stays_bounded_under_rlimit() -> None:
     """The byte-level corpus in a child process whose address space is capped at 1.5 GB: a
     forged length that made a decoder allocate 4 GB would fail here (MemoryError or a kill)."""
-    r = subprocess.run([sys.executable, str(ROOT / "bench" / "fuzz.py"), "--n", "5",
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "fuzz.py"), "--n", "8",
                         "--instances", "easy-1", "--kinds", "png-bytes,png-forged,pdf-bytes",
                         "--rlimit-mb", "1536", "--json", "--seed", "7"],
                        capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert r.returncode in (0, 1), r.stderr[-2000:]
     report = json.loads(r.stdout)
     assert report["failures"] == [], report["failures"]
-    assert sum(sum(c.values()) for c in report["counts"].values()) == 15
+    assert r.stderr == "", r.stderr[-500:]  # no libpng or OpenCV line reached the terminal
+    assert sum(sum(c.values()) for c in report["counts"].values()) == 24
 
 
 # --- properties ----------------------------------------------------------------------------

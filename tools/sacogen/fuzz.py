@@ -205,6 +205,34 @@ def toml_value(rng: random.Random, depth: int = 0) -> str:
     return "[" * 3000 + "]" * 3000  # the issue's RecursionError
 
 
+def valid_initial_state(rng: random.Random) -> str:
+    """A well-formed initial state: what ``solve`` must either plan from (and the plan
+    validate) or refuse with exit 1."""
+    from sacoplan.model.joints import JOINTS, is_sarj
+
+    out = []
+    for joint in rng.sample(JOINTS, rng.randint(1, len(JOINTS))):
+        mode = rng.choice(["autotrack", "park", "lock" if is_sarj(joint) else "latch"])
+        out.append(f'[joints.{joint}]\nmode = "{mode}"\nangle = {rng.randrange(360)}')
+    return "\n".join(out) + "\n"
+
+
+def valid_preferences(rng: random.Random) -> str:
+    from sacoplan.rules.preferences import LEVELS
+
+    levels = rng.sample(LEVELS, rng.randint(1, len(LEVELS)))
+    order, i = [], 0
+    while i < len(levels):
+        n = rng.choice([1, 1, 2])
+        group = levels[i:i + n]
+        order.append(f'"{group[0]}"' if len(group) == 1 else
+                     "[" + ", ".join(f'"{g}"' for g in group) + "]")
+        i += n
+    weights = "".join(f"{lv} = {rng.randint(0, 5)}\n"
+                      for lv in rng.sample(levels, min(2, len(levels))))
+    return f"order = [{', '.join(order)}]\n[weights]\n{weights}"
+
+
 def random_toml(rng: random.Random, valid_base: str) -> str:
     lines = valid_base.splitlines()
     for _ in range(rng.randint(1, 4)):
@@ -310,14 +338,17 @@ def make_case(kind: str, rng: random.Random, base: Path, work: Path, plan: Path)
         p.write_bytes(data)
         what = f"{p.name}: {what}"
     elif kind == "initial-state":
-        (inst / "initial-state.toml").write_text(random_toml(rng, INITIAL_STATE),
-                                                 encoding="utf-8")
-        what = "initial-state.toml"
+        valid = rng.random() < 0.4
+        text = valid_initial_state(rng) if valid else random_toml(rng, INITIAL_STATE)
+        (inst / "initial-state.toml").write_text(text, encoding="utf-8")
+        what = "initial-state.toml" + (" (well formed)" if valid else "")
         argv = ["solve", str(inst), "-o", str(work / "out"), "--quiet"]
     elif kind == "preferences":
         prefs = work / "prefs.toml"
-        prefs.write_text(random_toml(rng, PREFERENCES), encoding="utf-8")
-        what = "preferences"
+        valid = rng.random() < 0.4
+        prefs.write_text(valid_preferences(rng) if valid else random_toml(rng, PREFERENCES),
+                         encoding="utf-8")
+        what = "preferences" + (" (well formed)" if valid else "")
         argv = ["validate", str(inst), str(plan), "--preferences", str(prefs)]
         files.append(str(prefs))
     elif kind == "plan":

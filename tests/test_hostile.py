@@ -321,3 +321,17 @@ def test_library_warnings_are_shown_only_with_verbose(inst, capsys) -> None:
     notes = [line for line in err_v.splitlines() if "MediaBox" in line]
     assert notes and all(line.startswith("sacoplan: note: ") for line in notes), notes
     assert len(notes) == len(set(notes))  # each said once
+
+
+# --- the energy subcommands share the exit codes -------------------------------------------
+
+@pytest.mark.parametrize("content,fragment", [(None, "folder"), (b"\xff\xfe", "not UTF-8"),
+                                              (b"x = " + b"[" * 5000 + b"]" * 5000,
+                                               "nested too deeply")])
+def test_energy_scenario_unreadable_is_bad_input(tmp_path, capsys, content, fragment) -> None:
+    path = tmp_path / "scenario.toml"
+    if content is None:
+        path.mkdir()
+    else:
+        path.write_bytes(content)
+    assert_bad_input(*run(["energy", "plan", str(path)], capsys), "scenario.toml", fragment)

@@ -7,7 +7,6 @@ See ``docs/energy.md`` for every key. Everything a user can get wrong is reporte
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,6 +24,7 @@ from sacoplan.energy.model import (
 from sacoplan.energy.rules import Rules
 from sacoplan.energy.tc import N_IDS, SyntheticTC
 from sacoplan.errors import InputError
+from sacoplan.parse.toml_schema import load_toml
 
 
 @dataclass(frozen=True)
@@ -273,11 +273,6 @@ def scenario_from_dict(data: dict[str, Any], file: str = "<scenario>") -> Scenar
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", file=str(path)) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", file=str(path)) from None
-    return scenario_from_dict(data, str(path))
+    """Read with the shared TOML reader (a folder, bad UTF-8, nesting too deep are input
+    errors); the scenario's own keys are checked by ``scenario_from_dict``."""
+    return scenario_from_dict(load_toml(path), str(path))

@@ -126,3 +126,13 @@ def test_solve_writes_its_files_as_one_set(tmp_path) -> None:
     assert {"plan.pddl", "plan.json", "summary.txt"} <= names
     assert (out / MANIFEST).read_text().split() == ["plan.pddl", "plan.json", "summary.txt"]
     assert leftovers(out) == []
+
+
+def test_a_symlinked_out_stays_a_symlink(tmp_path) -> None:
+    real = tmp_path / "real"
+    write_output_set(real, OLD)
+    link = tmp_path / "OUT"
+    link.symlink_to(real)
+    write_output_set(link, NEW)
+    assert link.is_symlink() and contents(link) == NEW
+    assert leftovers(real) == [] and leftovers(link) == []

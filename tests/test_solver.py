@@ -11,6 +11,7 @@ import pytest
 from sacogen.png import write_table_png
 from support import BUNDLED, INSTANCES, load
 
+from sacoplan.atomic import MANIFEST
 from sacoplan.cli import main
 from sacoplan.plan.actions import Action, format_plan, parse_plan
 from sacoplan.rules.preferences import DEFAULT
@@ -102,7 +103,8 @@ def test_validator_rejects_a_solver_plan_without_its_locks() -> None:
 def test_solve_cli_writes_a_plan_validate_accepts(tmp_path, capsys) -> None:
     out = tmp_path / "out"
     assert main(["solve", str(INSTANCES / "easy-2"), "-o", str(out), "--quiet"]) == 0
-    assert {p.name for p in out.iterdir()} == {"plan.pddl", "plan.json", "summary.txt"}
+    assert {p.name for p in out.iterdir() if p.name != MANIFEST} == {"plan.pddl", "plan.json",
+                                                                    "summary.txt"}
     capsys.readouterr()
     assert main(["validate", str(INSTANCES / "easy-2"), str(out / "plan.pddl")]) == 0
     assert "plan is valid" in capsys.readouterr().out

@@ -50,9 +50,11 @@ def write_output_set(out: str | os.PathLike[str], files: Mapping[str, bytes | st
     Readers see the previous set or the new one, never a mix. Entries of ``out`` that no
     sacoplan run wrote (not in the previous set's manifest) are kept: they are hard-linked
     (copied where links are not possible) into the new set before the swap. Returns the paths
-    written, in ``files`` order.
+    written, in ``files`` order. An ``out`` that is a symlink to a folder stays one.
     """
     out = Path(out).absolute()
+    if out.is_symlink():
+        out = out.resolve()  # replace the folder it points to, keep the link
     names = [_check_name(n) for n in files]
     out.parent.mkdir(parents=True, exist_ok=True)
     recover(out)

@@ -26,8 +26,10 @@ COMMAND_MODULES = [
     "sacoplan.commands.compile_cmd",
     "sacoplan.commands.inspect_cmd",
     "sacoplan.commands.png2txt_cmd",
+    "sacoplan.commands.replan_cmd",
     "sacoplan.commands.solve_cmd",
     "sacoplan.commands.validate_cmd",
+    "sacoplan.commands.whatif_cmd",
     "sacoplan.energy.cli",
 ]
 MESSAGE_LIMIT = 400  # characters of one error line

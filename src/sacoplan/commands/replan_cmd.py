@@ -132,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
 
     page = render_report(cut, plan, report, prefs=prefs, plan_name="re-plan")
     write_solution(out, cut, label, plan, report, seconds, judged_states(cut, report),
-                   files={"report.html": page})
+                   extra={"report.html": page})
     result.update(new_plan={"source": label, "valid": report.valid,
                             "score_vector": list(report.score), "tiers": list(report.tiers),
                             "time_0": format_seconds(h0_s + t0_s)},

@@ -112,10 +112,10 @@ def run(args: argparse.Namespace) -> int:
 
         page = render_report(changed, new.actions, new.report, prefs=prefs,
                              plan_name="what-if plan")
-        write_solution(out, changed, "builtin (whatif)", new.actions, new.report, new.seconds,
-                       judged_states(changed, new.report), files={"report.html": page})
-        written = [str(out / n) for n in ("plan.pddl", "plan.json", "summary.txt",
-                                          "report.html")]
+        paths = write_solution(out, changed, "builtin (whatif)", new.actions, new.report,
+                               new.seconds, judged_states(changed, new.report),
+                               extra={"report.html": page})
+        written = [str(p) for p in paths]
     h0 = new.report.horizon_start_s
     result.update(feasible=True, infeasible=None, score=score.as_dict(),
                   state_changes=[m.as_dict(h0) for m in moved], written=written)

@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench mutation clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -26,6 +26,15 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/load.py
 	$(PY) bench/solve.py
+
+# Mutation testing of the judge (validate/ and rules/, docs/validator.md "Mutation testing").
+# Not part of `make test`: a fresh run takes about half an hour on two shared cores.
+MUTATION_JOBS ?= 2
+
+mutation: $(STAMP)
+	rm -rf mutants
+	$(VENV)/bin/mutmut run --max-children $(MUTATION_JOBS)
+	$(PY) tools/mutation_report.py
 
 clean:
 	rm -rf $(VENV)

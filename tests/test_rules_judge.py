@@ -19,7 +19,7 @@ from sacoplan.errors import InputError
 from sacoplan.model.vocabulary import RED, YELLOW
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing
-from sacoplan.rules.colours import A, K, P, ArrayTables, colours, judge
+from sacoplan.rules.colours import A, ArrayTables, K, P, colours, judge
 from sacoplan.rules.preferences import LEVELS, Preferences, read_preferences
 from sacoplan.validate import validate_plan
 

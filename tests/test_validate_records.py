@@ -98,6 +98,10 @@ def test_overlap_record(base):
     assert records(base, plan) == [
         ("OVERLAP", "bga-p1", 7200, 10,
          "latch starts at 7200 s while turn-neg (line 9) runs until 7300 s")]
+    # actions built in memory have no line to name
+    plan = tv.replace(tv.busy_plan(base), tv.is_("latch", "bga-p1"), start=7200)
+    assert records(base, plan) == [
+        ("OVERLAP", "bga-p1", 7200, 0, "latch starts at 7200 s while turn-neg runs until 7300 s")]
 
 
 def test_from_angle_records(base):
@@ -109,15 +113,18 @@ def test_from_angle_records(base):
     # the mode precondition: lock/latch from a locked joint, unlatch from a parked one; two
     # violations at one time are ordered by rule, then joint
     plan = numbered(tv.busy_plan(base) + [lock("bga-p1", 10000, 90), lock("sarj-port", 10000, 270),
-                                          unlock("bga-p2", 20000, 200)])
+                                          unlock("bga-p2", 20000, 200),
+                                          unlock("sarj-port", 31000, 120)])
     n = len(plan)
     assert records(base, plan) == [
-        ("FROM-ANGLE", "bga-p1", 10000, n - 2,
+        ("FROM-ANGLE", "bga-p1", 10000, n - 3,
          "latch needs the joint parked at a090, it is latched at a090"),
-        ("FROM-ANGLE", "sarj-port", 10000, n - 1,
+        ("FROM-ANGLE", "sarj-port", 10000, n - 2,
          "lock needs the joint parked at a270, it is locked at a270"),
-        ("FROM-ANGLE", "bga-p2", 20000, n,
-         "unlatch needs the joint latched at a200, it is parked at a200")]
+        ("FROM-ANGLE", "bga-p2", 20000, n - 1,
+         "unlatch needs the joint latched at a200, it is parked at a200"),
+        ("FROM-ANGLE", "sarj-port", 31000, n,
+         "unlock needs the joint locked at a120, it is parked at a120")]
 
 
 def test_initial_autotrack_records(base):
@@ -313,8 +320,8 @@ def test_negative_times_are_syntax(base):
 def test_unreadable_plan_text_is_one_syntax_violation(base):
     prefs = Preferences(tiers=((("mode", 1),), (("lock-cycles", 2),)))
     text = "0: (segment e01) [60]\n10: (turn-pos sarj-port a000)\n"
-    for source, p in (("plan", None), ("p.pddl", prefs)):
-        rep = (validate_plan_text(base, text, source) if p is None
+    for source, p in (("plan", None), ("p.pddl", prefs)):  # "plan" is the default name
+        rep = (validate_plan_text(base, text) if p is None
                else validate_plan_text(base, text, source, p))
         (v,) = rep.violations
         assert (v.rule, v.joint, v.time_s, v.line) == ("SYNTAX", None, 0, 2)

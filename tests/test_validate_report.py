@@ -68,6 +68,18 @@ def test_an_autotrack_ending_as_a_turn_starts_is_judged_parked():
     assert (j.mode, j.angle, j.at_s, j.mode_cost) == ("park", 180, 18000, 1)
 
 
+def test_an_autotrack_has_not_moved_at_its_start():
+    # at the fastest SARJ rate (30 deg/min, RULINGS §5) one second is half a degree: an
+    # autotrack starting with e02 is judged at its start angle
+    events = [dataclasses.replace(e, sarj_rate=30) for e in TWO]
+    inst = _parked(events)
+    plan = [track("sarj-port", 18000, 0, 5400, rate=30)] + tv.segments(inst)
+    rep = validate_plan(inst, plan)
+    assert rep.valid, rep.text()
+    j = rep.configurations[1].joints["sarj-port"]
+    assert (j.mode, j.angle, j.at_s) == ("autotrack", 0, 18000)
+
+
 def test_configurations_as_json(base):
     inst = _parked(TWO)
     rep = validate_plan(inst, tv.segments(inst))
@@ -156,6 +168,8 @@ def test_text_report_counts_and_plurals():
     assert two.text().splitlines()[-4] == "plan is INVALID: 2 violations of 1 rule"
     valid = _report([], score=(), tiers=())
     assert valid.text() == "plan is valid"
+    unscored = _report([V1], score=(), tiers=())  # an unreadable plan has no score
+    assert unscored.text() == _line(V1, " (line 11)") + "\nplan is INVALID: 1 violation of 1 rule"
     assert _report([]).text().splitlines()[0] == "plan is valid"
 
 

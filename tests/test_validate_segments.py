@@ -187,7 +187,8 @@ def test_events_out_of_order_let_the_nominal_times_stand_in(base):
     assert recs == [("SEGMENTS", None, 36000, 16,
                      "event e06 (Maneuver (attitude)) lasts 0 s, at least 60 s")]
     assert config_starts(rep) == NOMINAL
-    assert not place_events(base, plan_with(base, starts), []).from_plan
+    placement = place_events(base, plan_with(base, starts), [])
+    assert not placement.from_plan and placement.ends == NOMINAL[1:] + [HORIZON]
 
 
 def test_last_event_at_the_horizon_end(base):

@@ -19,8 +19,13 @@ from sacoplan.errors import InputError
 from sacoplan.model.vocabulary import RED, YELLOW
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing
-from sacoplan.rules.colours import A, ArrayTables, K, P, colours, judge
-from sacoplan.rules.preferences import LEVELS, Preferences, read_preferences
+from sacoplan.rules.colours import A, ArrayTables, K, P, array_options, colours, judge
+from sacoplan.rules.preferences import (
+    LEVELS,
+    Preferences,
+    array_colour_levels,
+    read_preferences,
+)
 from sacoplan.validate import validate_plan
 
 WD = "configuration 1 (e02 Water Dump (Lab))"
@@ -150,6 +155,54 @@ def test_memoised_judging_tells_apart_fixed_angles():
     plan = [turn("sarj-port", 600, 0, 10), turn("bga-p1", 20000, 0, 20)] + tv.segments(inst)
     assert [(v.rule, v.joint, v.time_s) for v in validate_plan(inst, plan).violations] == [
         ("COLOUR-POWER", "bga-p1", 36000)]
+
+
+def test_array_options_hand_worked():
+    # the optimizer's form of RULINGS §3-4 on chosen cells: power red (1, 2); loads red (3, 4),
+    # yellow (5, 6) and (3, 7); environment red (8, 9); shadowing red (10, 11)
+    def table(*marks):
+        return ReducedTable.from_cells(cells(*marks))
+
+    tabs = ArrayTables(P=table((1, 2, RED)), L=table((3, 4, RED), (5, 6, YELLOW), (3, 7, YELLOW)),
+                       S=table((10, 11, RED)), E=table((8, 9, RED)))
+    o = array_options(tabs, contingency=False)
+    # both fixed: the cell; P, L, S not red, E may be
+    assert [bool(o.ff_legal[a, b]) for a, b in ((1, 2), (3, 4), (10, 11), (8, 9), (5, 6),
+                                                 (0, 0))] == [False, False, False, True, True,
+                                                              True]
+    # lock where the loads column has red; lock and latch for a yellow cell in a red row
+    assert [int(o.ff_need_sarj[a, b]) for a, b in ((0, 4), (3, 7), (5, 6), (0, 0))] == [K, K, P,
+                                                                                      P]
+    assert [int(o.ff_need_bga[a, b]) for a, b in ((3, 0), (3, 200), (5, 6), (0, 0))] == [K, K, P,
+                                                                                       P]
+    # SARJ autotracking over BGA column b: the column must be green in L, no red in P, S, E
+    assert [bool(o.af_legal[b]) for b in (2, 4, 6, 9, 11, 0)] == [False] * 5 + [True]
+    # BGA autotracking under SARJ row a
+    assert [bool(o.fa_legal[a]) for a in (1, 3, 5, 8, 10, 0)] == [False] * 5 + [True]
+    assert not o.aa_legal
+    assert o.ff_colours[:, 3, 7].tolist() == [0, YELLOW, 0, 0]
+    c = array_options(tabs, contingency=True)  # yellow loads and red environment allowed
+    assert [bool(c.af_legal[b]) for b in (2, 4, 6, 9, 11, 0)] == [False, False, True, True,
+                                                                   False, True]
+    assert [bool(c.fa_legal[a]) for a in (1, 3, 5, 8, 10, 0)] == [False, False, True, True,
+                                                                   False, True]
+    green = table()
+    soft = ArrayTables(P=green, L=table((5, 6, YELLOW)), S=green, E=table((8, 9, RED)))
+    assert not array_options(soft, contingency=False).aa_legal
+    assert array_options(soft, contingency=True).aa_legal
+
+
+def test_colour_levels_and_rank():
+    # RULINGS §6: rank = 1 + 12 P + 6 L + 3 S + E (green 0, yellow 1, red 2; only E red)
+    assert array_colour_levels(0, 0, 0, 0) == {
+        "yellow-power": 0, "yellow-loads": 0, "yellow-shadow": 0, "red-environment": 0,
+        "yellow-environment": 0, "rank-sum": 1}
+    assert array_colour_levels(1, 1, 1, 2) == {
+        "yellow-power": 1, "yellow-loads": 1, "yellow-shadow": 1, "red-environment": 1,
+        "yellow-environment": 0, "rank-sum": 24}
+    assert array_colour_levels(0, 1, 0, 1)["rank-sum"] == 8
+    assert array_colour_levels(0, 0, 1, 1)["yellow-environment"] == 1
+    assert array_colour_levels(0, 0, 1, 1)["rank-sum"] == 5
 
 
 # ------------------------------------------------------- which locks the loads rules require

@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench fuzz clean
+.PHONY: run test lint bench fuzz mutation clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -29,6 +29,15 @@ bench: $(STAMP)
 
 fuzz: $(STAMP)
 	$(PY) bench/fuzz.py --n 30 --instances easy-1,easy-2 --rlimit-mb 3072
+
+# Mutation testing of the judge (validate/ and rules/, docs/validator.md "Mutation testing").
+# Not part of `make test`: a fresh run takes about half an hour on two shared cores.
+MUTATION_JOBS ?= 2
+
+mutation: $(STAMP)
+	rm -rf mutants
+	$(VENV)/bin/mutmut run --max-children $(MUTATION_JOBS)
+	$(PY) tools/mutation_report.py
 
 clean:
 	rm -rf $(VENV)

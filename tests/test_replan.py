@@ -142,6 +142,7 @@ def test_replan_from_the_plans_own_state_reproduces_its_score(medium, base_plan,
         written = json.loads((out / "plan.json").read_text())
         assert tuple(written["score_vector"]) <= rest.score
         assert written["valid"]
+        assert (out / "report.html").stat().st_size > 100_000  # the page, plotly inlined
         own = solve(cut, DEFAULT)
         assert own.score[:7] <= rest.score[:7]
 

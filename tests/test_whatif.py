@@ -219,6 +219,9 @@ def test_whatif_json_writes_the_new_plan(tmp_path, capsys):
     assert seg[0]["start"] == (parse_mission_time("171/01:00") - inst.horizon_start) * 60
     from sacoplan.commands.validate_cmd import read_plan_file
     assert validate_plan(changed, read_plan_file(str(out / "plan.pddl"))).valid
+    # the new plan's report, one of the set: the moved water dump's bar at its new start
+    page = (out / "report.html").read_text()
+    assert str(out / "report.html") in data["written"] and "Water Dump" in page
 
 
 def test_given_plan_runs_on_the_moved_timeline(medium, base_plan):

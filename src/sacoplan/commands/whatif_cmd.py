@@ -16,8 +16,7 @@ import sys
 from pathlib import Path
 
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.model.instance import Instance, load_instance
-from sacoplan.plan.actions import Action
+from sacoplan.model.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.timefmt import format_seconds
 from sacoplan.whatif import (
@@ -73,15 +72,6 @@ def read_changes(args: argparse.Namespace) -> list:
     return changes
 
 
-def _write_report(out: Path, inst: Instance, actions: list[Action], report) -> list[Path]:
-    """OUT/report.html of the new plan.
-
-    TODO(sacoplan.report): call the HTML report writer of ``sacoplan.report`` (branch
-    ``report``) here when it is merged; until then nothing is written and this says so.
-    """
-    return []
-
-
 def run(args: argparse.Namespace) -> int:
     from sacoplan.commands.validate_cmd import read_plan_file
     from sacoplan.solve.output import judged_states, write_solution
@@ -118,10 +108,14 @@ def run(args: argparse.Namespace) -> int:
     written: list[str] = []
     if args.output:
         out = Path(args.output)
-        write_solution(out, changed, "builtin (whatif)", new.actions, new.report, new.seconds,
-                       judged_states(changed, new.report))
-        written = [str(out / n) for n in ("plan.pddl", "plan.json", "summary.txt")]
-        written += [str(p) for p in _write_report(out, changed, new.actions, new.report)]
+        from sacoplan.report import render_report
+
+        page = render_report(changed, new.actions, new.report, prefs=prefs,
+                             plan_name="what-if plan")
+        paths = write_solution(out, changed, "builtin (whatif)", new.actions, new.report,
+                               new.seconds, judged_states(changed, new.report),
+                               extra={"report.html": page})
+        written = [str(p) for p in paths]
     h0 = new.report.horizon_start_s
     result.update(feasible=True, infeasible=None, score=score.as_dict(),
                   state_changes=[m.as_dict(h0) for m in moved], written=written)
@@ -166,8 +160,7 @@ def _print(args, result: dict, under_change, score, moved, source: str) -> None:
     else:
         lines.append("(3) no planned state changes")
     if result["written"]:
-        lines.append(f"(4) wrote {', '.join(result['written'])} (report.html: not yet, "
-                     "see commands/whatif_cmd.py _write_report)")
+        lines.append(f"(4) wrote {', '.join(result['written'])}")
     else:
         lines.append("(4) nothing written (-o OUT writes the new plan)")
     print("\n".join(lines))

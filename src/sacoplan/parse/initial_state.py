@@ -3,17 +3,21 @@ and a live ``STATE.toml`` (``sacoplan replan``: the same format, where a joint m
 the middle of a turn or of an autotrack).
 
 In ``initial-state.toml`` joints not listed start in Autotrack at angle 0 (RULINGS §1); a live
-state names every joint, since a default would hide a joint the operator forgot.
+state names every joint, since a default would hide a joint the operator forgot. Both files are
+checked against ``SCHEMA`` first (unknown keys and wrong types are errors naming the key).
 """
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
 from sacoplan.model.joints import AUTOTRACK, JOINTS, LOCK, PARK, is_sarj
+from sacoplan.parse.toml_schema import Table, check, load_toml
+
+SCHEMA = Table({"joints": Table(values=Table({"mode": str, "angle": int, "to": int,
+                                              "direction": str}))})
 
 TURN = "turn"  # a live state only: the joint is turning
 
@@ -42,19 +46,15 @@ def default_initial_state() -> dict[str, JointState]:
 
 def _read_joints(path: Path) -> dict:
     src = str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("file not found", file=src) from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid TOML ({exc})", file=src) from None
+    data = load_toml(path)
+    check(data, SCHEMA, src)
     joints = data.get("joints", {})
     if not isinstance(joints, dict):
         raise InputError("[joints] must be a table", file=src)
     for joint, spec in joints.items():
         if joint not in JOINTS:
-            raise InputError(f"unknown joint {joint!r} (expected one of {', '.join(JOINTS)})",
-                             file=src, where=f"[joints.{joint}]")
+            raise InputError(f"unknown joint {excerpt(joint)} (expected one of "
+                             f"{', '.join(JOINTS)})", file=src, where="[joints]")
         if not isinstance(spec, dict):
             raise InputError("expected a table (mode, angle)", file=src,
                              where=f"[joints.{joint}]")
@@ -77,7 +77,7 @@ def _joint(joint: str, spec: dict, src: str, live: bool) -> LiveJoint:
     if live:
         allowed[TURN] = TURN
     if mode not in allowed:
-        raise InputError(f"mode {mode!r} (expected one of {', '.join(allowed)})",
+        raise InputError(f"mode {excerpt(mode)} (expected one of {', '.join(allowed)})",
                          file=src, where=where)
     mode = allowed[mode]
     extra = set(spec) - {"mode", "angle"} - ({"to", "direction"} if mode == TURN else set())
@@ -89,7 +89,7 @@ def _joint(joint: str, spec: dict, src: str, live: bool) -> LiveJoint:
         to = _angle(spec, "to", src, where, default=None)
         direction = str(spec.get("direction", "shortest")).lower()
         if direction not in ("pos", "neg", "shortest"):
-            raise InputError(f"direction {direction!r} (expected pos, neg or shortest)",
+            raise InputError(f"direction {excerpt(direction)} (expected pos, neg or shortest)",
                              file=src, where=where)
         positive = None if direction == "shortest" else direction == "pos"
         return LiveJoint(TURN, angle, to=to, positive=positive)
@@ -99,7 +99,7 @@ def _joint(joint: str, spec: dict, src: str, live: bool) -> LiveJoint:
 def read_initial_state(path: str | Path) -> dict[str, JointState]:
     path = Path(path)
     state = default_initial_state()
-    if not path.exists():
+    if not path.exists() and not path.is_symlink():
         return state
     for joint, spec in _read_joints(path).items():
         j = _joint(joint, spec, str(path), live=False)

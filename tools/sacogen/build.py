@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from . import tables as T
-from .checks import CheckReport, check_instance, index_headers, select
+from .checks import CheckReport, check_instance, check_no_turn_handover, index_headers, select
 from .model import ARRAYS, FIRING_EVENTS, SIDES, Config, Event, HeaderRow, TableKey, ThrusterRow
 from .pdf import DEFAULT_STYLE, TimelineStyle, write_timeline_pdf
 from .png import write_table_png
@@ -131,8 +131,12 @@ class Built:
 
 
 def build(events: list[Event], thrusters: list[ThrusterRow], prof: Profile, seed: int,
-          *, min_sarj: int = 5) -> Built:
-    """Assign keys, draw tables, check applicability and feasibility (re-drawing if needed)."""
+          *, min_sarj: int = 5, carry_no_turn: bool = False) -> Built:
+    """Assign keys, draw tables, check applicability and feasibility (re-drawing if needed).
+
+    ``carry_no_turn``: also assert that every fixed state legal in a no-turn event stays legal
+    in the event after it (``checks.check_no_turn_handover``).
+    """
     configs = configurations(events, thrusters)
     # all-wildcard quiet-period defaults first (an ordered set of keys)
     keys: dict[TableKey, None] = {TableKey("L"): None, TableKey("E"): None}
@@ -179,6 +183,8 @@ def build(events: list[Event], thrusters: list[ThrusterRow], prof: Profile, seed
                 for a in SIDES[side]:
                     tables[f"{names[k]}_{a}.png"] = draw(k, a, prof, seed, salts[k])
     report = check_instance(configs, headers, tables, min_sarj=min_sarj)
+    report.no_turn_handovers = check_no_turn_handover(configs, headers, tables,
+                                                      carry=carry_no_turn)
     return Built(events, thrusters, configs, headers, tables, report)
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import ARRAYS, SIDES, TYPES, Config, HeaderRow
+from .model import ARRAYS, NO_TURN_EVENTS, SIDES, TYPES, Config, HeaderRow
 
 RED = 2
 
@@ -94,6 +94,7 @@ class CheckReport:
     min_feasible_sarj: int = 360
     autotrack: dict[str, int] = field(default_factory=lambda: defaultdict(int))
     lock_latch: dict[str, int] = field(default_factory=lambda: defaultdict(int))
+    no_turn_handovers: int = 0  # no-turn events checked by ``check_no_turn_handover``
 
 
 def check_instance(configs: list[Config], headers: list[HeaderRow],
@@ -138,3 +139,45 @@ def check_instance(configs: list[Config], headers: list[HeaderRow],
             if (e == RED).any():
                 rep.lock_latch["e-red"] += 1
     return rep
+
+
+def _fixed_ok(by: dict[tuple[str, str], list[HeaderRow]], tables: dict[str, np.ndarray],
+              c: Config, array: str) -> np.ndarray:
+    """(SARJ, BGA) cells where the array may hold both joints fixed: P, L and S not red (a
+    Lock and a Latch satisfy every loads rule, and a joint may always be more constrained)."""
+    p, ld, s = (tables[select(by, c, array, t).file] for t in ("P", "L", "S"))
+    return (p < RED) & (ld < RED) & (s < RED)
+
+
+def check_no_turn_handover(configs: list[Config], headers: list[HeaderRow],
+                           tables: dict[str, np.ndarray], *, carry: bool = False) -> int:
+    """Assert that no joint is forced to turn during a no-turn event (RULINGS §5).
+
+    Nothing turns during a Docking, Undocking, Reboost or Maneuver, so the state a side holds
+    through it is the state it holds when the next configuration starts: for each no-turn
+    event and the event after it, some fixed state of each side (one SARJ angle, a BGA angle
+    per array) must be legal in both. With ``carry`` every fixed state legal in the no-turn
+    event must stay legal after it (the long-horizon instances, so that a planner which keeps
+    the no-turn event's state finds it legal next: issue "Scale"). Returns the number of
+    no-turn events checked.
+    """
+    by = index_headers(headers)
+    n = 0
+    for c, nxt in zip(configs, configs[1:], strict=False):
+        if c.event_base not in NO_TURN_EVENTS:
+            continue
+        n += 1
+        for side, arrays in SIDES.items():
+            rows_ok = np.ones(360, bool)
+            for a in arrays:
+                here, after = _fixed_ok(by, tables, c, a), _fixed_ok(by, tables, nxt, a)
+                rows_ok &= (here & after).any(axis=1)
+                if carry:
+                    lost = here & ~after
+                    assert not lost.any(), (
+                        f"{side} {a}: {int(lost.sum())} states legal in {c.event} are not "
+                        f"legal in the {nxt.event} after it, e.g. cell "
+                        f"{tuple(int(x) for x in np.argwhere(lost)[0])}")
+            assert rows_ok.any(), (f"{side}: no fixed state legal in both {c} and the "
+                                   f"{nxt.event} after it")
+    return n

@@ -30,6 +30,7 @@ class Scenario:
     thrusters: list[ThrusterRow]
     style: TimelineStyle = field(default_factory=TimelineStyle)
     wildcard: str = ""
+    carry_no_turn: bool = False  # build(carry_no_turn=...): see checks.check_no_turn_handover
 
 
 def _drift(t0: int, beta0: float, per_day: float) -> Callable[[int], int]:
@@ -294,8 +295,8 @@ def scale_weeks(weeks: int) -> Scenario:
             _quiet_fill(b, rng, at(day, hour))
             before = b.t
             action()
-            if b.t > before:  # an event, not a flag: a turnable hold after it, as before it
-                b.hold(150)
+            if b.t > before:  # an event, not a flag: a turnable hold after it, as before it,
+                b.hold_on(150)  # in the event's YPR and beta (see ScenarioBuilder.hold_on)
     _quiet_fill(b, rng, at(1 + 7 * weeks, 0))
     ev, th = b.finish()
     return Scenario(
@@ -303,7 +304,8 @@ def scale_weeks(weeks: int) -> Scenario:
         "weekly rota (Progress swap and reboost weekly, an Orbiter visit in YVV/LVLH every "
         "fourth week, XPOP spells, debris avoidance, contingency periods), beta sweeping "
         "between -60 and 60 every 56 days.",
-        ["scale: cost per configuration over long horizons"], HARD_PROFILE, ev, th)
+        ["scale: cost per configuration over long horizons"], HARD_PROFILE, ev, th,
+        carry_no_turn=True)
 
 
 SCENARIOS: dict[str, Callable[[], Scenario]] = {

@@ -122,13 +122,17 @@ class ScenarioBuilder:
         *,
         flexible: bool = False,
         ypr: tuple[float, float, float] | None = None,
+        beta: int | None = None,
     ) -> None:
-        """Append one event of nominal duration ``dur`` minutes at the current time."""
+        """Append one event of nominal duration ``dur`` minutes at the current time
+        (``beta``: the event's solar beta when not the drift's value now)."""
         if ypr is None:
             ypr = self.nominal_ypr()
+        if beta is None:
+            beta = int(self.beta_of(self.t))
         self.segs.append(
             _Seg(name, params, self.t, dur, flexible, ypr, self.attitude, self.frame,
-                 int(self.beta_of(self.t)), self.contingency)
+                 beta, self.contingency)
         )
         self.t += dur
 
@@ -137,6 +141,13 @@ class ScenarioBuilder:
 
     def hold(self, dur: int, *, flexible: bool = False) -> None:
         self.seg("Attitude Hold", dur, flexible=flexible)
+
+    def hold_on(self, dur: int) -> None:
+        """A fixed Attitude Hold in the previous event's YPR and solar beta: the station stays
+        as the event left it (say in reboost attitude) for a while, so its power and shadowing
+        tables carry over and a state held through a no-turn event stays legal after it."""
+        last = self.segs[-1]
+        self.seg("Attitude Hold", dur, ypr=last.ypr, beta=last.beta)
 
     def dock(self, spacecraft: str, port: str, *, approach: int = 120, dur: int = 45,
              flexible_approach: bool = True) -> None:

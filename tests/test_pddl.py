@@ -365,3 +365,19 @@ def test_every_stop_offered_to_a_carried_autotrack_is_where_tracking_takes_it():
             assert int(to) == autotrack_end_angle(frm, p.offset_s + int(d) - t0, rate), (ci, j)
             checked += 1
     assert checked > 0
+
+
+def test_problem_builder_counts_objects_as_the_problem_holds_them():
+    """``ProblemBuilder.count`` keeps its own tally (UP's scan made horizons quadratic); it
+    must agree with the problem's objects of each type."""
+    from sacoplan.pddl.domain import build_domain
+    from sacoplan.pddl.facts import ProblemBuilder
+
+    b = ProblemBuilder("count", build_domain())
+    for i in range(5):
+        b.obj("span", f"o{b.count('span'):03d}")
+        b.angle(i * 7)
+        b.angle(i * 7)  # the same angle again: one object
+    for typ, t in b.domain.types.items():
+        assert b.count(typ) == len(list(b.problem.objects(t))), typ
+    assert b.count("span") == 5 and b.count("angle") == 5

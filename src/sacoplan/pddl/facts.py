@@ -5,6 +5,7 @@ timed literals of no-turn events and autotrack starts."""
 
 from __future__ import annotations
 
+from collections import Counter
 from fractions import Fraction
 
 import unified_planning.model as up_model
@@ -38,6 +39,9 @@ class ProblemBuilder:
             self.problem.add_action(a)
         self.objects: dict[str, up_model.Object] = dict(domain.joints)
         self.problem.add_objects(domain.joints.values())
+        # objects per type name, kept here: UP's ``Problem.objects(type)`` scans every object,
+        # and counting spans that way made writing a horizon quadratic in its length
+        self._per_type: Counter[str] = Counter(o.type.name for o in domain.joints.values())
         self.problem.add_quality_metric(
             MinimizeExpressionOnFinalState(domain.fluents["plan-cost"]()))
         self.autotrack_initial: dict[tuple[str, str, str], int] = {}
@@ -48,13 +52,15 @@ class ProblemBuilder:
             o = up_model.Object(name, self.domain.types[typ])
             self.problem.add_object(o)
             self.objects[name] = o
+            self._per_type[typ] += 1
         return name
 
     def angle(self, a: int) -> str:
         return self.obj("angle", angle_name(a))
 
     def count(self, typ: str) -> int:
-        return len(list(self.problem.objects(self.domain.types[typ])))
+        """Objects of type ``typ`` so far (the domain's types have no subtypes)."""
+        return self._per_type[typ]
 
     def _exp(self, name: str, args: tuple[str, ...]) -> object:
         return self.domain.fluents[name](*(self.objects[a] for a in args))

@@ -14,8 +14,8 @@ load+reduce ≤ 1.0 × a bare serial cv2.imread loop (hard-1, ``bench/load.py``'
 
 Timings are wall-clock seconds of one run each (the loads best of ``--repeat``): on a shared
 machine they carry its load, printed beside them; re-run on a quiet one for the real figures.
-``--profile`` runs cProfile on solve and validate of the largest N (a separate, extra run) and
-prints the top functions.
+``--profile`` runs cProfile on solve and validate of the largest N (a separate, extra run),
+prints the top functions and leaves the plan beside the instance (``DIR/scale-Nw.plan.pddl``).
 """
 
 from __future__ import annotations
@@ -121,6 +121,10 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
     else:
         sol, row["solve"] = _timed(lambda: solve(inst, DEFAULT))
         report, row["validate"] = _timed(lambda: validate_plan(inst, sol.actions, DEFAULT))
+    if profile:
+        from sacoplan.plan.actions import format_plan
+
+        (inst_dir.parent / f"{inst_dir.name}.plan.pddl").write_text(format_plan(sol.actions))
     row["violations"] = len(report.violations)
     row["actions"] = len(sol.actions)
     row["score"] = list(report.score)
@@ -207,14 +211,17 @@ def main(argv: list[str] | None = None) -> int:
               f"{bad}", flush=True)
     print("(solve includes the solver's own validation of its plan; load = the 1-minute load "
           "average before-after)")
-    configs = [r["configs"] for r in rows]
+    if args.json:
+        args.json.write_text(json.dumps({"rows": rows}, indent=1))
     print("\nfitted growth (least squares over the rows above):")
     for key in ("cold", "warm", "solve", "validate", "compile"):
-        if len(rows) < 2 or key not in rows[0]:
+        have = [r for r in rows if key in r]
+        if len(have) < 2:
             continue
-        slope, icpt, k = fit(configs, [r[key] for r in rows])
-        print(f"  {key:<9} {slope * 1000:8.2f} ms per configuration (+{icpt:6.2f} s), "
-              f"t ∝ C^{k:.2f}")
+        slope, icpt, k = fit([r["configs"] for r in have], [r[key] for r in have])
+        print(f"  {key:<9} {slope * 1000:8.2f} ms per configuration ({icpt:+6.2f} s), "
+              f"t ∝ C^{k:.2f}" + (f"  (up to {have[-1]['weeks']} weeks)" if have != rows
+                                  else ""))
     by_w = {r["weeks"]: r for r in rows}
     targets: list[tuple[str, str, bool | None]] = []
     for key in ("solve", "validate"):

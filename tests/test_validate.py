@@ -559,3 +559,42 @@ def test_zz_every_rule_id_has_a_mutant():
 
 def test_joint_names():
     assert len(SARJS) == 2 and len(BGAS) == 8
+
+
+def test_moved_events_reuse_the_instances_tables_as_matching_would_choose():
+    """A plan that moves flexible events is judged with tables re-resolved for the moved
+    configurations; reusing the instance's resolutions (``resolved=``, for speed) must choose
+    exactly what matching every header row again chooses."""
+    from support import load
+
+    inst = load("medium-2")
+    h0 = inst.horizon_start
+    nominal = [c.start_s for c in inst.configurations if c.index == 0 or
+               inst.configurations[c.index - 1].event is not c.event]
+    starts, last = [], -60
+    for (lo, hi), nom in zip(inst.timeline.windows, nominal, strict=True):
+        mid = ((lo + hi) // 2 - h0) * 60 if lo < hi else nom
+        t = mid if mid >= last + 60 and mid <= nom else nom
+        starts.append(t)
+        last = t
+    assert starts != nominal
+    fresh = build_configurations(inst.timeline, event_starts_s=starts)
+    reused = build_configurations(inst.timeline, event_starts_s=starts)
+    assert resolve_tables(fresh, inst.headers) == resolve_tables(
+        reused, inst.headers, resolved=inst.configurations[::2]) == []
+    assert [c.context for c in fresh] == [c.context for c in reused]
+    assert [c.tables for c in fresh] == [c.tables for c in reused]
+
+
+def test_plan_files_name_events_past_e999():
+    """A year's timeline has thousands of events: ``e1000`` must read back as written."""
+    from sacoplan.errors import InputError
+    from sacoplan.plan.actions import parse_plan
+
+    acts = [Action(0, "segment", ("e999",), 60), Action(60, "segment", ("e1000",), 60),
+            Action(120, "segment", ("e2563",), 60)]
+    assert [(a.start, a.name, a.args, a.duration) for a in parse_plan(format_plan(acts))] == [
+        (a.start, a.name, a.args, a.duration) for a in acts]
+    for bad in ("e1", "e", "ex100", "e10a"):
+        with pytest.raises(InputError, match="segment takes one event id"):
+            parse_plan(f"0: (segment {bad}) [60]\n")

@@ -8,6 +8,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from sacoplan.errors import InputError
@@ -107,12 +108,21 @@ def build_configurations(timeline: Timeline,
     return configs
 
 
-def resolve_tables(configs: list[Configuration], headers: list[HeaderRow]) -> list[Unresolved]:
-    """Attach the applicable table of each (array, type); return what could not be resolved."""
+def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
+                   resolved: Iterable[Configuration] = ()) -> list[Unresolved]:
+    """Attach the applicable table of each (array, type); return what could not be resolved.
+
+    ``resolved``: configurations already resolved against the same ``headers`` (the
+    instance's, when a plan moves its events): their choices are reused rather than matched
+    again, which made validating a year-long plan cost contexts × header rows.
+    """
     by_key: dict[tuple[str, str], list[HeaderRow]] = {}
     for h in headers:
         by_key.setdefault((h.array, h.type), []).append(h)
     memo: dict[tuple[Context, str, str], HeaderRow | tuple[str, tuple[int, ...]]] = {}
+    for cfg in resolved:
+        for (array, ttype), h in cfg.tables.items():
+            memo[(cfg.context, array, ttype)] = h
     unresolved: list[Unresolved] = []
     for cfg in configs:
         for array in ARRAYS:

@@ -90,7 +90,7 @@ def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
         raise InputError(f"unknown action {name!r} (expected one of {', '.join(ACTIONS)})",
                          file=source, where=where)
     if name == "segment":
-        if len(args) != 1 or not re.fullmatch(r"e\d{2,3}", args[0]):
+        if len(args) != 1 or not re.fullmatch(r"e\d{2,}", args[0]):
             raise InputError("segment takes one event id (e01, e02, ...)", file=source,
                              where=where)
         return

@@ -135,7 +135,7 @@ def _placement(inst: Instance, starts: list[int], horizon: int, *, from_plan: bo
         unresolved = {(u.configuration, u.array) for u in inst.unresolved}
     else:
         configs = build_configurations(inst.timeline, event_starts_s=starts)
-        for u in resolve_tables(configs, inst.headers):
+        for u in resolve_tables(configs, inst.headers, resolved=inst.configurations):
             unresolved.add((u.configuration, u.array))
             if out is not None:
                 out.append(PlanViolation(

@@ -119,18 +119,19 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     by_key: dict[tuple[str, str], list[HeaderRow]] = {}
     for h in headers:
         by_key.setdefault((h.array, h.type), []).append(h)
-    memo: dict[tuple[Context, str, str], HeaderRow | tuple[str, tuple[int, ...]]] = {}
+    # choices per context (one hash of the context per configuration, not one per table)
+    memo: dict[Context, dict[tuple[str, str], HeaderRow | tuple[str, tuple[int, ...]]]] = {}
     for cfg in resolved:
-        for (array, ttype), h in cfg.tables.items():
-            memo[(cfg.context, array, ttype)] = h
+        memo.setdefault(cfg.context, {}).update(cfg.tables)
     unresolved: list[Unresolved] = []
     for cfg in configs:
+        choices = memo.setdefault(cfg.context, {})
         for array in ARRAYS:
             for ttype in TABLE_TYPES:
-                key = (cfg.context, array, ttype)
-                if key not in memo:
-                    memo[key] = _choose(by_key.get((array, ttype), []), cfg.context)
-                choice = memo[key]
+                choice = choices.get((array, ttype))
+                if choice is None:
+                    choice = choices[(array, ttype)] = _choose(by_key.get((array, ttype), []),
+                                                               cfg.context)
                 if isinstance(choice, HeaderRow):
                     cfg.tables[(array, ttype)] = choice
                 else:

@@ -8,6 +8,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from sacoplan.errors import InputError
@@ -107,20 +108,30 @@ def build_configurations(timeline: Timeline,
     return configs
 
 
-def resolve_tables(configs: list[Configuration], headers: list[HeaderRow]) -> list[Unresolved]:
-    """Attach the applicable table of each (array, type); return what could not be resolved."""
+def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
+                   resolved: Iterable[Configuration] = ()) -> list[Unresolved]:
+    """Attach the applicable table of each (array, type); return what could not be resolved.
+
+    ``resolved``: configurations already resolved against the same ``headers`` (the
+    instance's, when a plan moves its events): their choices are reused rather than matched
+    again, which made validating a year-long plan cost contexts × header rows.
+    """
     by_key: dict[tuple[str, str], list[HeaderRow]] = {}
     for h in headers:
         by_key.setdefault((h.array, h.type), []).append(h)
-    memo: dict[tuple[Context, str, str], HeaderRow | tuple[str, tuple[int, ...]]] = {}
+    # choices per context (one hash of the context per configuration, not one per table)
+    memo: dict[Context, dict[tuple[str, str], HeaderRow | tuple[str, tuple[int, ...]]]] = {}
+    for cfg in resolved:
+        memo.setdefault(cfg.context, {}).update(cfg.tables)
     unresolved: list[Unresolved] = []
     for cfg in configs:
+        choices = memo.setdefault(cfg.context, {})
         for array in ARRAYS:
             for ttype in TABLE_TYPES:
-                key = (cfg.context, array, ttype)
-                if key not in memo:
-                    memo[key] = _choose(by_key.get((array, ttype), []), cfg.context)
-                choice = memo[key]
+                choice = choices.get((array, ttype))
+                if choice is None:
+                    choice = choices[(array, ttype)] = _choose(by_key.get((array, ttype), []),
+                                                               cfg.context)
                 if isinstance(choice, HeaderRow):
                     cfg.tables[(array, ttype)] = choice
                 else:

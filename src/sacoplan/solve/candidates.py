@@ -14,10 +14,11 @@ from dataclasses import replace
 from sacoplan.errors import PlanningError
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.instance import Instance
+from sacoplan.model.joints import sarj_of, side_bgas
 from sacoplan.model.vocabulary import SIDES, TABLE_TYPES
 from sacoplan.optimize.keys import KeyCodec
-from sacoplan.optimize.side import SideOptimum, optimize_side
-from sacoplan.rules.colours import A
+from sacoplan.optimize.side import SideOptimum, optimize_side, state_index
+from sacoplan.rules.colours import A, K, P
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.horizon import Candidate, CandidateFn
 from sacoplan.solve.transition import JointLabel, Target
@@ -25,6 +26,10 @@ from sacoplan.timefmt import format_minutes
 
 
 def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn:
+    """``candidates(cfg, side, labels)``: the optimizer's states for one configuration and
+    side (``optimizer_candidates``), then the guide state (``candidates.guides``, set by the
+    solver from the per-joint paths of ``solve.bounds``: optimal states chosen for turn
+    distance and direction over the whole horizon). Every list passes through ``finish``."""
     codec = KeyCodec.build(prefs)
     memo: dict[tuple, SideOptimum] = {}
 
@@ -40,9 +45,10 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
         return opt
 
     listed: dict[tuple, list[Candidate]] = {}
+    guided: dict[tuple[int, str], Candidate | None] = {}
 
-    def candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
-                   ) -> list[Candidate]:
+    def optimizer_candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
+                             ) -> list[Candidate]:
         opt = optimum(cfg, side)
         if not opt.feasible:
             where = f"configuration {cfg.index} ({cfg.event.id} {cfg.event.name}, " \
@@ -53,6 +59,38 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
         if key not in listed:
             listed[key] = _list(opt, current)
         return listed[key]
+
+    def guide(cfg: Configuration, side: str) -> Candidate | None:
+        """The optimal side state nearest the guide paths' states (None without guides)."""
+        paths = candidates.guides  # type: ignore[attr-defined]
+        joints = [sarj_of(side), *side_bgas(side)]
+        if not paths or any(j not in paths for j in joints):
+            return None
+        at = (cfg.index, side)
+        if at not in guided:
+            opt = optimum(cfg, side)
+            states = [paths[j][cfg.index] for j in joints]
+            current = [a for _, a in states]
+            mode, angle = states[0]
+            sarj = (P if mode == K else mode, angle)
+            s = state_index(sarj[0], sarj[1], opt.n)
+            ch = opt.choose(current, sarj=sarj if opt.side_keys[s] == opt.key else None)
+            targets = (Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas)
+            guided[at] = Candidate(targets, tuple(ch.levels.items()))
+        return guided[at]
+
+    def finish(cfg: Configuration, side: str, out: list[Candidate]) -> list[Candidate]:
+        """The one place every candidate list passes (a filter per joint or configuration
+        belongs here)."""
+        return out
+
+    def candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
+                   ) -> list[Candidate]:
+        out = optimizer_candidates(cfg, side, labels)
+        g = guide(cfg, side)
+        if g is not None and all(c.targets != g.targets for c in out):
+            out = out + [g]
+        return finish(cfg, side, out)
 
     def _list(opt: SideOptimum, current: list[int | None] | None) -> list[Candidate]:
         choices = opt.k_best(k, current) + opt.k_best(k, current, per_sarj=True)
@@ -65,4 +103,5 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
         return out
 
     candidates.optimum = optimum  # type: ignore[attr-defined]
+    candidates.guides = None  # type: ignore[attr-defined]
     return candidates

@@ -21,6 +21,7 @@ from sacoplan.errors import PlanningError
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
+from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
@@ -115,26 +116,32 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     for ci, cfg in enumerate(configs):
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states)
-        best: dict[tuple[tuple[Target, ...], int], Node] = {}
+        # one best node per planned state, start time and the joints' last directions (a
+        # later turn's direction change depends on them, so they are kept apart)
+        best: dict[tuple, Node] = {}
         sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
+        ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
         for cand in cands:
             for t in starts[ci]:
                 for node in sources:
                     lo = node.t
                     if ci and t < lo + 60:
                         continue
-                    plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, t,
-                                     windows, t)
-                    if plan is None:
-                        continue
-                    levels = _add(_add(node.levels, cand.levels),
-                                  {"direction-changes": plan.direction_changes,
-                                   "turn-distance": plan.distance, "lock-cycles": plan.locks})
-                    score = prefs.score(levels)
-                    old = best.get((cand.targets, t))
-                    if old is None or score < old.score:
-                        best[(cand.targets, t)] = Node(cand, plan.labels, levels, score, node,
-                                                       plan.actions, t)
+                    for ride_from in ((lo + 1, None) if ride else (None,)):
+                        plan = plan_side(joints, node.labels, list(cand.targets), rates, lo,
+                                         t, windows, t, ride_from)
+                        if plan is None:
+                            continue
+                        levels = _add(_add(node.levels, cand.levels),
+                                      {"direction-changes": plan.direction_changes,
+                                       "turn-distance": plan.distance,
+                                       "lock-cycles": plan.locks})
+                        score = prefs.score(levels)
+                        key = (cand.targets, t)
+                        old = best.get(key)
+                        if old is None or score < old.score:
+                            best[key] = Node(cand, plan.labels, levels, score, node,
+                                             plan.actions, t)
             if greedy and best:
                 break  # the first feasible state in score order, as SACE does
         if not best:

@@ -14,6 +14,7 @@ from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action, format_plan
 from sacoplan.rules.colours import MODE_NAME
+from sacoplan.solve.bounds import bounds_text
 from sacoplan.timefmt import format_seconds
 
 
@@ -26,7 +27,7 @@ def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
 
 
 def summary_text(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
-                 states: list[list]) -> str:
+                 states: list[list], bounds: list | None = None) -> str:
     h0 = inst.horizon_start * 60
     n_seg = sum(a.name == "segment" for a in actions)
     lines = [f"instance   {inst.name}", f"planner    {planner}",
@@ -35,6 +36,8 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
              f"valid      {report.valid}", "score      (most important tier first)"]
     for tier, value in zip(report.tiers, report.score, strict=True):
         lines.append(f"  {tier:<40} {value}")
+    if bounds:
+        lines.extend(bounds_text(bounds))
     lines.append("")
     lines.append("planned states at each configuration start "
                  "(A autotrack, P@a park, L@a lock/latch)")
@@ -47,17 +50,26 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
     return "\n".join(lines) + "\n"
 
 
-def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
-                   seconds: float, states: list[list]) -> None:
-    header = plan_header(inst, planner, report.score, report.tiers)
-    plan_text = format_plan(actions, header)
+def solution_data(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
+                  bounds: list | None = None) -> dict:
+    """plan.json's content (also what ``solve --json`` prints)."""
     data = {"instance": inst.name, "planner": planner, "seconds": round(seconds, 3),
             "valid": report.valid, "score": dict(report.levels),
-            "score_vector": list(report.score), "tiers": list(report.tiers),
-            "actions": [{"start": a.start, "action": a.name, "args": list(a.args),
-                         "duration": a.duration} for a in sorted(
-                             actions, key=lambda a: (a.start, a.name != "segment", a.args))]}
-    summary = summary_text(inst, planner, actions, report, seconds, states)
+            "score_vector": list(report.score), "tiers": list(report.tiers)}
+    if bounds:
+        data["bounds"] = [b.as_dict() for b in bounds]
+    data["actions"] = [{"start": a.start, "action": a.name, "args": list(a.args),
+                        "duration": a.duration} for a in sorted(
+                            actions, key=lambda a: (a.start, a.name != "segment", a.args))]
+    return data
+
+
+def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
+                   seconds: float, states: list[list], bounds: list | None = None) -> None:
+    header = plan_header(inst, planner, report.score, report.tiers)
+    plan_text = format_plan(actions, header)
+    data = solution_data(inst, planner, actions, report, seconds, bounds)
+    summary = summary_text(inst, planner, actions, report, seconds, states, bounds)
     write_text(out / "plan.pddl", plan_text)
     write_text(out / "plan.json", json.dumps(data, indent=1) + "\n")
     write_text(out / "summary.txt", summary)

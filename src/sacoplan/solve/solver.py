@@ -7,12 +7,13 @@ a bug in the solver and is reported as violations, never written.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
 from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
+from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
 from sacoplan.solve.horizon import SideSolution, solve_side, start_options
 from sacoplan.solve.segments import segment_actions
@@ -25,6 +26,8 @@ class Solution:
     report: object  # sacoplan.validate ValidationReport
     seconds: float
     greedy: bool
+    horizon: HorizonBounds | None = None  # the instance's bounds (any plan's score: evaluate)
+    bounds: list[TierBound] = field(default_factory=list)  # this plan's tiers against them
 
     @property
     def score(self) -> tuple[int, ...]:
@@ -57,12 +60,18 @@ def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
     return [first[e.number] for e in inst.timeline.events]
 
 
-def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6) -> Solution:
+def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6,
+          guides: bool = True) -> Solution:
+    """``guides``: also offer the states of the bounds' per-joint paths as candidates (the
+    greedy baseline never does)."""
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
     configs = inst.configurations
     cand_fn = make_candidate_fn(inst, prefs, k)
+    hb = horizon_bounds(inst, prefs, cand_fn.optimum)  # type: ignore[attr-defined]
+    if guides and not greedy:
+        cand_fn.guides = hb.guides  # type: ignore[attr-defined]
     sides = _solve_sides(inst, configs, prefs, cand_fn, greedy)
     actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
     for s in sides:
@@ -74,4 +83,5 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
         lines = "\n".join(f"  {v}" for v in report.violations[:20])
         raise PlanningError(f"the built-in solver's plan breaks {len(report.violations)} "
                             f"rule(s); nothing written:\n{lines}")
-    return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy)
+    return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
+                    horizon=hb, bounds=hb.evaluate(report.score))

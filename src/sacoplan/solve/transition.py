@@ -70,13 +70,16 @@ def _lock_name(joint: str, on: bool) -> str:
 
 def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
                deadline: int, turn_lo: int, no_turn: list[tuple[int, int]],
-               mode_from: int | None = None) -> JointPlan | None:
+               mode_from: int | None = None, ride_from: int | None = None
+               ) -> JointPlan | None:
     """Actions taking one joint from ``label`` to ``target`` by ``deadline``.
 
     ``lo``: nothing starts before it; ``turn_lo``: no turn starts before it (the SARJ's turn
     end, for a BGA); ``mode_from``: an autotrack toward the target starts no earlier (the
     target configuration's start: a joint does not autotrack through the configuration before,
-    docs/rules.md). None when it cannot be done in the time given.
+    docs/rules.md); ``ride_from``: when the transition runs in an Attitude Hold, the earliest
+    start of an autotrack that carries a fixed joint to its new angle instead of a turn
+    (``ride_joint``). None when it cannot be done in the time given.
     """
     lo = max(lo, label.free_at)
     if target.mode == A:
@@ -111,6 +114,11 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
         return JointPlan([act], new, None, locks=int(on))
 
     unlock = LOCK_SECONDS if label.mode == K else 0
+    if ride_from is not None and label.mode != A:
+        ride = ride_joint(joint, label, target, rate, max(lo, label.free_at), deadline,
+                          ride_from)
+        if ride is not None:
+            return ride
     s_min = max(lo + unlock, turn_lo)
     if label.mode == A:
         s_min = max(s_min, label.since + AUTOTRACK_MIN_SECONDS)
@@ -140,6 +148,38 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     new = JointLabel(target.mode, b, free, free, direction or last)
     return JointPlan(acts, new, (s, end) if dist else None, distance=dist,
                      direction_change=change, locks=int(bool(lock_after)))
+
+
+def ride_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
+               deadline: int, ride_from: int) -> JointPlan | None:
+    """A fixed joint carried to its target angle by an autotrack instead of a turn: no
+    degree turned and no direction change (autotrack is positive motion, never counted as a
+    change), the same locks. Possible inside an Attitude Hold (AUTOTRACK-START), when the
+    autotrack (at least 90 minutes) fits between ``ride_from`` and the deadline; it ends the
+    latest time tracking passes the target angle."""
+    b = target.angle
+    assert b is not None and label.mode != A
+    unlock = LOCK_SECONDS if label.mode == K else 0
+    lock_after = LOCK_SECONDS if target.mode == K else 0
+    start = max(lo + unlock, ride_from)
+    end_max = deadline - lock_after
+    if end_max - start < AUTOTRACK_MIN_SECONDS:
+        return None
+    tracking = JointLabel(A, label.angle, start, start, +1)
+    end = _ride_to(tracking, b, rate, start + AUTOTRACK_MIN_SECONDS, end_max)
+    if end is None:
+        return None
+    acts = []
+    if unlock:
+        acts.append(Action(start - unlock, _lock_name(joint, False),
+                           (joint, angle_name(label.angle)), unlock))
+    acts.append(Action(start, "autotrack", (joint, angle_name(label.angle), angle_name(b)),
+                       end - start))
+    if lock_after:
+        acts.append(Action(end, _lock_name(joint, True), (joint, angle_name(b)), lock_after))
+    free = end + lock_after
+    return JointPlan(acts, JointLabel(target.mode, b, free, free, +1), None,
+                     locks=int(bool(lock_after)))
 
 
 def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
@@ -216,11 +256,12 @@ class SidePlan:
 
 def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target],
               rates: list[int], lo: int, deadline: int, no_turn: list[tuple[int, int]],
-              mode_from: int | None = None) -> SidePlan | None:
-    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``: see ``plan_joint``."""
+              mode_from: int | None = None, ride_from: int | None = None) -> SidePlan | None:
+    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``, ``ride_from``: see
+    ``plan_joint``."""
     bga_plans = []
     for j, lab, tgt, r in zip(joints[1:], labels[1:], targets[1:], rates[1:], strict=True):
-        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn, mode_from)
+        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn, mode_from, ride_from)
         if p is None:
             return None
         bga_plans.append(p)
@@ -231,7 +272,8 @@ def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target]
         sarj_deadline = min(deadline, min(turn_starts) + (LOCK_SECONDS if targets[0].mode == K
                                                           else 0))
     sp = plan_joint(joints[0], labels[0], targets[0], rates[0], lo,
-                    sarj_deadline if targets[0].mode != A else deadline, lo, no_turn, mode_from)
+                    sarj_deadline if targets[0].mode != A else deadline, lo, no_turn, mode_from,
+                    ride_from)
     if sp is None and turn_starts:
         return None
     if sp is None:

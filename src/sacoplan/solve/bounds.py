@@ -1,0 +1,462 @@
+"""Lower bounds on every score tier of a whole-horizon plan, and the gap of a plan to them.
+
+Why: the solver's optimality is exact per configuration, but a horizon plan chains states
+through schedules; a bound says how far from the optimum a plan can be, and where it meets
+the plan's value, that tier is proven optimal. The argument is in docs/optimizer.md
+("Lower bounds"); in short:
+
+- configuration tiers: every side of every configuration scores at least its exact optimum
+  (``optimize_side``), and lexicographic order is compatible with addition, so the sum of the
+  optima bounds the configuration tiers lexicographically; when a plan meets it on every
+  configuration tier, each of its side states is one of the optimal ones;
+- plan tiers (direction changes, turn distance, lock cycles), given that: each joint's own
+  sequence of planned states is drawn from the projection of the optimal side states onto that
+  joint, so a shortest path per joint over those projections, with a relaxed transition cost
+  (no schedule, no other joint, turns at least as cheap as any real way of moving), is a lower
+  bound on that joint's part; the joints' parts add up.
+
+The per-joint shortest paths are also what the solver uses to propose candidate states that
+are aware of turn distance and direction (``guides``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sacoplan.errors import PlanningError
+from sacoplan.model.configurations import Configuration
+from sacoplan.model.instance import Instance
+from sacoplan.model.joints import sarj_of, side_bgas
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
+from sacoplan.optimize.keys import INF
+from sacoplan.optimize.side import SideOptimum, optimize_side, state_of
+from sacoplan.rules.colours import MODE_CODE, A, K, P, required_fixed_modes
+from sacoplan.rules.preferences import CONFIG_LEVELS, PLAN_LEVELS, Preferences
+from sacoplan.rules.timing import AUTOTRACK_MIN_SECONDS
+from sacoplan.solve.evaluate import side_levels
+from sacoplan.solve.transition import Target
+
+State = tuple[int, int | None]  # (mode, angle); angle None when autotracking
+OptimumFn = Callable[[Configuration, str], SideOptimum]
+NO_ANGLE = -1
+
+
+@dataclass(frozen=True)
+class TierBound:
+    """One tier of a plan against its lower bound (``bound`` None: no valid bound known)."""
+
+    tier: str
+    value: int
+    bound: int | None
+    optimal: bool  # value meets the bound on this tier and on every tier above
+
+    @property
+    def gap(self) -> int | None:
+        return None if self.bound is None else self.value - self.bound
+
+    def as_dict(self) -> dict:
+        return {"tier": self.tier, "value": self.value, "bound": self.bound, "gap": self.gap,
+                "optimal": self.optimal}
+
+
+# ---------------------------------------------------------------- projections of the optima
+
+def side_projections(opt: SideOptimum) -> list[list[State]]:
+    """For the SARJ and each BGA of the side, the states it holds in some optimal side state,
+    plus, for each parked angle, the lock at that angle (a lock held through neighbouring
+    configurations where it is not required scores as Park, docs/preferences.md)."""
+    n = opt.n
+    sarj = np.flatnonzero(opt.side_keys == opt.key)
+    out = [_with_locks([state_of(int(s), n) for s in sarj])]
+    for i in range(len(opt.tables)):
+        keys = opt._option_keys(i, sarj)
+        best = keys.min(axis=1, keepdims=True)
+        cols = np.flatnonzero(((keys == best) & (best < INF)).any(axis=0))
+        out.append(_with_locks([state_of(int(c), n) for c in cols]))
+    return out
+
+
+def _with_locks(states: list[State]) -> list[State]:
+    have = set(states)
+    extra = [(K, a) for m, a in states if m == P and (K, a) not in have]
+    return sorted(have | set(extra), key=lambda s: (s[0], -1 if s[1] is None else s[1]))
+
+
+# ---------------------------------------------------------------- per-joint relaxation
+
+@dataclass(frozen=True)
+class PlanCodec:
+    """Plan tiers of a Preferences as one int64 (mixed radix), like ``optimize.keys``."""
+
+    tiers: tuple[int, ...]  # indices into prefs.tiers
+    radices: tuple[int, ...]
+    places: tuple[int, ...]
+    coef: dict[str, int]
+
+    @classmethod
+    def build(cls, prefs: Preferences, tiers: list[int], configs: int) -> PlanCodec | None:
+        """None when the keys would not fit an int64 (then no plan-tier bound is given)."""
+        top = {"direction-changes": 2 * configs, "turn-distance": 360 * configs,
+               "lock-cycles": configs}
+        radices = [sum(w * top[name] for name, w in prefs.tiers[t]) + 1 for t in tiers]
+        places = [1] * len(tiers)
+        total = 1
+        for i in range(len(tiers) - 1, -1, -1):
+            places[i] = total
+            total *= radices[i]
+        if total >= 1 << 61:
+            return None
+        coef = {name: sum(w * places[i] for i, t in enumerate(tiers)
+                          for nm, w in prefs.tiers[t] if nm == name) for name in PLAN_LEVELS}
+        return cls(tuple(tiers), tuple(radices), tuple(places), coef)
+
+    def decode(self, key: int) -> list[int]:
+        return [(int(key) // p) % r for p, r in zip(self.places, self.radices, strict=True)]
+
+
+DIRS = (0, 1, -1)  # index 0: no motion yet, 1: last motion positive, 2: negative
+
+
+def ride_possible(inst: Instance, configs: list[Configuration], i: int) -> bool:
+    """Whether a joint fixed at configuration i-1's start and fixed at configuration i's could
+    autotrack in between (turning no degree): an autotrack starts only at 0, at a
+    configuration start (the joint would then be judged autotracking) or inside an Attitude
+    Hold, and lasts at least 90 minutes, within configuration i-1's earliest start and
+    configuration i's latest start (or later, if configuration i is an Attitude Hold that
+    lets it run on)."""
+    prev, cur = configs[i - 1], configs[i]
+    if prev.event.name.kind != ATTITUDE_HOLD:
+        return False
+    if cur.event.name.kind == ATTITUDE_HOLD:
+        return True
+    return _latest_start(inst, configs, i) - _earliest_start(inst, configs, i - 1) \
+        >= AUTOTRACK_MIN_SECONDS
+
+
+def _first_of_event(configs: list[Configuration], i: int) -> bool:
+    return i == 0 or configs[i - 1].event is not configs[i].event
+
+
+def _earliest_start(inst: Instance, configs: list[Configuration], i: int) -> int:
+    c = configs[i]
+    if _first_of_event(configs, i) and c.event.number > 1:
+        lo, _ = inst.timeline.windows[c.event.number - 1]
+        return min(c.start_s, (lo - inst.horizon_start) * 60)
+    return c.start_s
+
+
+def _latest_start(inst: Instance, configs: list[Configuration], i: int) -> int:
+    c = configs[i]
+    if _first_of_event(configs, i) and c.event.number > 1:
+        _, hi = inst.timeline.windows[c.event.number - 1]
+        return max(c.start_s, (hi - inst.horizon_start) * 60)
+    return c.start_s
+
+
+def _change(k: int, e: int) -> int:
+    """1 when a turn the ``e`` way counts as a direction change after last direction k."""
+    return int(DIRS[k] != 0 and DIRS[k] != e)
+
+
+def _arrays(states: list[State]) -> tuple[np.ndarray, np.ndarray]:
+    mode = np.array([m for m, _ in states], dtype=np.int64)
+    ang = np.array([NO_ANGLE if a is None else a for _, a in states], dtype=np.int64)
+    return mode, ang
+
+
+def edge_keys(xm: np.ndarray, xa: np.ndarray, y: State, ride: bool,
+              codec: PlanCodec) -> np.ndarray:
+    """Relaxed cost of reaching the single state ``y`` from each previous state (modes
+    ``xm``, angles ``xa``): an array (3 previous directions, nx, 3 new directions) of plan
+    keys, INF where no way is offered. The options (docs/optimizer.md, "Lower bounds"):
+    hold (same angle, no motion), one turn either way, two turns (the last one either way, at
+    least the shorter distance, one more change), an autotrack ride (no degree; possible from
+    or to autotrack, or between fixed states when ``ride``), a ride then a negative turn."""
+    c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
+    nx = len(xm)
+    out = np.full((3, nx, 3), INF, dtype=np.int64)
+    my, ya = y
+    ya = NO_ANGLE if ya is None else ya
+    x_fixed = xm != A
+    lock = c_lc if my == K else 0
+    if my == A:
+        out[:, :, 1] = 0  # autotrack starts (or goes on): positive motion, no degree
+        return out
+    ride_ok = (xm == A) | (x_fixed & ride)
+    d_pos = (ya - xa) % 360
+    d_neg = (xa - ya) % 360
+    circ = np.minimum(d_pos, d_neg)
+    for k in range(3):
+        hold = x_fixed & (d_pos == 0)
+        hk = np.where(hold, np.where((my == K) & (xm != K), c_lc, 0), INF)
+        out[k, :, k] = np.minimum(out[k, :, k], hk)
+        for e, dist in ((1, d_pos), (-1, d_neg)):
+            ke = DIRS.index(e)
+            # a full turn back to the same angle is offered as the transforms offer it
+            turned = np.where(dist == 0, 360, dist)
+            one = np.where(x_fixed, turned * c_td + _change(k, e) * c_dc + lock, INF)
+            two = np.where(x_fixed, circ * c_td + (_change(k, -e) + 1) * c_dc + lock, INF)
+            out[k, :, ke] = np.minimum(out[k, :, ke], np.minimum(one, two))
+        out[k, :, 1] = np.minimum(out[k, :, 1], np.where(ride_ok, lock, INF))
+        out[k, :, 2] = np.minimum(out[k, :, 2], np.where(ride_ok, lock + c_dc, INF))
+    return out
+
+
+def _prefix_turn(g: np.ndarray, c: int, positive: bool) -> np.ndarray:
+    """min over a of g[a] + c·(degrees from a to b the given way), a ≠ b (a full turn from b
+    to b is offered too, harmless: it is never cheaper than staying), for every b: a running
+    minimum over the circle unrolled twice."""
+    if not positive:
+        return _prefix_turn(g[::-1], c, True)[::-1]
+    idx = np.arange(720, dtype=np.int64)
+    h = np.concatenate([g, g]).astype(np.int64)
+    shifted = np.where(h < INF, h - idx * c, INF)
+    run = np.minimum.accumulate(shifted)
+    prev = np.concatenate([[INF], run[:-1]])  # strictly before b
+    res = np.where(prev < INF, prev + idx * c, INF)[360:]
+    return np.minimum(res, INF)
+
+
+def _stage_costs(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, ym: np.ndarray,
+                 ya: np.ndarray, ride: bool, codec: PlanCodec) -> np.ndarray:
+    """Least keys (ny, 3) after one stage, by per-angle transforms instead of all pairs."""
+    c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
+    big = INF
+    ny = len(ym)
+    new = np.full((ny, 3), big, dtype=np.int64)
+    fixed_prev = pm != A
+    y_fixed = ym != A
+    lock = np.where(ym == K, c_lc, 0)
+    b = np.where(y_fixed, ya, 0)
+    auto_prev = cost[~fixed_prev].min(axis=0) if (~fixed_prev).any() else np.full(3, big)
+    new[~y_fixed, 1] = cost.min()  # any previous state, then an autotrack
+    for k in range(3):
+        col = cost[:, k]
+        g = {m: np.full(360, big, dtype=np.int64) for m in (P, K)}
+        for m in (P, K):
+            sel = fixed_prev & (pm == m)
+            np.minimum.at(g[m], pa[sel], col[sel])
+        g_all = np.minimum(g[P], g[K])
+        hold = np.minimum(g[P][b] + lock, g[K][b])
+        pos = _prefix_turn(g_all, c_td, True)[b]
+        neg = _prefix_turn(g_all, c_td, False)[b]
+        circ = np.minimum(np.minimum(pos, neg), g_all[b])  # two turns: at least the shorter
+        rides = min(int(auto_prev[k]), int(g_all.min()) if ride else big)
+        for ke, val in ((k, hold),
+                        (1, pos + _change(k, 1) * c_dc + lock),
+                        (2, neg + _change(k, -1) * c_dc + lock),
+                        (1, circ + (_change(k, -1) + 1) * c_dc + lock),
+                        (2, circ + (_change(k, 1) + 1) * c_dc + lock),
+                        (1, np.full(ny, rides) + lock),
+                        (2, np.full(ny, rides) + lock + c_dc)):
+            val = np.where(y_fixed & (val < big), val, big)
+            new[:, ke] = np.minimum(new[:, ke], val)
+    return np.minimum(new, big)
+
+
+def joint_path(initial: State, stages: list[list[State]], rides: list[bool],
+               codec: PlanCodec, *, path: bool = True) -> tuple[int, list[State]]:
+    """Least plan-tier key of one joint over sequences x_0 = ``initial``, x_i ∈ stages[i-1],
+    with the relaxed transition costs of ``edge_keys``, and one least sequence.
+
+    ``rides[i-1]``: an autotrack may run between stage i-1 and stage i (``ride_possible``).
+    Forward by per-angle running minima (linear in the angles), back by ``edge_keys``.
+    """
+    pm, pa = _arrays([initial])
+    cost = np.full((1, 3), INF, dtype=np.int64)
+    cost[0, 1 if initial[0] == A else 0] = 0
+    history = [(pm, pa, cost)]
+    for stage, ride in zip(stages, rides, strict=True):
+        ym, ya = _arrays(stage)
+        cost = _stage_costs(cost, pm, pa, ym, ya, ride, codec)
+        pm, pa = ym, ya
+        history.append((pm, pa, cost))
+    best = int(cost.min())
+    if best >= INF or not path:
+        return best, []
+    y, e = divmod(int(cost.argmin()), 3)
+    seq: list[State] = []
+    for i in range(len(stages), 0, -1):
+        seq.append(stages[i - 1][y])
+        xm, xa, xcost = history[i - 1]
+        edge = edge_keys(xm, xa, stages[i - 1][y], rides[i - 1], codec)[:, :, e]  # (3, nx)
+        tot = np.where(edge < INF, xcost.T + edge, INF)
+        k, x = divmod(int(tot.argmin()), tot.shape[1])
+        assert tot[k, x] == history[i][2][y, e], "backtrack disagrees with the forward pass"
+        y, e = x, k
+    seq.reverse()
+    return best, seq
+
+
+# ---------------------------------------------------------------- the bounds of an instance
+
+@dataclass
+class HorizonBounds:
+    """What the bounds of one instance need, computed once: the optima, their projections,
+    and the per-joint paths for the lexicographic plan tiers."""
+
+    prefs: Preferences
+    config_levels: dict[str, int]  # Σ over configurations and sides of the optimum's levels
+    plan_tiers: list[int]  # tiers made of plan levels only, when all config tiers precede
+    plan_bound: list[int] | None  # lexicographic per-joint bound on those tiers (summed)
+    guides: dict[str, list[State]]  # joint -> a least relaxed state per configuration
+    _stages: dict[str, list[list[State]]]
+    _rides: list[bool]
+    _initial: dict[str, State]
+    _single: dict[int, int | None]
+    _optimum: OptimumFn
+    _inst: Instance
+
+    def evaluate(self, score: tuple[int, ...] | list[int]) -> list[TierBound]:
+        """Each tier of a plan's score against its bound, in preference order."""
+        prefs = self.prefs
+        names = prefs.tier_names()
+        cfg_part = prefs.score({k: v for k, v in self.config_levels.items()
+                                if k in CONFIG_LEVELS})
+        out: list[TierBound] = []
+        tight = True
+        config_tight = True
+        for t, (tier, value) in enumerate(zip(prefs.tiers, score, strict=True)):
+            has_cfg = any(n in CONFIG_LEVELS for n, _ in tier)
+            if t in self.plan_tiers:
+                j = self.plan_tiers.index(t)
+                if not config_tight:
+                    bound = 0  # the plan's states need not be optimal ones: no path bound
+                elif tight and self.plan_bound is not None:
+                    bound = self.plan_bound[j]
+                else:
+                    bound = self._single_plan_tier(t)
+            elif tight or not has_cfg:
+                bound = cfg_part[t]  # plan levels in a mixed tier counted 0
+            else:
+                bound = self._single_config_tier(t)
+            tight = tight and value == bound
+            if has_cfg:
+                config_tight = config_tight and value == bound
+            out.append(TierBound(names[t], int(value), bound, tight))
+        return out
+
+    def _single_config_tier(self, t: int) -> int:
+        """Σ over configurations of the least config part of tier t alone (valid whatever
+        the tiers above do)."""
+        if t not in self._single:
+            one = Preferences(tiers=(self.prefs.tiers[t],))
+            memo: dict[int, int] = {}
+            total = 0
+            for cfg in self._inst.configurations:
+                for side in SIDES:
+                    opt = self._optimum(cfg, side)
+                    hit = memo.get(id(opt))
+                    if hit is None:
+                        o1 = optimize_side(opt.tables, opt.contingency, one, names=opt.names,
+                                           side=side)
+                        hit = memo[id(opt)] = o1.score[0]
+                    total += hit
+            self._single[t] = total
+        return int(self._single[t])
+
+    def _single_plan_tier(self, t: int) -> int:
+        key = -1 - t
+        if key not in self._single:
+            codec = PlanCodec.build(self.prefs, [t], len(self._inst.configurations))
+            if codec is None:
+                self._single[key] = 0
+            else:
+                total = 0
+                for j, stages in self._stages.items():
+                    k, _ = joint_path(self._initial[j], stages, self._rides, codec)
+                    total += codec.decode(k)[0] if k < INF else 0
+                self._single[key] = total
+        return int(self._single[key] or 0)
+
+
+def initial_levels(inst: Instance, cfg: Configuration, side: str) -> dict[str, int] | None:
+    """Configuration levels of the initial state in the first configuration, which every
+    plan holds there (judged at time 0); a lock the loads rules do not require counts as Park
+    (it may be held on). None if the initial state breaks a rule there."""
+    joints = [sarj_of(side), *side_bgas(side)]
+    targets = []
+    for j in joints:
+        s = inst.initial_state[j]
+        m = MODE_CODE[s.mode]
+        targets.append(Target(m, None if m == A else s.angle))
+    levels = side_levels(inst, cfg, side, targets)
+    if levels is None:
+        return None
+    sarj = targets[0]
+    required = set()
+    for i, (array, bga) in enumerate(zip(SIDES[side], targets[1:], strict=True)):
+        if sarj.mode != A and bga.mode != A:
+            need_s, need_b = required_fixed_modes(inst.array_tables(cfg, array).L,
+                                                  sarj.angle, bga.angle)
+            if need_s == K:
+                required.add(0)
+            if need_b == K:
+                required.add(1 + i)
+    for i, t in enumerate(targets):
+        if t.mode == K and i not in required:
+            levels["mode"] -= 1
+    return levels
+
+
+def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> HorizonBounds:
+    """Bounds of ``inst`` under ``prefs``; ``optimum(cfg, side)`` gives each side's exact
+    optimum (the candidate function's memoised one). Raises the optimizer's PlanningError
+    where a configuration has no legal state."""
+    configs = inst.configurations
+    levels = dict.fromkeys(CONFIG_LEVELS, 0)
+    stages: dict[str, list[list[State]]] = {}
+    memo: dict[int, list[list[State]]] = {}
+    for ci, cfg in enumerate(configs):
+        for side in SIDES:
+            opt = optimum(cfg, side)
+            if not opt.feasible:
+                raise PlanningError(opt.infeasible.message())  # type: ignore[union-attr]
+            first = initial_levels(inst, cfg, side) if ci == 0 else None
+            for k, v in (first or opt.levels).items():
+                levels[k] += v
+            proj = memo.get(id(opt))
+            if proj is None:
+                proj = memo[id(opt)] = side_projections(opt)
+            for j, states in zip([sarj_of(side), *side_bgas(side)], proj, strict=True):
+                stages.setdefault(j, []).append(states)
+    initial = {j: (MODE_CODE[s.mode], None if MODE_CODE[s.mode] == A else s.angle)
+               for j, s in inst.initial_state.items()}
+    rides = [ride_possible(inst, configs, i) for i in range(1, len(configs))]
+    cfg_idx = [t for t, tier in enumerate(prefs.tiers) if any(n in CONFIG_LEVELS
+                                                              for n, _ in tier)]
+    plan_idx = [t for t, tier in enumerate(prefs.tiers) if any(n in PLAN_LEVELS
+                                                               for n, _ in tier)]
+    ordered = not cfg_idx or not plan_idx or max(cfg_idx) < min(plan_idx)
+    plan_tiers = plan_idx if ordered else []
+    later = {j: s[1:] for j, s in stages.items()}  # configuration 0 holds the initial state
+    guides: dict[str, list[State]] = {}
+    plan_bound = None
+    codec = PlanCodec.build(prefs, plan_tiers, len(configs)) if plan_tiers else None
+    if codec is not None:
+        plan_bound = [0] * len(plan_tiers)
+        for j, st in later.items():
+            k, path = joint_path(initial[j], st, rides, codec)
+            if k >= INF:
+                plan_bound = None  # no sequence of optimal states at all: no plan meets the
+                break  # configuration bound, and its tiers are judged without this bound
+            guides[j] = [initial[j], *path]
+            plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
+    return HorizonBounds(prefs=prefs, config_levels=levels, plan_tiers=plan_tiers,
+                         plan_bound=plan_bound, guides=guides, _stages=later, _rides=rides,
+                         _initial=initial, _single={}, _optimum=optimum, _inst=inst)
+
+
+def bounds_text(bounds: list[TierBound]) -> list[str]:
+    """The summary's lines: per tier value, bound, gap, and "optimal" where they meet."""
+    lines = ["bounds     (lower bound per tier given the tiers above, docs/optimizer.md)",
+             f"  {'tier':<40} {'value':>8} {'bound':>8} {'gap':>8}"]
+    for b in bounds:
+        bound = "-" if b.bound is None else str(b.bound)
+        gap = "-" if b.gap is None else str(b.gap)
+        lines.append(f"  {b.tier:<40} {b.value:>8} {bound:>8} {gap:>8}"
+                     + ("  optimal" if b.optimal else ""))
+    return lines

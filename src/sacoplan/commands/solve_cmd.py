@@ -53,6 +53,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--preferences", metavar="FILE.toml",
                    help="reorder/reweight the score levels (docs/preferences.md)")
     p.add_argument("-k", type=int, default=6, help="candidate states per configuration and side")
+    p.add_argument("--exact", action="store_true",
+                   help="built-in: widen the search round by round until every score tier "
+                   "meets its lower bound or --time-limit passes; the best valid plan so far "
+                   "is kept (docs/optimizer.md)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="--exact: seconds for the search (default: 60)")
+    p.add_argument("--json", action="store_true",
+                   help="print plan.json's content (score, bounds per tier, actions) instead "
+                   "of the summary")
     p.add_argument("--quiet", action="store_true", help="do not print the summary")
     p.set_defaults(func=run)
 
@@ -68,26 +77,56 @@ def run(args: argparse.Namespace) -> int:
                          "external planners (--planner NAME)")
     if args.timeout is not None and args.timeout <= 0:
         raise InputError(f"--timeout must be positive, got {args.timeout:g}")
+    if (args.exact or args.time_limit is not None) and (args.planner != "builtin"
+                                                          or args.greedy):
+        raise InputError("--exact and --time-limit are options of the built-in solver "
+                         "(without --greedy)")
+    if args.time_limit is not None and not args.exact:
+        raise InputError("--time-limit goes with --exact")
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise InputError(f"--time-limit must be positive, got {args.time_limit:g}")
     with table_progress("reading tables") as prog:
         inst = load_instance(args.instance, progress=prog)
     if args.planner != "builtin":
         return run_external(args, inst, prefs)
-    mode = "greedy" if args.greedy else "whole horizon"
+    mode = "greedy" if args.greedy else "exact" if args.exact else "whole horizon"
     print(f"{inst.name}: {len(inst.configurations)} configurations, {len(inst.tables)} tables, "
           f"loaded in {inst.load_seconds:.2f} s; solving ({mode})", file=sys.stderr)
-    sol = solve(inst, prefs, greedy=args.greedy, k=args.k)
-    planner = "builtin-greedy" if args.greedy else "builtin"
+    if args.exact:
+        from sacoplan.solve.exact import solve_exact
+
+        limit = args.time_limit if args.time_limit is not None else 60.0
+        run = solve_exact(inst, prefs, time_limit=limit, k=args.k)
+        sol = run.solution
+        for width, states, secs, score in run.rounds:
+            print(f"  round k={width} states={states}: {secs:.2f} s, score {list(score)}",
+                  file=sys.stderr)
+        print(f"exact: {'every tier proven optimal' if run.proven else 'gap remains'} "
+              f"after {run.seconds:.2f} s", file=sys.stderr)
+    else:
+        sol = solve(inst, prefs, greedy=args.greedy, k=args.k)
+    planner = ("builtin-greedy" if args.greedy else "builtin-exact" if args.exact
+               else "builtin")
     states = [[(t.mode, t.angle) for side in sol.sides for t in side.states[i].targets]
               for i in range(len(inst.configurations))]
     # joints in JOINTS order: sarj-port, sarj-stbd, then the BGAs
     states = [[row[0], row[5], *row[1:5], *row[6:10]] for row in states]
     out = Path(args.output)
-    write_solution(out, inst, planner, sol.actions, sol.report, sol.seconds, states)
-    if not args.quiet:
+    write_solution(out, inst, planner, sol.actions, sol.report, sol.seconds, states,
+                   sol.bounds)
+    _show(args, out)
+    return 0
+
+
+def _show(args: argparse.Namespace, out: Path) -> None:
+    """The summary (or with --json plan.json) on standard output, what was written on
+    standard error."""
+    if args.json:
+        print((out / "plan.json").read_text(encoding="utf-8"), end="")
+    elif not args.quiet:
         print((out / "summary.txt").read_text(encoding="utf-8"), end="")
     print(f"wrote {out / 'plan.pddl'}, {out / 'plan.json'}, {out / 'summary.txt'}",
           file=sys.stderr)
-    return 0
 
 
 def _states(inst, report) -> list[list[tuple[int, int]]]:
@@ -155,10 +194,8 @@ def run_external(args: argparse.Namespace, inst, prefs) -> int:
         print(f"score: {compare_text(sol.score, builtin.score, list(report.tiers))}",
               file=sys.stderr)
     out = Path(args.output)
+    bounds = builtin.horizon.evaluate(sol.score) if builtin and builtin.horizon else None
     write_solution(out, inst, sol.label(), sol.actions, report, sol.seconds,
-                   _states(inst, report))
-    if not args.quiet:
-        print((out / "summary.txt").read_text(encoding="utf-8"), end="")
-    print(f"wrote {out / 'plan.pddl'}, {out / 'plan.json'}, {out / 'summary.txt'}",
-          file=sys.stderr)
+                   _states(inst, report), bounds)
+    _show(args, out)
     return 0

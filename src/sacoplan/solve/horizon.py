@@ -14,6 +14,7 @@ independently (the first feasible one in score order), without looking ahead.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -25,7 +26,7 @@ from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks, plan_side
 from sacoplan.timefmt import format_seconds
 
 
@@ -98,9 +99,13 @@ def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int
 
 def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
                candidate_fn: CandidateFn, *, greedy: bool = False,
-               max_states: int = 10, starts: list[list[int]] | None = None) -> SideSolution:
+               max_states: int = 10, starts: list[list[int]] | None = None,
+               keep_directions: bool | None = None) -> SideSolution:
     """``starts``: allowed start times per configuration (``start_options``); default the
-    configurations' own."""
+    configurations' own. ``keep_directions``: keep apart nodes whose joints' last directions
+    differ (exact where later direction changes depend on them, slower); default: when a
+    joint starts the horizon without motion (parked or locked), where the first turns' ways
+    decide every later count."""
     starts = starts or [[c.start_s] for c in configs]
     joints = [sarj_of(side), *side_bgas(side)]
     rates = [inst.timeline.sarj_rate] + [BGA_RATE] * 4
@@ -109,11 +114,16 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     init = [inst.initial_state[j] for j in joints]
     from sacoplan.rules.colours import MODE_CODE
 
-    start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0, 0) for s in init]
+    start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0,
+                               +1 if MODE_CODE[s.mode] == A else 0) for s in init]
+    if keep_directions is None:
+        keep_directions = any(lab.last_dir == 0 for lab in start_labels)
     zero = dict.fromkeys(LEVELS, 0)
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
+    cache: dict = {}  # joint plans, per stage (plan_side)
     for ci, cfg in enumerate(configs):
+        cache.clear()
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states)
         # one best node per planned state, start time and the joints' last directions (a
@@ -127,9 +137,10 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                     lo = node.t
                     if ci and t < lo + 60:
                         continue
-                    for ride_from in ((lo + 1, None) if ride else (None,)):
+                    for first in _first_directions(node.labels, cand.targets, greedy):
                         plan = plan_side(joints, node.labels, list(cand.targets), rates, lo,
-                                         t, windows, t, ride_from)
+                                         t, windows, t, lo + 1 if ride else None, first,
+                                         cache)
                         if plan is None:
                             continue
                         levels = _add(_add(node.levels, cand.levels),
@@ -137,7 +148,8 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                                        "turn-distance": plan.distance,
                                        "lock-cycles": plan.locks})
                         score = prefs.score(levels)
-                        key = (cand.targets, t)
+                        key = (cand.targets, t, tuple(lab.last_dir for lab in plan.labels)
+                               if keep_directions else None)
                         old = best.get(key)
                         if old is None or score < old.score:
                             best[key] = Node(cand, plan.labels, levels, score, node,
@@ -173,6 +185,25 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     times.reverse()
     return SideSolution(side=side, actions=actions, levels=levels, states=states,
                         starts=times)
+
+
+def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool
+                      ) -> list[tuple[int, ...] | None]:
+    """Which way the joints that have not moved yet make their first turn: either way costs
+    no direction change, but it sets the direction later turns are counted against, so both
+    are tried (the DP keeps the joints' last directions apart). Default: the shorter way."""
+    free = [i for i, (lab, tgt) in enumerate(zip(labels, targets, strict=True))
+            if lab.mode != A and lab.last_dir == 0 and tgt.mode != A and tgt.angle is not None
+            and tgt.angle != lab.angle]
+    if greedy or not free:
+        return [None]
+    out: list[tuple[int, ...] | None] = []
+    for dirs in itertools.product((1, -1), repeat=len(free)):
+        first = [0] * len(labels)
+        for i, d in zip(free, dirs, strict=True):
+            first[i] = d
+        out.append(tuple(first))
+    return out
 
 
 def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],

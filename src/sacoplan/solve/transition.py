@@ -70,8 +70,8 @@ def _lock_name(joint: str, on: bool) -> str:
 
 def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
                deadline: int, turn_lo: int, no_turn: list[tuple[int, int]],
-               mode_from: int | None = None, ride_from: int | None = None
-               ) -> JointPlan | None:
+               mode_from: int | None = None, ride_from: int | None = None,
+               first: int = 0) -> JointPlan | None:
     """Actions taking one joint from ``label`` to ``target`` by ``deadline``.
 
     ``lo``: nothing starts before it; ``turn_lo``: no turn starts before it (the SARJ's turn
@@ -79,7 +79,9 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     target configuration's start: a joint does not autotrack through the configuration before,
     docs/rules.md); ``ride_from``: when the transition runs in an Attitude Hold, the earliest
     start of an autotrack that carries a fixed joint to its new angle instead of a turn
-    (``ride_joint``). None when it cannot be done in the time given.
+    (``ride_joint``); ``first``: the direction (+1 / -1) of a joint's first motion, which
+    costs no direction change either way (0: the shorter way). None when it cannot be done in
+    the time given.
     """
     lo = max(lo, label.free_at)
     if target.mode == A:
@@ -123,7 +125,7 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     if label.mode == A:
         s_min = max(s_min, label.since + AUTOTRACK_MIN_SECONDS)
     end_max = deadline - lock_after
-    found = _place_turn(label, b, rate, s_min, end_max, no_turn)
+    found = _place_turn(label, b, rate, s_min, end_max, no_turn, first)
     if found is None:
         return None
     s, a, dist, positive, d = found
@@ -183,13 +185,14 @@ def ride_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
 
 
 def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
-                no_turn: list[tuple[int, int]]) -> tuple[int, int, int, bool, int] | None:
+                no_turn: list[tuple[int, int]], first: int = 0
+                ) -> tuple[int, int, int, bool, int] | None:
     """Latest turn start s ≥ s_min with the turn ending by end_max outside no-turn events.
 
     Returns (start, from angle, distance, positive, duration). Both ways round are tried,
     keeping the joint's direction first (a direction change outranks distance, RULINGS §6).
     """
-    last = +1 if label.mode == A else label.last_dir
+    last = +1 if label.mode == A else label.last_dir or first
 
     def options(a: int) -> list[tuple[int, bool]]:
         opts = [(distance(a, b, True), True), (distance(a, b, False), False)]
@@ -256,12 +259,29 @@ class SidePlan:
 
 def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target],
               rates: list[int], lo: int, deadline: int, no_turn: list[tuple[int, int]],
-              mode_from: int | None = None, ride_from: int | None = None) -> SidePlan | None:
-    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``, ``ride_from``: see
-    ``plan_joint``."""
+              mode_from: int | None = None, ride_from: int | None = None,
+              first: tuple[int, ...] | None = None, cache: dict | None = None
+              ) -> SidePlan | None:
+    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``, ``ride_from``, ``first``
+    (per joint): see ``plan_joint``. ``cache``: a dict kept by the caller for one horizon
+    (one ``no_turn`` list), where each joint's plan is memoised: candidates that share a
+    joint's target share its plan."""
+    first = first or (0,) * len(joints)
+
+    def joint(j: str, lab: JointLabel, tgt: Target, r: int, dl: int, f: int
+              ) -> JointPlan | None:
+        if cache is None:
+            return plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from, ride_from, f)
+        key = (j, lab, tgt, lo, dl, mode_from, ride_from, f)
+        if key not in cache:
+            cache[key] = plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from,
+                                    ride_from, f)
+        return cache[key]
+
     bga_plans = []
-    for j, lab, tgt, r in zip(joints[1:], labels[1:], targets[1:], rates[1:], strict=True):
-        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn, mode_from, ride_from)
+    for j, lab, tgt, r, f in zip(joints[1:], labels[1:], targets[1:], rates[1:], first[1:],
+                                 strict=True):
+        p = joint(j, lab, tgt, r, deadline, f)
         if p is None:
             return None
         bga_plans.append(p)
@@ -271,9 +291,8 @@ def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target]
         # SARJ turn must end before the first BGA turn starts; its lock may follow later
         sarj_deadline = min(deadline, min(turn_starts) + (LOCK_SECONDS if targets[0].mode == K
                                                           else 0))
-    sp = plan_joint(joints[0], labels[0], targets[0], rates[0], lo,
-                    sarj_deadline if targets[0].mode != A else deadline, lo, no_turn, mode_from,
-                    ride_from)
+    sp = joint(joints[0], labels[0], targets[0], rates[0],
+               sarj_deadline if targets[0].mode != A else deadline, first[0])
     if sp is None and turn_starts:
         return None
     if sp is None:

@@ -1,0 +1,398 @@
+"""Whole-horizon optimality: tiny instances solved by an independent brute force.
+
+The instances are built in memory: 3 × 3 or 4 × 4 tables, 3–4 configurations of fixed
+events (no Attitude Hold, so no autotrack may start inside one; every L row and column holds
+yellow, so no joint may autotrack in a configuration either), the port side parked at 0 at
+the start and the starboard side all green (it autotracks through the horizon). The brute
+force enumerates every legal port side state of every configuration (judged by the rule book
+one array at a time), every sequence of them and every turn direction of every joint in every
+transition; the timeline leaves hours per transition, so any such plan can be scheduled. Its
+best plan is then written out as actions and validated by ``validate_plan``, which must give
+the score the brute force computed. The solver must reach that score, and every bound the
+solver reports must be at most the optimum on every tier of the chain it claims.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sacoplan.model.configurations import build_configurations, resolve_tables
+from sacoplan.model.headers import HeaderRow
+from sacoplan.model.instance import Instance
+from sacoplan.model.joints import JOINTS, is_sarj
+from sacoplan.model.timeline import Event, ThrusterRow, Timeline
+from sacoplan.model.vocabulary import ARRAYS, GREEN, RED, SIDES, TABLE_TYPES, YELLOW, EventName
+from sacoplan.model.windows import schedule_windows
+from sacoplan.parse.initial_state import JointState, default_initial_state
+from sacoplan.plan.actions import Action, angle_name
+from sacoplan.reduce.tables import ReducedTable
+from sacoplan.rules import timing
+from sacoplan.rules.colours import A, K, P, judge, required_fixed_modes
+from sacoplan.rules.preferences import (
+    CONFIG_LEVELS,
+    DEFAULT,
+    LEVELS,
+    MODE_COST,
+    Preferences,
+    array_colour_levels,
+)
+from sacoplan.solve.bounds import PlanCodec, _arrays, _stage_costs, edge_keys, joint_path
+from sacoplan.solve.solver import solve
+from sacoplan.validate import validate_plan
+
+H0 = 200 * 1440
+RATE = 10
+EVENT_MIN = 240
+KINDS = [("Prop Purge", ("SM",)), ("Water Dump", ("Lab",)), ("Prop Purge", ("DC1",)),
+         ("Water Dump", ("Orbiter",))]
+PORT = ["sarj-port", "bga-p1", "bga-p2", "bga-p3", "bga-p4"]
+
+
+# ---------------------------------------------------------------------- tiny instances
+
+def _event(i: int) -> Event:
+    kind, params = KINDS[i]
+    return Event(number=i + 1, name=EventName(kind, params), start=H0 + i * EVENT_MIN,
+                 stop=H0 + (i + 1) * EVENT_MIN, latest_start=None, solar_beta=0, yaw=0.0,
+                 pitch=0.0, roll=0.0, attitude="XVV", frame="LVLH", contingency=False,
+                 sarj_rate=RATE)
+
+
+def _random_tables(rng: random.Random, n: int, first: bool) -> dict[str, np.ndarray]:
+    """P, L, S, E of one port array in one configuration. The first configuration must let
+    the initial state (everything parked at 0) stand: no red there, L yellow on the diagonal
+    only. Elsewhere red cells are frequent, so few states are legal."""
+    if first:
+        L = np.zeros((n, n), dtype=np.uint8)
+        np.fill_diagonal(L, YELLOW)
+        return {"P": np.zeros((n, n), np.uint8), "L": L, "S": np.zeros((n, n), np.uint8),
+                "E": np.zeros((n, n), np.uint8)}
+
+    def pick(weights: tuple[float, float, float]) -> np.ndarray:
+        return np.array(rng.choices([GREEN, YELLOW, RED], weights, k=n * n),
+                        dtype=np.uint8).reshape(n, n)
+
+    L = pick((0.6, 0.2, 0.2))
+    np.fill_diagonal(L, np.maximum(np.diag(L), YELLOW))  # no row or column all green in L
+    return {"P": pick((0.6, 0.25, 0.15)), "L": L, "S": pick((0.7, 0.2, 0.1)),
+            "E": pick((0.5, 0.3, 0.2))}
+
+
+def tiny_instance(seed: int, n: int = 3, configs: int = 3) -> Instance:
+    rng = random.Random(seed)
+    events = [_event(i) for i in range(configs)]
+    timeline = Timeline(events=events, thrusters=[ThrusterRow(i + 1, ax, H0, None, "ISS-SM")
+                                                  for i, ax in enumerate("RPY")])
+    schedule_windows(timeline)
+    green = np.zeros((n, n), dtype=np.uint8)
+    tables = {"green.png": ReducedTable.from_cells(green)}
+    headers = [HeaderRow(i + 2, a, t, "green.png")
+               for i, (a, t) in enumerate(itertools.product(ARRAYS, TABLE_TYPES))]
+    for ci, e in enumerate(events):
+        for array in SIDES["port"]:
+            for ttype, cells in _random_tables(rng, n, ci == 0).items():
+                name = f"{ttype}_{array}_{ci}.png"
+                tables[name] = ReducedTable.from_cells(cells)
+                headers.append(HeaderRow(len(headers) + 2, array, ttype, name,
+                                         event=e.name))
+    cfgs = build_configurations(timeline)
+    assert not resolve_tables(cfgs, headers)
+    state = default_initial_state()
+    state.update({j: JointState("park", 0) for j in PORT})
+    return Instance(path=Path(f"tiny-{seed}"), timeline=timeline, headers=headers,
+                    configurations=cfgs, tables=tables, initial_state=state)
+
+
+# ---------------------------------------------------------------------- the brute force
+
+def _legal_side_states(inst: Instance, ci: int, n: int) -> list[tuple[dict, tuple]]:
+    """(configuration levels without the Park–Lock–Park rule, state) for every legal port
+    side state: ((sarj mode, angle), (bga mode, angle) × 4); autotrack included."""
+    cfg = inst.configurations[ci]
+    joint_states = [(A, 0)] + [(m, a) for m in (P, K) for a in range(n)]
+    per_array = []
+    for array in SIDES["port"]:
+        tabs = inst.array_tables(cfg, array)
+        ok = {}
+        for s in joint_states:
+            for b in joint_states:
+                viols, cols = judge(tabs, False, s[0], s[1], b[0], b[1])
+                if not viols:
+                    ok[(s, b)] = array_colour_levels(cols["P"], cols["L"], cols["S"],
+                                                     cols["E"])
+        per_array.append(ok)
+    out = []
+    for s in joint_states:
+        options = [[(b, lv) for (s2, b), lv in ok.items() if s2 == s] for ok in per_array]
+        for combo in itertools.product(*options):
+            levels = dict.fromkeys(CONFIG_LEVELS, 0)
+            for _, lv in combo:
+                for k, v in lv.items():
+                    levels[k] += v
+            levels["mode"] = MODE_COST[s[0]] + sum(MODE_COST[b[0]] for b, _ in combo)
+            out.append((levels, (s, *[b for b, _ in combo])))
+    return out
+
+
+def _required(inst: Instance, ci: int, state: tuple) -> set[int]:
+    """Joints (0 = SARJ, 1.. = BGAs) whose lock the loads rules require in configuration ci."""
+    cfg = inst.configurations[ci]
+    s = state[0]
+    need = set()
+    for i, (array, b) in enumerate(zip(SIDES["port"], state[1:], strict=True)):
+        if s[0] != A and b[0] != A:
+            ns, nb = required_fixed_modes(inst.array_tables(cfg, array).L, s[1], b[1])
+            need |= ({0} if ns == K else set()) | ({1 + i} if nb == K else set())
+    return need
+
+
+def _joint_motion(seq: list[tuple[int, int]], prefs: Preferences):
+    """Best (score of the plan levels, levels, directions) of one joint's state sequence over
+    every turn direction of every transition that changes its angle."""
+    moves = [i for i in range(1, len(seq)) if seq[i][1] != seq[i - 1][1]]
+    best = None
+    for dirs in itertools.product((1, -1), repeat=len(moves)):
+        dc = td = 0
+        last = 0
+        for i, d in zip(moves, dirs, strict=True):
+            td += timing.distance(seq[i - 1][1], seq[i][1], d > 0)
+            dc += int(last != 0 and d != last)
+            last = d
+        lc = sum(1 for i in range(1, len(seq)) if seq[i][0] == K
+                 and (seq[i - 1][0] != K or seq[i - 1][1] != seq[i][1]))
+        levels = {"direction-changes": dc, "turn-distance": td, "lock-cycles": lc}
+        key = prefs.score(levels)
+        if best is None or key < best[0]:
+            best = (key, levels, dict(zip(moves, dirs, strict=True)))
+    return best
+
+
+def brute_force(inst: Instance, prefs: Preferences, n: int):
+    """The best score over every whole-horizon plan of the port side (starboard: all
+    autotrack), its levels and one best plan (states per configuration, turn directions)."""
+    m = len(inst.configurations)
+    init = tuple((P, 0) for _ in PORT)
+    stages = [_legal_side_states(inst, ci, n) for ci in range(1, m)]
+    first = [x for x in _legal_side_states(inst, 0, n) if x[1] == init]
+    assert first, "the initial state must be legal in the first configuration"
+    required: dict[int, dict] = {}
+    motion: dict[tuple, tuple] = {}
+    best = None
+    stbd = {k: 0 for k in LEVELS}
+    stbd.update(_stbd_levels(inst))
+    for combo in itertools.product(first, *stages):
+        seq = [c[1] for c in combo]
+        levels = dict(stbd)
+        for ci, (lv, st) in enumerate(combo):
+            for k, v in lv.items():
+                levels[k] += v
+            if ci not in required:
+                required[ci] = {}
+            req = required[ci].get(st)
+            if req is None:
+                req = required[ci][st] = _required(inst, ci, st)
+            for j in range(5):
+                if st[j][0] == K and j not in req:
+                    held = any(0 <= cj < m and seq[cj][j] == st[j] for cj in (ci - 1, ci + 1))
+                    if held:
+                        levels["mode"] -= 1  # Park–Lock–Park: the held lock counts as Park
+        dirs = []
+        for j in range(5):
+            js = tuple(s[j] for s in seq)
+            hit = motion.get(js)
+            if hit is None:
+                hit = motion[js] = _joint_motion(list(js), prefs)
+            _, lv, d = hit
+            dirs.append(d)
+            for k, v in lv.items():
+                levels[k] += v
+        score = prefs.score(levels)
+        if best is None or score < best[0]:
+            best = (score, levels, seq, dirs)
+    return best
+
+
+def _stbd_levels(inst: Instance) -> dict[str, int]:
+    """Starboard autotracks everything on all-green tables: rank 1 per array."""
+    return {"rank-sum": 4 * len(inst.configurations)}
+
+
+def plan_actions(inst: Instance, seq: list[tuple], dirs: list[dict]) -> list[Action]:
+    """The brute force's plan as actions: per transition, unlocks, the SARJ turn, then the
+    BGA turns, then locks, early in the configuration before (hours to spare)."""
+    starts = [c.start_s for c in inst.configurations]
+    end = (inst.horizon_end - inst.horizon_start) * 60
+    acts = [Action(s, "segment", (e.id,), t - s)
+            for e, s, t in zip(inst.timeline.events, starts, starts[1:] + [end], strict=True)]
+    acts += [Action(0, "autotrack", (j, "a000", angle_name(
+        timing.autotrack_end_angle(0, end, timing.rate(j, RATE)))), end)
+        for j in JOINTS if j not in PORT]
+    for i in range(1, len(seq)):
+        t0 = starts[i - 1] + 60
+        turn_at = t0 + 1200
+        sarj_end = turn_at
+        for j, joint in enumerate(PORT):
+            (m0, a0), (m1, a1) = seq[i - 1][j], seq[i][j]
+            if (m0, a0) == (m1, a1):
+                continue
+            sarj = is_sarj(joint)
+            if m0 == K:
+                acts.append(Action(t0, "unlock" if sarj else "unlatch", (joint, angle_name(a0)),
+                                   1200))
+            t = turn_at if sarj else sarj_end + 10
+            if a0 != a1:
+                positive = dirs[j][i] > 0
+                d = timing.turn_seconds(timing.distance(a0, a1, positive),
+                                        timing.rate(joint, RATE))
+                acts.append(Action(t, "turn-pos" if positive else "turn-neg",
+                                   (joint, angle_name(a0), angle_name(a1)), d))
+                t += d
+                if sarj:
+                    sarj_end = t
+            if m1 == K:
+                acts.append(Action(max(t, turn_at), "lock" if sarj else "latch",
+                                   (joint, angle_name(a1)), 1200))
+    acts.sort(key=lambda a: (a.start, a.name != "segment", a.args))
+    return acts
+
+
+# ---------------------------------------------------------------------- the tests
+
+# (seed, angles per table, configurations)
+CASES = [(s, 3, 3) for s in (0, 1, 2, 3, 4, 5, 6, 8, 9)] + [(10, 4, 2), (11, 4, 2),
+                                                             (12, 5, 2)]
+
+
+@pytest.mark.parametrize(("seed", "n", "m"), CASES)
+def test_solver_reaches_the_brute_force_optimum_and_bounds_stay_below(seed: int, n: int,
+                                                                      m: int) -> None:
+    inst = tiny_instance(seed, n=n, configs=m)
+    score, levels, seq, dirs = brute_force(inst, DEFAULT, n)
+    report = validate_plan(inst, plan_actions(inst, seq, dirs), DEFAULT)
+    assert not report.violations, report.violations[:3]
+    assert report.score == score, "the validator scores the brute force's plan as it did"
+    sol = solve(inst, DEFAULT)
+    assert sol.score == score
+    _check_bounds(sol.bounds, score)
+
+
+def _check_bounds(bounds, optimum: tuple[int, ...]) -> None:
+    """Each bound is valid for plans that meet the tiers above it: along the chain of tiers
+    the optimum meets, it never exceeds the optimum; a tier marked optimal is."""
+    for b, opt in zip(bounds, optimum, strict=True):
+        if b.bound is not None:
+            assert b.bound <= opt, (b, opt)
+        if b.optimal:
+            assert b.value == opt
+        if b.bound != opt:
+            break  # below a tier whose bound is not met, bounds are not comparable
+
+
+@pytest.mark.parametrize("seed", [3, 7])
+def test_bounds_under_other_preferences_stay_below_the_optimum(seed: int) -> None:
+    prefs = Preferences(tiers=(
+        (("yellow-power", 1), ("yellow-loads", 1), ("yellow-shadow", 1)),
+        (("rank-sum", 1),), (("mode", 1),), (("turn-distance", 1),),
+        (("direction-changes", 1),), (("lock-cycles", 1),)))
+    inst = tiny_instance(seed, n=3, configs=3)
+    score, *_ = brute_force(inst, prefs, 3)
+    sol = solve(inst, prefs)
+    assert sol.score >= score
+    _check_bounds(sol.bounds, score)
+
+
+def test_four_configurations() -> None:
+    inst = tiny_instance(101, n=3, configs=4)
+    score, levels, seq, dirs = brute_force(inst, DEFAULT, 3)
+    report = validate_plan(inst, plan_actions(inst, seq, dirs), DEFAULT)
+    assert not report.violations and report.score == score
+    sol = solve(inst, DEFAULT)
+    assert sol.score == score
+    _check_bounds(sol.bounds, score)
+
+
+# ---------------------------------------------------------------------- the relaxation itself
+
+def _dense_path_key(initial, stages, rides, codec) -> int:
+    """The per-joint relaxation by every pair of states (``edge_keys``), no transforms."""
+    pm, pa = _arrays([initial])
+    cost = np.full((1, 3), 1 << 60, dtype=np.int64)
+    cost[0, 1 if initial[0] == A else 0] = 0
+    for stage, ride in zip(stages, rides, strict=True):
+        new = np.full((len(stage), 3), 1 << 60, dtype=np.int64)
+        for y, st in enumerate(stage):
+            edge = edge_keys(pm, pa, st, ride, codec)  # (3, nx, 3)
+            tot = np.where(edge < 1 << 60, cost.T[:, :, None] + edge, 1 << 60)
+            new[y] = tot.min(axis=(0, 1))
+        cost = new
+        pm, pa = _arrays(stage)
+    return int(cost.min())
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_joint_path_transforms_agree_with_every_pair(seed: int) -> None:
+    rng = random.Random(seed)
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 6)
+    assert codec is not None
+    initial = rng.choice([(A, None), (P, rng.randrange(360)), (K, rng.randrange(360))])
+    stages = []
+    for _ in range(rng.randint(1, 5)):
+        k = rng.randint(1, 6)
+        st = {(rng.choice([P, K]), rng.choice([rng.randrange(360), rng.randrange(5)]))
+              for _ in range(k)}
+        if rng.random() < 0.3:
+            st.add((A, None))
+        stages.append(sorted(st, key=lambda s: (s[0], -1 if s[1] is None else s[1])))
+    rides = [rng.random() < 0.3 for _ in stages]
+    key, path = joint_path(initial, stages, rides, codec)
+    assert key == _dense_path_key(initial, stages, rides, codec)
+    assert len(path) == len(stages) and all(p in s for p, s in zip(path, stages, strict=True))
+
+
+def test_stage_costs_of_a_hand_worked_case() -> None:
+    """Parked at 10 with no motion yet; next at 350 or 30: the shorter way to 350 is 20°
+    negative (no change counted for a first motion), to 30 it is 20° positive."""
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 3)
+    assert codec is not None
+    cost = np.array([[0, 1 << 60, 1 << 60]], dtype=np.int64)
+    pm, pa = _arrays([(P, 10)])
+    ym, ya = _arrays([(P, 350), (P, 30), (K, 10)])
+    new = _stage_costs(cost, pm, pa, ym, ya, False, codec)
+    td, lc = codec.coef["turn-distance"], codec.coef["lock-cycles"]
+    assert new[0, 2] == 20 * td  # negative, last direction -1
+    assert new[1, 1] == 20 * td  # positive
+    assert new[2, 0] == lc  # lock in place: keeps "no motion yet"
+    assert new[0, 1] == 340 * td  # the long way round, positive
+
+
+# ---------------------------------------------------------------------- the command
+
+def test_solve_shows_value_bound_gap_per_tier_and_exact_keeps_a_valid_plan(tmp_path,
+                                                                            capsys) -> None:
+    import json
+
+    from sacoplan.cli import main
+    from support import INSTANCES
+
+    out = tmp_path / "out"
+    assert main(["solve", str(INSTANCES / "easy-1"), "-o", str(out), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    data = json.loads((out / "plan.json").read_text())
+    assert printed == data
+    assert [b["tier"] for b in data["bounds"]] == data["tiers"]
+    for b, v in zip(data["bounds"], data["score_vector"], strict=True):
+        assert b["value"] == v and b["gap"] == v - b["bound"] >= 0
+    summary = (out / "summary.txt").read_text()
+    assert "bounds" in summary and "optimal" in summary
+    ex = tmp_path / "exact"
+    assert main(["solve", str(INSTANCES / "easy-1"), "-o", str(ex), "--exact",
+                 "--time-limit", "30", "--quiet"]) == 0
+    exact = json.loads((ex / "plan.json").read_text())
+    assert exact["valid"] and exact["planner"] == "builtin-exact"
+    assert exact["score_vector"] <= data["score_vector"]
+    assert main(["solve", str(INSTANCES / "easy-1"), "-o", str(ex), "--time-limit", "3"]) == 2

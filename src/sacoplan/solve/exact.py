@@ -3,7 +3,8 @@ time limit comes, keeping the best valid plan found so far (anytime).
 
 Why widening and not a new search: the horizon DP is exact over the states it is given; what
 it can miss are states outside its candidate lists (k per configuration and side) and labels
-it merges. Each round doubles both, and every round's plan is validated like any other
+it merges (nodes whose joints' last directions differ). Each round doubles the lists and
+keeps those labels apart, and every round's plan is validated like any other
 (``solve``). It is not a complete search: a gap that remains at the limit is reported, not
 proven irreducible (docs/optimizer.md, "--exact").
 """
@@ -33,8 +34,9 @@ class ExactRun:
 
 def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0, k: int = 6,
                 max_rounds: int = 6) -> ExactRun:
-    """Rounds of ``solve`` with k, max_states = (k, 10), (2k, 20), (4k, 40), ...; a round is
-    started only if, at the pace of the last one (times three: each round is wider), it
+    """Rounds of ``solve`` with k, max_states = (k, 10), (2k, 20), (4k, 40), ..., from the
+    second round on keeping nodes apart by the joints' last directions; a round is started
+    only if, at the pace of the last one (times three: each round is wider), it
     should end within ``time_limit`` seconds of the start."""
     t0 = time.perf_counter()
     best: Solution | None = None
@@ -46,7 +48,8 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
             break
         t1 = time.perf_counter()
         try:
-            sol = solve(inst, prefs, k=width, max_states=states)
+            sol = solve(inst, prefs, k=width, max_states=states,
+                        keep_directions=True if run.rounds else None)
         except PlanningError:
             if best is None:
                 raise

@@ -35,12 +35,13 @@ class Solution:
 
 
 def _solve_sides(inst: Instance, configs, prefs: Preferences, cand_fn, greedy: bool,
-                 max_states: int = 10) -> list[SideSolution]:
+                 max_states: int = 10, keep_directions: bool | None = None
+                 ) -> list[SideSolution]:
     """Both sides share the event times: the port side chooses the flexible boundaries, the
     starboard side plans with them; should it find no plan there, both sides fall back to the
     nominal times."""
     options = start_options(inst, configs)
-    kw = dict(greedy=greedy, max_states=max_states)
+    kw = dict(greedy=greedy, max_states=max_states, keep_directions=keep_directions)
     port = solve_side(inst, "port", configs, prefs, cand_fn, starts=options, **kw)
     try:
         stbd = solve_side(inst, "stbd", configs, prefs, cand_fn,
@@ -62,10 +63,12 @@ def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
 
 
 def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6,
-          guides: bool = True, max_states: int = 10) -> Solution:
+          guides: bool = True, max_states: int = 10, keep_directions: bool | None = None
+          ) -> Solution:
     """``guides``: also offer the states of the bounds' per-joint paths as candidates (the
     greedy baseline never does); ``k``, ``max_states``: how wide the search is (candidates
-    per configuration and side, states carried over from the previous stage)."""
+    per configuration and side, states carried over from the previous stage);
+    ``keep_directions``: see ``horizon.solve_side``."""
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
@@ -74,7 +77,7 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     hb = horizon_bounds(inst, prefs, cand_fn.optimum)  # type: ignore[attr-defined]
     if guides and not greedy:
         cand_fn.guides = hb.guides  # type: ignore[attr-defined]
-    sides = _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states)
+    sides = _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)
     actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
     for s in sides:
         actions.extend(s.actions)

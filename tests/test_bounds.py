@@ -294,7 +294,7 @@ def _check_bounds(bounds, optimum: tuple[int, ...]) -> None:
 
 
 @pytest.mark.parametrize("seed", [3, 4])
-def test_bounds_under_other_preferences_stay_below_the_optimum(seed: int) -> None:
+def test_other_preferences_optimum_reached_and_bounds_below(seed: int) -> None:
     prefs = Preferences(tiers=(
         (("yellow-power", 1), ("yellow-loads", 1), ("yellow-shadow", 1)),
         (("rank-sum", 1),), (("mode", 1),), (("turn-distance", 1),),
@@ -302,7 +302,7 @@ def test_bounds_under_other_preferences_stay_below_the_optimum(seed: int) -> Non
     inst = tiny_instance(seed, n=3, configs=3)
     score, *_ = brute_force(inst, prefs, 3)
     sol = solve(inst, prefs)
-    assert sol.score >= score  # the solver turns keeping direction first: not optimal here
+    assert sol.score == score  # turns go the shorter way first under this order
     _check_bounds(sol.bounds, score)
 
 

@@ -118,6 +118,8 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                                +1 if MODE_CODE[s.mode] == A else 0) for s in init]
     if keep_directions is None:
         keep_directions = any(lab.last_dir == 0 for lab in start_labels)
+    rank = {name: t for t, tier in enumerate(prefs.tiers) for name, _ in tier}
+    distance_first = rank.get("turn-distance", 99) < rank.get("direction-changes", 99)
     zero = dict.fromkeys(LEVELS, 0)
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
@@ -140,7 +142,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                     for first in _first_directions(node.labels, cand.targets, greedy):
                         plan = plan_side(joints, node.labels, list(cand.targets), rates, lo,
                                          t, windows, t, lo + 1 if ride else None, first,
-                                         cache)
+                                         cache, distance_first)
                         if plan is None:
                             continue
                         levels = _add(_add(node.levels, cand.levels),

@@ -71,7 +71,7 @@ def _lock_name(joint: str, on: bool) -> str:
 def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
                deadline: int, turn_lo: int, no_turn: list[tuple[int, int]],
                mode_from: int | None = None, ride_from: int | None = None,
-               first: int = 0) -> JointPlan | None:
+               first: int = 0, distance_first: bool = False) -> JointPlan | None:
     """Actions taking one joint from ``label`` to ``target`` by ``deadline``.
 
     ``lo``: nothing starts before it; ``turn_lo``: no turn starts before it (the SARJ's turn
@@ -81,7 +81,8 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     start of an autotrack that carries a fixed joint to its new angle instead of a turn
     (``ride_joint``); ``first``: the direction (+1 / -1) of a joint's first motion, which
     costs no direction change either way (0: the shorter way). None when it cannot be done in
-    the time given.
+    the time given. ``distance_first``: the preferences rank turn distance above direction
+    changes, so a turn goes the shorter way even against the joint's direction.
     """
     lo = max(lo, label.free_at)
     if target.mode == A:
@@ -125,7 +126,7 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     if label.mode == A:
         s_min = max(s_min, label.since + AUTOTRACK_MIN_SECONDS)
     end_max = deadline - lock_after
-    found = _place_turn(label, b, rate, s_min, end_max, no_turn, first)
+    found = _place_turn(label, b, rate, s_min, end_max, no_turn, first, distance_first)
     if found is None:
         return None
     s, a, dist, positive, d = found
@@ -185,8 +186,8 @@ def ride_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
 
 
 def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
-                no_turn: list[tuple[int, int]], first: int = 0
-                ) -> tuple[int, int, int, bool, int] | None:
+                no_turn: list[tuple[int, int]], first: int = 0,
+                distance_first: bool = False) -> tuple[int, int, int, bool, int] | None:
     """Latest turn start s ≥ s_min with the turn ending by end_max outside no-turn events.
 
     Returns (start, from angle, distance, positive, duration). Both ways round are tried,
@@ -196,7 +197,10 @@ def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
 
     def options(a: int) -> list[tuple[int, bool]]:
         opts = [(distance(a, b, True), True), (distance(a, b, False), False)]
-        opts.sort(key=lambda o: (last != 0 and (1 if o[1] else -1) != last, o[0]))
+        if distance_first:
+            opts.sort(key=lambda o: (o[0], last != 0 and (1 if o[1] else -1) != last))
+        else:
+            opts.sort(key=lambda o: (last != 0 and (1 if o[1] else -1) != last, o[0]))
         return opts
 
     if label.mode != A:
@@ -260,8 +264,8 @@ class SidePlan:
 def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target],
               rates: list[int], lo: int, deadline: int, no_turn: list[tuple[int, int]],
               mode_from: int | None = None, ride_from: int | None = None,
-              first: tuple[int, ...] | None = None, cache: dict | None = None
-              ) -> SidePlan | None:
+              first: tuple[int, ...] | None = None, cache: dict | None = None,
+              distance_first: bool = False) -> SidePlan | None:
     """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``, ``ride_from``, ``first``
     (per joint): see ``plan_joint``. ``cache``: a dict kept by the caller for one horizon
     (one ``no_turn`` list), where each joint's plan is memoised: candidates that share a
@@ -271,11 +275,12 @@ def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target]
     def joint(j: str, lab: JointLabel, tgt: Target, r: int, dl: int, f: int
               ) -> JointPlan | None:
         if cache is None:
-            return plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from, ride_from, f)
+            return plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from, ride_from, f,
+                              distance_first)
         key = (j, lab, tgt, lo, dl, mode_from, ride_from, f)
         if key not in cache:
             cache[key] = plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from,
-                                    ride_from, f)
+                                    ride_from, f, distance_first)
         return cache[key]
 
     bga_plans = []

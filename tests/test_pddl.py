@@ -202,15 +202,17 @@ def test_val_rejects_overlapping_actions_of_one_joint():
     for a in plan:
         if not a.name.startswith("turn"):
             continue
-        before = [b for b in plan if b.joint == a.joint and b.end <= a.start
-                  and b.name.startswith("turn")]
+        # the joint's action before the turn (a turn, or since the solver rides autotracks
+        # in Attitude Holds, an autotrack or a lock change)
+        before = [b for b in plan if b.name != "segment" and b.joint == a.joint
+                  and b.end <= a.start and b.duration > 5]
         if before:
             prev = before[-1]
-            moved = replace(a, start=prev.end - 5)  # starts before the joint's last turn ends
+            moved = replace(a, start=prev.end - 5)  # starts before the joint's last action ends
             mutant = [moved if x is a else x for x in plan]
             _assert_rejected("medium-1", mutant, "OVERLAP")
             return
-    raise AssertionError("no joint turns twice in medium-1's built-in plan")
+    raise AssertionError("no joint turns after another action in medium-1's built-in plan")
 
 
 def test_val_rejects_a_bga_turn_before_its_sarj_turn_ends():

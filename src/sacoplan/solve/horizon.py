@@ -118,6 +118,16 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                                +1 if MODE_CODE[s.mode] == A else 0) for s in init]
     if keep_directions is None:
         keep_directions = any(lab.last_dir == 0 for lab in start_labels)
+    plan_w = [prefs.weights(n) for n in ("direction-changes", "turn-distance",
+                                          "lock-cycles")]
+    cand_scores: dict[tuple, tuple[int, ...]] = {}
+
+    def cand_score(c: Candidate) -> tuple[int, ...]:
+        hit = cand_scores.get(c.levels)
+        if hit is None:
+            hit = cand_scores[c.levels] = prefs.score(dict(c.levels))
+        return hit
+
     rank = {name: t for t, tier in enumerate(prefs.tiers) for name, _ in tier}
     distance_first = rank.get("turn-distance", 99) < rank.get("direction-changes", 99)
     zero = dict.fromkeys(LEVELS, 0)
@@ -145,15 +155,20 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                                          cache, distance_first)
                         if plan is None:
                             continue
-                        levels = _add(_add(node.levels, cand.levels),
-                                      {"direction-changes": plan.direction_changes,
-                                       "turn-distance": plan.distance,
-                                       "lock-cycles": plan.locks})
-                        score = prefs.score(levels)
+                        # scores are linear in the levels: add the parts' scores
+                        score = tuple(a + b + plan.direction_changes * wd
+                                      + plan.distance * wt + plan.locks * wl
+                                      for a, b, wd, wt, wl in zip(
+                                          node.score, cand_score(cand), *plan_w,
+                                          strict=True))
                         key = (cand.targets, t, tuple(lab.last_dir for lab in plan.labels)
                                if keep_directions else None)
                         old = best.get(key)
                         if old is None or score < old.score:
+                            levels = _add(_add(node.levels, cand.levels),
+                                          {"direction-changes": plan.direction_changes,
+                                           "turn-distance": plan.distance,
+                                           "lock-cycles": plan.locks})
                             best[key] = Node(cand, plan.labels, levels, score, node,
                                              plan.actions, t)
             if greedy and best:
@@ -194,6 +209,8 @@ def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], gre
     """Which way the joints that have not moved yet make their first turn: either way costs
     no direction change, but it sets the direction later turns are counted against, so both
     are tried (the DP keeps the joints' last directions apart). Default: the shorter way."""
+    if greedy or all(lab.last_dir for lab in labels):
+        return [None]
     free = [i for i, (lab, tgt) in enumerate(zip(labels, targets, strict=True))
             if lab.mode != A and lab.last_dir == 0 and tgt.mode != A and tgt.angle is not None
             and tgt.angle != lab.angle]

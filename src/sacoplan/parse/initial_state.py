@@ -1,16 +1,25 @@
-"""Read the optional ``initial-state.toml``: each joint's mode and angle at the horizon start.
+"""Read joint states: ``initial-state.toml`` (each joint's mode and angle at the horizon start)
+and a live ``STATE.toml`` (``sacoplan replan``: the same format, where a joint may also be in
+the middle of a turn or of an autotrack).
 
-Joints not listed start in Autotrack at angle 0 (RULINGS §1).
+In ``initial-state.toml`` joints not listed start in Autotrack at angle 0 (RULINGS §1); a live
+state names every joint, since a default would hide a joint the operator forgot. Both files are
+checked against ``SCHEMA`` first (unknown keys and wrong types are errors naming the key).
 """
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from sacoplan.errors import InputError
+from sacoplan.errors import InputError, excerpt
 from sacoplan.model.joints import AUTOTRACK, JOINTS, LOCK, PARK, is_sarj
+from sacoplan.parse.toml_schema import Table, check, load_toml
+
+SCHEMA = Table({"joints": Table(values=Table({"mode": str, "angle": int, "to": int,
+                                              "direction": str}))})
+
+TURN = "turn"  # a live state only: the joint is turning
 
 
 @dataclass(frozen=True)
@@ -19,35 +28,91 @@ class JointState:
     angle: int
 
 
+@dataclass(frozen=True)
+class LiveJoint:
+    """A joint's state now: at rest or autotracking (as ``JointState``; ``angle`` where it is
+    now), or turning from ``angle`` (where it is now) to ``to``, the positive way round or not
+    (None: the shorter way)."""
+
+    mode: str  # autotrack | park | lock | turn
+    angle: int
+    to: int | None = None
+    positive: bool | None = None
+
+
 def default_initial_state() -> dict[str, JointState]:
     return {j: JointState(AUTOTRACK, 0) for j in JOINTS}
 
 
-def read_initial_state(path: str | Path) -> dict[str, JointState]:
-    path = Path(path)
-    state = default_initial_state()
-    if not path.exists():
-        return state
+def _read_joints(path: Path) -> dict:
     src = str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"not valid TOML ({exc})", file=src) from None
+    data = load_toml(path)
+    check(data, SCHEMA, src)
     joints = data.get("joints", {})
     if not isinstance(joints, dict):
         raise InputError("[joints] must be a table", file=src)
     for joint, spec in joints.items():
         if joint not in JOINTS:
-            raise InputError(f"unknown joint {joint!r} (expected one of {', '.join(JOINTS)})",
-                             file=src, where=f"[joints.{joint}]")
-        mode = str(spec.get("mode", AUTOTRACK)).lower()
-        allowed = {AUTOTRACK: AUTOTRACK, PARK: PARK, "lock" if is_sarj(joint) else "latch": LOCK}
-        if mode not in allowed:
-            raise InputError(f"mode {mode!r} (expected one of {', '.join(allowed)})",
-                             file=src, where=f"[joints.{joint}]")
-        angle = spec.get("angle", 0)
-        if not isinstance(angle, int) or not 0 <= angle < 360:
-            raise InputError(f"angle {angle!r} (expected an integer 0-359)", file=src,
+            raise InputError(f"unknown joint {excerpt(joint)} (expected one of "
+                             f"{', '.join(JOINTS)})", file=src, where="[joints]")
+        if not isinstance(spec, dict):
+            raise InputError("expected a table (mode, angle)", file=src,
                              where=f"[joints.{joint}]")
-        state[joint] = JointState(allowed[mode], angle)
+    return joints
+
+
+def _angle(spec: dict, key: str, src: str, where: str, default: int | None = 0) -> int:
+    angle = spec.get(key, default)
+    if angle is None:
+        raise InputError(f"{key} is missing", file=src, where=where)
+    if isinstance(angle, bool) or not isinstance(angle, int) or not 0 <= angle < 360:
+        raise InputError(f"{key} {angle!r} (expected an integer 0-359)", file=src, where=where)
+    return angle
+
+
+def _joint(joint: str, spec: dict, src: str, live: bool) -> LiveJoint:
+    where = f"[joints.{joint}]"
+    mode = str(spec.get("mode", AUTOTRACK)).lower()
+    allowed = {AUTOTRACK: AUTOTRACK, PARK: PARK, "lock" if is_sarj(joint) else "latch": LOCK}
+    if live:
+        allowed[TURN] = TURN
+    if mode not in allowed:
+        raise InputError(f"mode {excerpt(mode)} (expected one of {', '.join(allowed)})",
+                         file=src, where=where)
+    mode = allowed[mode]
+    extra = set(spec) - {"mode", "angle"} - ({"to", "direction"} if mode == TURN else set())
+    if extra:
+        raise InputError(f"unexpected key(s) {', '.join(sorted(extra))} for mode {mode}",
+                         file=src, where=where)
+    angle = _angle(spec, "angle", src, where)
+    if mode == TURN:
+        to = _angle(spec, "to", src, where, default=None)
+        direction = str(spec.get("direction", "shortest")).lower()
+        if direction not in ("pos", "neg", "shortest"):
+            raise InputError(f"direction {excerpt(direction)} (expected pos, neg or shortest)",
+                             file=src, where=where)
+        positive = None if direction == "shortest" else direction == "pos"
+        return LiveJoint(TURN, angle, to=to, positive=positive)
+    return LiveJoint(mode, angle)
+
+
+def read_initial_state(path: str | Path) -> dict[str, JointState]:
+    path = Path(path)
+    state = default_initial_state()
+    if not path.exists() and not path.is_symlink():
+        return state
+    for joint, spec in _read_joints(path).items():
+        j = _joint(joint, spec, str(path), live=False)
+        state[joint] = JointState(j.mode, j.angle)
     return state
+
+
+def read_live_state(path: str | Path) -> dict[str, LiveJoint]:
+    """A live ``STATE.toml``: every joint, at rest, autotracking or turning."""
+    path = Path(path)
+    joints = _read_joints(path)
+    missing = [j for j in JOINTS if j not in joints]
+    if missing:
+        raise InputError(f"joint(s) {', '.join(missing)} not given (a live state names all "
+                         "ten)", file=str(path))
+    return {j: _joint(j, joints[j], str(path), live=True) for j in JOINTS}

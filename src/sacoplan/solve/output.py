@@ -1,15 +1,16 @@
 """Write a solution: ``plan.pddl`` (RULINGS §8), ``plan.json`` and ``summary.txt``.
 
-All three are rendered first and written atomically, so an interrupted run leaves either the
-previous outputs or the new ones, never half a plan.
+All are rendered first and written as one set (``atomic.write_output_set``), so an interrupted
+run leaves either the previous outputs or the new ones, never a mix.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 
-from sacoplan.atomic import write_text
+from sacoplan.atomic import write_output_set
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action, format_plan
@@ -64,12 +65,31 @@ def solution_data(inst: Instance, planner: str, actions: list[Action], report, s
     return data
 
 
+def judged_states(inst: Instance, report) -> list[list[tuple[int, int]]]:
+    """Planned (mode, angle) of every joint (JOINTS order) at each configuration start, as the
+    validator judged them: the ``states`` of ``write_solution``."""
+    from sacoplan.rules.colours import MODE_CODE
+
+    rows = []
+    for cfg in report.configurations:
+        rows.append([(MODE_CODE.get(cfg.joints[j].mode, 0), cfg.joints[j].angle)
+                     if j in cfg.joints else (0, 0) for j in JOINTS])
+    while len(rows) < len(inst.configurations):
+        rows.append([(0, 0)] * len(JOINTS))
+    return rows
+
+
 def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
-                   seconds: float, states: list[list], bounds: list | None = None) -> None:
+                   seconds: float, states: list[list],
+                   extra: Mapping[str, bytes | str] | None = None,
+                   bounds: list | None = None) -> list[Path]:
+    """OUT/plan.pddl, plan.json, summary.txt and any ``extra`` files (name -> content), as one
+    set; returns the paths written. ``bounds``: the plan's tiers against their lower bounds
+    (``solve.bounds``), shown in summary.txt and plan.json."""
     header = plan_header(inst, planner, report.score, report.tiers)
     plan_text = format_plan(actions, header)
     data = solution_data(inst, planner, actions, report, seconds, bounds)
     summary = summary_text(inst, planner, actions, report, seconds, states, bounds)
-    write_text(out / "plan.pddl", plan_text)
-    write_text(out / "plan.json", json.dumps(data, indent=1) + "\n")
-    write_text(out / "summary.txt", summary)
+    files = {"plan.pddl": plan_text, "plan.json": json.dumps(data, indent=1) + "\n",
+             "summary.txt": summary, **(extra or {})}
+    return write_output_set(out, files)

@@ -74,8 +74,12 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     t0 = time.perf_counter()
     configs = inst.configurations
     cand_fn = make_candidate_fn(inst, prefs, k)
-    hb = horizon_bounds(inst, prefs, cand_fn.optimum)  # type: ignore[attr-defined]
-    if guides and not greedy:
+    try:
+        hb: HorizonBounds | None = horizon_bounds(inst, prefs,
+                                                  cand_fn.optimum)  # type: ignore[attr-defined]
+    except PlanningError:
+        hb = None  # a configuration with no legal state: the search below says which
+    if guides and not greedy and hb is not None:
         cand_fn.guides = hb.guides  # type: ignore[attr-defined]
     sides = _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)
     actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
@@ -89,4 +93,4 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
         raise PlanningError(f"the built-in solver's plan breaks {len(report.violations)} "
                             f"rule(s); nothing written:\n{lines}")
     return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
-                    horizon=hb, bounds=hb.evaluate(report.score))
+                    horizon=hb, bounds=hb.evaluate(report.score) if hb else [])

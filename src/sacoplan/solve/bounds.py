@@ -132,28 +132,30 @@ def ride_possible(inst: Instance, configs: list[Configuration], i: int) -> bool:
         return False
     if cur.event.name.kind == ATTITUDE_HOLD:
         return True
-    return _latest_start(inst, configs, i) - _earliest_start(inst, configs, i - 1) \
-        >= AUTOTRACK_MIN_SECONDS
+    w_prev, w_cur = _window(inst, configs, i - 1), _window(inst, configs, i)
+    if w_prev is None or w_cur is None:
+        return True  # times not known: allow the ride (a weaker bound, still a bound)
+    return w_cur[1] - w_prev[0] >= AUTOTRACK_MIN_SECONDS
 
 
 def _first_of_event(configs: list[Configuration], i: int) -> bool:
     return i == 0 or configs[i - 1].event is not configs[i].event
 
 
-def _earliest_start(inst: Instance, configs: list[Configuration], i: int) -> int:
+def _window(inst: Instance, configs: list[Configuration], i: int) -> tuple[int, int] | None:
+    """(earliest, latest) start of configuration i in seconds; None when not known (an
+    instance whose timeline windows do not list its events, as a cut horizon may)."""
     c = configs[i]
-    if _first_of_event(configs, i) and c.event.number > 1:
-        lo, _ = inst.timeline.windows[c.event.number - 1]
-        return min(c.start_s, (lo - inst.horizon_start) * 60)
-    return c.start_s
-
-
-def _latest_start(inst: Instance, configs: list[Configuration], i: int) -> int:
-    c = configs[i]
-    if _first_of_event(configs, i) and c.event.number > 1:
-        _, hi = inst.timeline.windows[c.event.number - 1]
-        return max(c.start_s, (hi - inst.horizon_start) * 60)
-    return c.start_s
+    if not _first_of_event(configs, i):
+        return c.start_s, c.start_s
+    k = next((n for n, e in enumerate(inst.timeline.events) if e is c.event), None)
+    if k is None or k >= len(inst.timeline.windows):
+        return None
+    if k == 0:
+        return c.start_s, c.start_s
+    lo, hi = inst.timeline.windows[k]
+    h0 = inst.horizon_start
+    return min(c.start_s, (lo - h0) * 60), max(c.start_s, (hi - h0) * 60)
 
 
 def _change(k: int, e: int) -> int:

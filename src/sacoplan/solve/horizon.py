@@ -236,9 +236,18 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets not in seen:
             seen.add(c.targets)
             out.append(c)
-    carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
-                               for lab in n.labels), ()) for n in frontier[:max_states]]
-    carried += prev
+    # distinct states only: nodes kept apart by their directions share a state
+    held: dict[tuple[Target, ...], Candidate] = {}
+    for n in frontier:
+        t = tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle) for lab in n.labels)
+        held.setdefault(t, Candidate(t, ()))
+        if len(held) >= max_states:
+            break
+    carried = list(held.values())
+    for c in prev:
+        if c.targets not in held:
+            held[c.targets] = c
+            carried.append(c)
     for c in carried[:2 * max_states]:
         if c.targets in seen:
             continue

@@ -138,7 +138,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     for ci, cfg in enumerate(configs):
         cache.clear()
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
-                                  max_states)
+                                  max_states, keep_directions)
         # one best node per planned state, start time and the joints' last directions (a
         # later turn's direction change depends on them, so they are kept apart)
         best: dict[tuple, Node] = {}
@@ -228,7 +228,7 @@ def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], gre
 
 def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],
                       prev: list[Candidate], candidate_fn: CandidateFn,
-                      max_states: int) -> list[Candidate]:
+                      max_states: int, distinct: bool = False) -> list[Candidate]:
     """Optimizer candidates (sorted by score) then carried-over states still legal here."""
     seen: set[tuple[Target, ...]] = set()
     out: list[Candidate] = []
@@ -236,18 +236,21 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets not in seen:
             seen.add(c.targets)
             out.append(c)
-    # distinct states only: nodes kept apart by their directions share a state
-    held: dict[tuple[Target, ...], Candidate] = {}
-    for n in frontier:
-        t = tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle) for lab in n.labels)
-        held.setdefault(t, Candidate(t, ()))
-        if len(held) >= max_states:
-            break
-    carried = list(held.values())
-    for c in prev:
-        if c.targets not in held:
-            held[c.targets] = c
-            carried.append(c)
+    if distinct:
+        # nodes kept apart by their directions share a state: carry distinct states
+        held: dict[tuple[Target, ...], Candidate] = {}
+        for n in frontier:
+            t = tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
+                      for lab in n.labels)
+            held.setdefault(t, Candidate(t, ()))
+            if len(held) >= max_states:
+                break
+        carried = list(held.values())
+        carried += [c for c in prev if c.targets not in held]
+    else:
+        carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
+                                   for lab in n.labels), ()) for n in frontier[:max_states]]
+        carried += prev
     for c in carried[:2 * max_states]:
         if c.targets in seen:
             continue

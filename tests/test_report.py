@@ -38,11 +38,12 @@ def plan(name: str) -> list[Action]:
 
 def broken_medium1() -> list[Action]:
     """medium-1's plan with its SARJ turn before the docking deleted and one BGA turn moved
-    into the undocking (e04, a no-turn event): FROM-ANGLE, NO-TURN-UNDOCKING and more."""
+    into the undocking (e04, a no-turn event): FROM-ANGLE, NO-TURN-UNDOCKING and more. (The
+    first BGA that turns: the solver carries joints by autotrack in Attitude Holds.)"""
     acts = plan("medium-1")
     sarj_turn = next(a for a in acts if a.name.startswith("turn") and a.joint == "sarj-stbd")
     e04 = next(a for a in acts if a.name == "segment" and a.args == ("e04",))
-    bga_turn = next(a for a in acts if a.name.startswith("turn") and a.joint == "bga-p3")
+    bga_turn = next(a for a in acts if a.name.startswith("turn") and a.joint.startswith("bga"))
     moved = Action(e04.start + 600, bga_turn.name, bga_turn.args, bga_turn.duration)
     return [moved if a is bga_turn else a for a in acts if a is not sarj_turn]
 

@@ -180,6 +180,17 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                 f"({cfg.event.name}, {format_seconds(inst.horizon_start * 60 + cfg.start_s)}): "
                 f"{len(cands)} candidate states, none can be reached in the time available")
         frontier = sorted(best.values(), key=lambda n: n.score)
+        if keep_directions:
+            # at most two direction variants of one state and start (the search stays the
+            # size it has without them, give or take)
+            count: dict[tuple, int] = {}
+            kept = []
+            for n in frontier:
+                k = (n.cand.targets, n.t)
+                count[k] = count.get(k, 0) + 1
+                if count[k] <= 2:
+                    kept.append(n)
+            frontier = kept
         prev_cands = [n.cand for n in frontier]
     finals = []
     for node in frontier:
@@ -239,7 +250,7 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
     if distinct:
         # nodes kept apart by their directions share a state: carry distinct states
         held: dict[tuple[Target, ...], Candidate] = {}
-        for n in frontier:
+        for n in frontier[:2 * max_states]:
             t = tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
                       for lab in n.labels)
             held.setdefault(t, Candidate(t, ()))

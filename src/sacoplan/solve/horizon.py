@@ -14,6 +14,7 @@ independently (the first feasible one in score order), without looking ahead.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -21,10 +22,11 @@ from sacoplan.errors import PlanningError
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
+from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks, plan_side
 from sacoplan.timefmt import format_seconds
 
 
@@ -98,9 +100,13 @@ def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int
 
 def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
                candidate_fn: CandidateFn, *, greedy: bool = False,
-               max_states: int = 10, starts: list[list[int]] | None = None) -> SideSolution:
+               max_states: int = 10, starts: list[list[int]] | None = None,
+               keep_directions: bool | None = None) -> SideSolution:
     """``starts``: allowed start times per configuration (``start_options``); default the
-    configurations' own."""
+    configurations' own. ``keep_directions``: keep apart nodes whose joints' last directions
+    differ (exact where later direction changes depend on them, slower); default: when a
+    joint starts the horizon without motion (parked or locked), where the first turns' ways
+    decide every later count."""
     starts = starts or [[c.start_s] for c in configs]
     joints = [sarj_of(side), *side_bgas(side)]
     rates = [inst.timeline.sarj_rate] + [BGA_RATE] * 4
@@ -109,33 +115,63 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     init = [inst.initial_state[j] for j in joints]
     from sacoplan.rules.colours import MODE_CODE
 
-    start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0, 0) for s in init]
+    start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0,
+                               +1 if MODE_CODE[s.mode] == A else 0) for s in init]
+    if keep_directions is None:
+        keep_directions = any(lab.last_dir == 0 for lab in start_labels)
+    plan_w = [prefs.weights(n) for n in ("direction-changes", "turn-distance",
+                                          "lock-cycles")]
+    cand_scores: dict[tuple, tuple[int, ...]] = {}
+
+    def cand_score(c: Candidate) -> tuple[int, ...]:
+        hit = cand_scores.get(c.levels)
+        if hit is None:
+            hit = cand_scores[c.levels] = prefs.score(dict(c.levels))
+        return hit
+
+    rank = {name: t for t, tier in enumerate(prefs.tiers) for name, _ in tier}
+    distance_first = rank.get("turn-distance", 99) < rank.get("direction-changes", 99)
     zero = dict.fromkeys(LEVELS, 0)
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
+    cache: dict = {}  # joint plans, per stage (plan_side)
     for ci, cfg in enumerate(configs):
+        cache.clear()
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
-                                  max_states)
-        best: dict[tuple[tuple[Target, ...], int], Node] = {}
+                                  max_states, keep_directions)
+        # one best node per planned state, start time and the joints' last directions (a
+        # later turn's direction change depends on them, so they are kept apart)
+        best: dict[tuple, Node] = {}
         sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
+        ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
         for cand in cands:
             for t in starts[ci]:
                 for node in sources:
                     lo = node.t
                     if ci and t < lo + 60:
                         continue
-                    plan = plan_side(joints, node.labels, list(cand.targets), rates, lo, t,
-                                     windows, t)
-                    if plan is None:
-                        continue
-                    levels = _add(_add(node.levels, cand.levels),
-                                  {"direction-changes": plan.direction_changes,
-                                   "turn-distance": plan.distance, "lock-cycles": plan.locks})
-                    score = prefs.score(levels)
-                    old = best.get((cand.targets, t))
-                    if old is None or score < old.score:
-                        best[(cand.targets, t)] = Node(cand, plan.labels, levels, score, node,
-                                                       plan.actions, t)
+                    for first in _first_directions(node.labels, cand.targets, greedy):
+                        plan = plan_side(joints, node.labels, list(cand.targets), rates, lo,
+                                         t, windows, t, lo + 1 if ride else None, first,
+                                         cache, distance_first)
+                        if plan is None:
+                            continue
+                        # scores are linear in the levels: add the parts' scores
+                        score = tuple(a + b + plan.direction_changes * wd
+                                      + plan.distance * wt + plan.locks * wl
+                                      for a, b, wd, wt, wl in zip(
+                                          node.score, cand_score(cand), *plan_w,
+                                          strict=True))
+                        key = (cand.targets, t, tuple(lab.last_dir for lab in plan.labels)
+                               if keep_directions else None)
+                        old = best.get(key)
+                        if old is None or score < old.score:
+                            levels = _add(_add(node.levels, cand.levels),
+                                          {"direction-changes": plan.direction_changes,
+                                           "turn-distance": plan.distance,
+                                           "lock-cycles": plan.locks})
+                            best[key] = Node(cand, plan.labels, levels, score, node,
+                                             plan.actions, t)
             if greedy and best:
                 break  # the first feasible state in score order, as SACE does
         if not best:
@@ -144,6 +180,17 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                 f"({cfg.event.name}, {format_seconds(inst.horizon_start * 60 + cfg.start_s)}): "
                 f"{len(cands)} candidate states, none can be reached in the time available")
         frontier = sorted(best.values(), key=lambda n: n.score)
+        if keep_directions:
+            # at most two direction variants of one state and start (the search stays the
+            # size it has without them, give or take)
+            count: dict[tuple, int] = {}
+            kept = []
+            for n in frontier:
+                k = (n.cand.targets, n.t)
+                count[k] = count.get(k, 0) + 1
+                if count[k] <= 2:
+                    kept.append(n)
+            frontier = kept
         prev_cands = [n.cand for n in frontier]
     finals = []
     for node in frontier:
@@ -169,9 +216,30 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                         starts=times)
 
 
+def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool
+                      ) -> list[tuple[int, ...] | None]:
+    """Which way the joints that have not moved yet make their first turn: either way costs
+    no direction change, but it sets the direction later turns are counted against, so both
+    are tried (the DP keeps the joints' last directions apart). Default: the shorter way."""
+    if greedy or all(lab.last_dir for lab in labels):
+        return [None]
+    free = [i for i, (lab, tgt) in enumerate(zip(labels, targets, strict=True))
+            if lab.mode != A and lab.last_dir == 0 and tgt.mode != A and tgt.angle is not None
+            and tgt.angle != lab.angle]
+    if greedy or not free:
+        return [None]
+    out: list[tuple[int, ...] | None] = []
+    for dirs in itertools.product((1, -1), repeat=len(free)):
+        first = [0] * len(labels)
+        for i, d in zip(free, dirs, strict=True):
+            first[i] = d
+        out.append(tuple(first))
+    return out
+
+
 def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],
                       prev: list[Candidate], candidate_fn: CandidateFn,
-                      max_states: int) -> list[Candidate]:
+                      max_states: int, distinct: bool = False) -> list[Candidate]:
     """Optimizer candidates (sorted by score) then carried-over states still legal here."""
     seen: set[tuple[Target, ...]] = set()
     out: list[Candidate] = []
@@ -179,9 +247,21 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets not in seen:
             seen.add(c.targets)
             out.append(c)
-    carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
-                               for lab in n.labels), ()) for n in frontier[:max_states]]
-    carried += prev
+    if distinct:
+        # nodes kept apart by their directions share a state: carry distinct states
+        held: dict[tuple[Target, ...], Candidate] = {}
+        for n in frontier[:2 * max_states]:
+            t = tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
+                      for lab in n.labels)
+            held.setdefault(t, Candidate(t, ()))
+            if len(held) >= max_states:
+                break
+        carried = list(held.values())
+        carried += [c for c in prev if c.targets not in held]
+    else:
+        carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
+                                   for lab in n.labels), ()) for n in frontier[:max_states]]
+        carried += prev
     for c in carried[:2 * max_states]:
         if c.targets in seen:
             continue

@@ -15,6 +15,7 @@ from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action, format_plan
 from sacoplan.rules.colours import MODE_NAME
+from sacoplan.solve.bounds import bounds_text
 from sacoplan.timefmt import format_seconds
 
 
@@ -27,7 +28,7 @@ def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
 
 
 def summary_text(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
-                 states: list[list]) -> str:
+                 states: list[list], bounds: list | None = None) -> str:
     h0 = inst.horizon_start * 60
     n_seg = sum(a.name == "segment" for a in actions)
     lines = [f"instance   {inst.name}", f"planner    {planner}",
@@ -36,6 +37,8 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
              f"valid      {report.valid}", "score      (most important tier first)"]
     for tier, value in zip(report.tiers, report.score, strict=True):
         lines.append(f"  {tier:<40} {value}")
+    if bounds:
+        lines.extend(bounds_text(bounds))
     lines.append("")
     lines.append("planned states at each configuration start "
                  "(A autotrack, P@a park, L@a lock/latch)")
@@ -46,6 +49,20 @@ def summary_text(inst: Instance, planner: str, actions: list[Action], report, se
                      f"{(cfg.event.id + ' ' + str(cfg.event.name))[:34]:<34} "
                      + " ".join(f"{c:>6}" for c in cells))
     return "\n".join(lines) + "\n"
+
+
+def solution_data(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
+                  bounds: list | None = None) -> dict:
+    """plan.json's content (also what ``solve --json`` prints)."""
+    data = {"instance": inst.name, "planner": planner, "seconds": round(seconds, 3),
+            "valid": report.valid, "score": dict(report.levels),
+            "score_vector": list(report.score), "tiers": list(report.tiers)}
+    if bounds:
+        data["bounds"] = [b.as_dict() for b in bounds]
+    data["actions"] = [{"start": a.start, "action": a.name, "args": list(a.args),
+                        "duration": a.duration} for a in sorted(
+                            actions, key=lambda a: (a.start, a.name != "segment", a.args))]
+    return data
 
 
 def judged_states(inst: Instance, report) -> list[list[tuple[int, int]]]:
@@ -64,18 +81,15 @@ def judged_states(inst: Instance, report) -> list[list[tuple[int, int]]]:
 
 def write_solution(out: Path, inst: Instance, planner: str, actions: list[Action], report,
                    seconds: float, states: list[list],
-                   extra: Mapping[str, bytes | str] | None = None) -> list[Path]:
+                   extra: Mapping[str, bytes | str] | None = None,
+                   bounds: list | None = None) -> list[Path]:
     """OUT/plan.pddl, plan.json, summary.txt and any ``extra`` files (name -> content), as one
-    set; returns the paths written."""
+    set; returns the paths written. ``bounds``: the plan's tiers against their lower bounds
+    (``solve.bounds``), shown in summary.txt and plan.json."""
     header = plan_header(inst, planner, report.score, report.tiers)
     plan_text = format_plan(actions, header)
-    data = {"instance": inst.name, "planner": planner, "seconds": round(seconds, 3),
-            "valid": report.valid, "score": dict(report.levels),
-            "score_vector": list(report.score), "tiers": list(report.tiers),
-            "actions": [{"start": a.start, "action": a.name, "args": list(a.args),
-                         "duration": a.duration} for a in sorted(
-                             actions, key=lambda a: (a.start, a.name != "segment", a.args))]}
-    summary = summary_text(inst, planner, actions, report, seconds, states)
+    data = solution_data(inst, planner, actions, report, seconds, bounds)
+    summary = summary_text(inst, planner, actions, report, seconds, states, bounds)
     files = {"plan.pddl": plan_text, "plan.json": json.dumps(data, indent=1) + "\n",
              "summary.txt": summary, **(extra or {})}
     return write_output_set(out, files)

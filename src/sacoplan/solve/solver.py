@@ -7,12 +7,13 @@ a bug in the solver and is reported as violations, never written.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
 from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
+from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
 from sacoplan.solve.horizon import SideSolution, solve_side, start_options
 from sacoplan.solve.segments import segment_actions
@@ -25,27 +26,31 @@ class Solution:
     report: object  # sacoplan.validate ValidationReport
     seconds: float
     greedy: bool
+    horizon: HorizonBounds | None = None  # the instance's bounds (any plan's score: evaluate)
+    bounds: list[TierBound] = field(default_factory=list)  # this plan's tiers against them
 
     @property
     def score(self) -> tuple[int, ...]:
         return self.report.score  # type: ignore[attr-defined]
 
 
-def _solve_sides(inst: Instance, configs, prefs: Preferences, cand_fn, greedy: bool
+def _solve_sides(inst: Instance, configs, prefs: Preferences, cand_fn, greedy: bool,
+                 max_states: int = 10, keep_directions: bool | None = None
                  ) -> list[SideSolution]:
     """Both sides share the event times: the port side chooses the flexible boundaries, the
     starboard side plans with them; should it find no plan there, both sides fall back to the
     nominal times."""
     options = start_options(inst, configs)
-    port = solve_side(inst, "port", configs, prefs, cand_fn, greedy=greedy, starts=options)
+    kw = dict(greedy=greedy, max_states=max_states, keep_directions=keep_directions)
+    port = solve_side(inst, "port", configs, prefs, cand_fn, starts=options, **kw)
     try:
-        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, greedy=greedy,
-                          starts=[[t] for t in port.starts])
+        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn,
+                          starts=[[t] for t in port.starts], **kw)
     except PlanningError:
         if all(len(o) == 1 for o in options):
             raise
-        port = solve_side(inst, "port", configs, prefs, cand_fn, greedy=greedy)
-        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, greedy=greedy)
+        port = solve_side(inst, "port", configs, prefs, cand_fn, **kw)
+        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, **kw)
     return [port, stbd]
 
 
@@ -57,13 +62,26 @@ def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
     return [first[e.number] for e in inst.timeline.events]
 
 
-def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6) -> Solution:
+def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6,
+          guides: bool = True, max_states: int = 10, keep_directions: bool | None = None
+          ) -> Solution:
+    """``guides``: also offer the states of the bounds' per-joint paths as candidates (the
+    greedy baseline never does); ``k``, ``max_states``: how wide the search is (candidates
+    per configuration and side, states carried over from the previous stage);
+    ``keep_directions``: see ``horizon.solve_side``."""
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
     configs = inst.configurations
     cand_fn = make_candidate_fn(inst, prefs, k)
-    sides = _solve_sides(inst, configs, prefs, cand_fn, greedy)
+    try:
+        hb: HorizonBounds | None = horizon_bounds(inst, prefs,
+                                                  cand_fn.optimum)  # type: ignore[attr-defined]
+    except PlanningError:
+        hb = None  # a configuration with no legal state: the search below says which
+    if guides and not greedy and hb is not None:
+        cand_fn.guides = hb.guides  # type: ignore[attr-defined]
+    sides = _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)
     actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
     for s in sides:
         actions.extend(s.actions)
@@ -74,4 +92,5 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
         lines = "\n".join(f"  {v}" for v in report.violations[:20])
         raise PlanningError(f"the built-in solver's plan breaks {len(report.violations)} "
                             f"rule(s); nothing written:\n{lines}")
-    return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy)
+    return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
+                    horizon=hb, bounds=hb.evaluate(report.score) if hb else [])

@@ -70,13 +70,19 @@ def _lock_name(joint: str, on: bool) -> str:
 
 def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
                deadline: int, turn_lo: int, no_turn: list[tuple[int, int]],
-               mode_from: int | None = None) -> JointPlan | None:
+               mode_from: int | None = None, ride_from: int | None = None,
+               first: int = 0, distance_first: bool = False) -> JointPlan | None:
     """Actions taking one joint from ``label`` to ``target`` by ``deadline``.
 
     ``lo``: nothing starts before it; ``turn_lo``: no turn starts before it (the SARJ's turn
     end, for a BGA); ``mode_from``: an autotrack toward the target starts no earlier (the
     target configuration's start: a joint does not autotrack through the configuration before,
-    docs/rules.md). None when it cannot be done in the time given.
+    docs/rules.md); ``ride_from``: when the transition runs in an Attitude Hold, the earliest
+    start of an autotrack that carries a fixed joint to its new angle instead of a turn
+    (``ride_joint``); ``first``: the direction (+1 / -1) of a joint's first motion, which
+    costs no direction change either way (0: the shorter way). None when it cannot be done in
+    the time given. ``distance_first``: the preferences rank turn distance above direction
+    changes, so a turn goes the shorter way even against the joint's direction.
     """
     lo = max(lo, label.free_at)
     if target.mode == A:
@@ -111,11 +117,16 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
         return JointPlan([act], new, None, locks=int(on))
 
     unlock = LOCK_SECONDS if label.mode == K else 0
+    if ride_from is not None and label.mode != A:
+        ride = ride_joint(joint, label, target, rate, max(lo, label.free_at), deadline,
+                          ride_from)
+        if ride is not None:
+            return ride
     s_min = max(lo + unlock, turn_lo)
     if label.mode == A:
         s_min = max(s_min, label.since + AUTOTRACK_MIN_SECONDS)
     end_max = deadline - lock_after
-    found = _place_turn(label, b, rate, s_min, end_max, no_turn)
+    found = _place_turn(label, b, rate, s_min, end_max, no_turn, first, distance_first)
     if found is None:
         return None
     s, a, dist, positive, d = found
@@ -142,18 +153,54 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
                      direction_change=change, locks=int(bool(lock_after)))
 
 
+def ride_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int,
+               deadline: int, ride_from: int) -> JointPlan | None:
+    """A fixed joint carried to its target angle by an autotrack instead of a turn: no
+    degree turned and no direction change (autotrack is positive motion, never counted as a
+    change), the same locks. Possible inside an Attitude Hold (AUTOTRACK-START), when the
+    autotrack (at least 90 minutes) fits between ``ride_from`` and the deadline; it ends the
+    latest time tracking passes the target angle."""
+    b = target.angle
+    assert b is not None and label.mode != A
+    unlock = LOCK_SECONDS if label.mode == K else 0
+    lock_after = LOCK_SECONDS if target.mode == K else 0
+    start = max(lo + unlock, ride_from)
+    end_max = deadline - lock_after
+    if end_max - start < AUTOTRACK_MIN_SECONDS:
+        return None
+    tracking = JointLabel(A, label.angle, start, start, +1)
+    end = _ride_to(tracking, b, rate, start + AUTOTRACK_MIN_SECONDS, end_max)
+    if end is None:
+        return None
+    acts = []
+    if unlock:
+        acts.append(Action(start - unlock, _lock_name(joint, False),
+                           (joint, angle_name(label.angle)), unlock))
+    acts.append(Action(start, "autotrack", (joint, angle_name(label.angle), angle_name(b)),
+                       end - start))
+    if lock_after:
+        acts.append(Action(end, _lock_name(joint, True), (joint, angle_name(b)), lock_after))
+    free = end + lock_after
+    return JointPlan(acts, JointLabel(target.mode, b, free, free, +1), None,
+                     locks=int(bool(lock_after)))
+
+
 def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
-                no_turn: list[tuple[int, int]]) -> tuple[int, int, int, bool, int] | None:
+                no_turn: list[tuple[int, int]], first: int = 0,
+                distance_first: bool = False) -> tuple[int, int, int, bool, int] | None:
     """Latest turn start s ≥ s_min with the turn ending by end_max outside no-turn events.
 
     Returns (start, from angle, distance, positive, duration). Both ways round are tried,
     keeping the joint's direction first (a direction change outranks distance, RULINGS §6).
     """
-    last = +1 if label.mode == A else label.last_dir
+    last = +1 if label.mode == A else label.last_dir or first
 
     def options(a: int) -> list[tuple[int, bool]]:
         opts = [(distance(a, b, True), True), (distance(a, b, False), False)]
-        opts.sort(key=lambda o: (last != 0 and (1 if o[1] else -1) != last, o[0]))
+        if distance_first:
+            opts.sort(key=lambda o: (o[0], last != 0 and (1 if o[1] else -1) != last))
+        else:
+            opts.sort(key=lambda o: (last != 0 and (1 if o[1] else -1) != last, o[0]))
         return opts
 
     if label.mode != A:
@@ -216,11 +263,30 @@ class SidePlan:
 
 def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target],
               rates: list[int], lo: int, deadline: int, no_turn: list[tuple[int, int]],
-              mode_from: int | None = None) -> SidePlan | None:
-    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``: see ``plan_joint``."""
+              mode_from: int | None = None, ride_from: int | None = None,
+              first: tuple[int, ...] | None = None, cache: dict | None = None,
+              distance_first: bool = False) -> SidePlan | None:
+    """joints[0] is the SARJ, joints[1:] its BGAs. ``mode_from``, ``ride_from``, ``first``
+    (per joint): see ``plan_joint``. ``cache``: a dict kept by the caller for one horizon
+    (one ``no_turn`` list), where each joint's plan is memoised: candidates that share a
+    joint's target share its plan."""
+    first = first or (0,) * len(joints)
+
+    def joint(j: str, lab: JointLabel, tgt: Target, r: int, dl: int, f: int
+              ) -> JointPlan | None:
+        if cache is None:
+            return plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from, ride_from, f,
+                              distance_first)
+        key = (j, lab, tgt, lo, dl, mode_from, ride_from, f)
+        if key not in cache:
+            cache[key] = plan_joint(j, lab, tgt, r, lo, dl, lo, no_turn, mode_from,
+                                    ride_from, f, distance_first)
+        return cache[key]
+
     bga_plans = []
-    for j, lab, tgt, r in zip(joints[1:], labels[1:], targets[1:], rates[1:], strict=True):
-        p = plan_joint(j, lab, tgt, r, lo, deadline, lo, no_turn, mode_from)
+    for j, lab, tgt, r, f in zip(joints[1:], labels[1:], targets[1:], rates[1:], first[1:],
+                                 strict=True):
+        p = joint(j, lab, tgt, r, deadline, f)
         if p is None:
             return None
         bga_plans.append(p)
@@ -230,8 +296,8 @@ def plan_side(joints: list[str], labels: list[JointLabel], targets: list[Target]
         # SARJ turn must end before the first BGA turn starts; its lock may follow later
         sarj_deadline = min(deadline, min(turn_starts) + (LOCK_SECONDS if targets[0].mode == K
                                                           else 0))
-    sp = plan_joint(joints[0], labels[0], targets[0], rates[0], lo,
-                    sarj_deadline if targets[0].mode != A else deadline, lo, no_turn, mode_from)
+    sp = joint(joints[0], labels[0], targets[0], rates[0],
+               sarj_deadline if targets[0].mode != A else deadline, first[0])
     if sp is None and turn_starts:
         return None
     if sp is None:

@@ -51,3 +51,27 @@ def test_sarj_turns_end_before_bga_turns_start() -> None:
     assert turns["sarj-port"].end <= min(turns["bga-p1"].start, turns["bga-p4"].start)
     assert turns["bga-p4"].name == "turn-neg"  # 90 deg the short way
     assert plan.distance == 180 + 90 + 90
+
+
+def test_overlap_lookup_is_the_first_window_a_scan_finds():
+    """``_overlaps`` bisects the no-turn windows: on random disjoint, time-ordered windows
+    (touching ones too) it returns what a plain scan returns, for turns of every position."""
+    import random
+
+    from sacoplan.solve.transition import _overlaps
+
+    def scan(a, b, windows):
+        return next(((w0, w1) for w0, w1 in windows if a < w1 and b > w0), None)
+
+    rng = random.Random(7)
+    for _ in range(300):
+        t, windows = 0, []
+        for _ in range(rng.randint(0, 8)):
+            t += rng.choice([0, rng.randint(1, 50)])  # 0: touches the previous window
+            w = rng.randint(1, 40)
+            windows.append((t, t + w))
+            t += w
+        for _ in range(20):
+            a = rng.randint(-10, t + 10)
+            b = a + rng.randint(0, 60)
+            assert _overlaps(a, b, windows) == scan(a, b, windows), (a, b, windows)

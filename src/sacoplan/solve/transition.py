@@ -9,6 +9,7 @@ an autotrack lasts at least 5400 s and ends where tracking has taken the joint.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, replace
 
 from sacoplan.plan.actions import Action, angle_name
@@ -57,9 +58,12 @@ class JointPlan:
 
 
 def _overlaps(a: int, b: int, windows: list[tuple[int, int]]) -> tuple[int, int] | None:
-    for w0, w1 in windows:
-        if a < w1 and b > w0:
-            return (w0, w1)
+    """The first no-turn window that the turn [a, b) overlaps. ``windows`` are configurations
+    in time order (disjoint, so sorted by end too): a bisection, not a scan — the scan was 23 %
+    of a 52-week solve (docs/scale.md), quadratic in the horizon."""
+    i = bisect.bisect_right(windows, a, key=lambda w: w[1])
+    if i < len(windows) and windows[i][0] < b:
+        return windows[i]
     return None
 
 

@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench fuzz mutation clean
+.PHONY: run test browser lint bench fuzz mutation clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -17,7 +17,12 @@ run: $(STAMP)
 	$(VENV)/bin/sacoplan solve $(RUN_INSTANCE) --planner builtin -o $(RUN_OUT)
 	$(VENV)/bin/sacoplan validate $(RUN_INSTANCE) $(RUN_OUT)/plan.pddl --limit 20
 
-test: $(STAMP)
+# the report's browser tests drive Debian's Chromium (tests/test_report_browser.py)
+browser:
+	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+
+test: $(STAMP) browser
 	$(VENV)/bin/pytest -q
 
 lint: $(STAMP)

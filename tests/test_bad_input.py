@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import openpyxl
-import pdfplumber
 import pytest
+from sacogen.fuzz import pdf_cells  # the two tables' rows, read with pdfplumber directly
 from sacogen.pdf import write_timeline_pdf
 from sacogen.png import write_table_png
 from sacogen.xlsx import write_headers_xlsx
@@ -44,21 +44,6 @@ def assert_one_line_error(code: int, err: str, *fragments: str) -> None:
     assert err.startswith("sacoplan: error: ")
     for f in fragments:
         assert f in err, (f, err)
-
-
-def pdf_cells(path: Path) -> tuple[list[list[str]], list[list[str]]]:
-    """The two tables' data rows, read with pdfplumber directly (not our parser)."""
-    events, thrusters, cur = [], [], None
-    with pdfplumber.open(path) as pdf:
-        for page in pdf.pages:
-            for table in page.extract_tables():
-                for row in table:
-                    cells = [" ".join((c or "").split()) for c in row]
-                    if cells[:2] == ["#", "Start-Stop (GMT)"]:
-                        cur = events if len(cells) == 8 else thrusters
-                    elif cur is not None:
-                        cur.append(cells)
-    return events, thrusters
 
 
 def headers_rows(path: Path) -> tuple[list[str], list[dict]]:

@@ -36,19 +36,17 @@ def lpg_table(text: str) -> tuple[int, int]:
         elif fact not in seen:
             allocated += 1
             seen.add(fact)
-    filled, open_add, open_del = 0, {}, {}
-    for t, add, fact in literals(text):
+    # in time order an add never closes an interval (that needs a later delete seen first):
+    # each add opens one; a delete closes the fact's open one or fills an entry of its own
+    filled, open_add = 0, set()
+    for _, add, fact in literals(text):
         if add:
-            if fact in open_del and t < open_del[fact]:
-                del open_del[fact]
-            else:
-                filled += 1
-                open_add[fact] = t
+            filled += 1
+            open_add.add(fact)
+        elif fact in open_add:
+            open_add.discard(fact)
         else:
-            if fact in open_add:
-                del open_add[fact]
-            else:
-                filled += 1
+            filled += 1
     return allocated, filled
 
 

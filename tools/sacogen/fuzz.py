@@ -117,6 +117,8 @@ def forge_png(rng: random.Random, data: bytes) -> tuple[bytes, str]:
 # --- cell-level damage ---------------------------------------------------------------------
 
 def pdf_cells(path: Path) -> tuple[list[list[str]], list[list[str]]]:
+    """The timeline's two tables' data rows, read with pdfplumber directly (not our parser),
+    for mutating cells and for tests that break them."""
     events, thrusters, cur = [], [], None
     with pdfplumber.open(path) as pdf:
         for page in pdf.pages:

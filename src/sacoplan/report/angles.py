@@ -13,9 +13,8 @@ from plotly.subplots import make_subplots
 
 from sacoplan.model.joints import is_sarj
 from sacoplan.report.axis import axis_time, date_axis
-from sacoplan.report.planview import PlanView
+from sacoplan.report.planview import PlanView, turns
 from sacoplan.report.rows import JOINT_ROWS
-from sacoplan.rules import timing
 from sacoplan.rules.colours import A
 from sacoplan.validate.simulate import JointTimeline
 
@@ -30,14 +29,11 @@ def pieces(tl: JointTimeline, horizon_s: int) -> list[Piece]:
             continue
         delta = r.rate * (r.end - r.start) / 60 if r.mode == A else 0.0
         out.append((r.start, r.end, float(r.angle), delta))
-    turn_from = iter(tl.turn_from)
+    for m, frm, deg in turns(tl):
+        out.append((m.start, m.end, float(frm), deg if m.action.name == "turn-pos" else -deg))
     for m in tl.moves:
         a = m.action
-        if a.name.startswith("turn"):
-            frm = next(turn_from)
-            deg = timing.distance(frm, a.to_angle, a.name == "turn-pos")
-            out.append((m.start, m.end, float(frm), deg if a.name == "turn-pos" else -deg))
-        else:
+        if not a.name.startswith("turn"):
             before = tl.rest_at(m.start)
             angle = float(before.angle_at(m.start)) if before else float(a.from_angle)
             out.append((m.start, m.end, angle, 0.0))

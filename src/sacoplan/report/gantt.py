@@ -15,9 +15,8 @@ from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import angle_name
 from sacoplan.report.axis import axis_time, date_axis, duration_text, mission_time
 from sacoplan.report.findings import violation_marks
-from sacoplan.report.planview import PlanView
+from sacoplan.report.planview import PlanView, turns
 from sacoplan.report.rows import EVENTS_ROW, JOINT_ROWS, WINDOWS_ROW, gantt_rows
-from sacoplan.rules import timing
 from sacoplan.rules.colours import A, P
 from sacoplan.validate.report import ValidationReport
 
@@ -140,21 +139,19 @@ def joint_bars(view: PlanView) -> tuple[list[_Bars], dict]:
                 text = f"<b>{joint} {lock_word(joint)}ed</b> at {angle_name(r.angle)}"
                 kind = "lock"
             kinds[kind].add(h0, joint, lo, hi, f"{text}<br>{_span(h0, lo, hi)}")
-        turn_from = iter(tl.turn_from)
+        for m, frm, deg in turns(tl):
+            a = m.action
+            text = (f"<b>{a.name} {joint}</b> {angle_name(frm)} → {a.args[2]} ({deg}°)"
+                    f"<br>{_span(h0, m.start, m.end)}" + _line(a.line))
+            kinds["turn"].add(h0, joint, m.start, max(m.end, m.start + 1), text)
+            marks["x"].append(axis_time(h0, (m.start + m.end) / 2))
+            marks["y"].append(joint)
+            marks["symbol"].append("triangle-right" if a.name == "turn-pos"
+                                   else "triangle-left")
+            marks["hover"].append(text)
         for m in tl.moves:
             a = m.action
-            if a.name.startswith("turn"):
-                frm = next(turn_from)
-                deg = timing.distance(frm, a.to_angle, a.name == "turn-pos")
-                text = (f"<b>{a.name} {joint}</b> {angle_name(frm)} → {a.args[2]} ({deg}°)"
-                        f"<br>{_span(h0, m.start, m.end)}" + _line(a.line))
-                kinds["turn"].add(h0, joint, m.start, max(m.end, m.start + 1), text)
-                marks["x"].append(axis_time(h0, (m.start + m.end) / 2))
-                marks["y"].append(joint)
-                marks["symbol"].append("triangle-right" if a.name == "turn-pos"
-                                       else "triangle-left")
-                marks["hover"].append(text)
-            else:
+            if not a.name.startswith("turn"):
                 text = (f"<b>{a.name} {joint}</b> at {a.args[1]}<br>{_span(h0, m.start, m.end)}"
                         + _line(a.line))
                 kinds["lock action"].add(h0, joint, m.start, m.end, text)

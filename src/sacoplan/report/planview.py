@@ -7,14 +7,15 @@ already in the ``ValidationReport`` and are dropped here.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
 from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
+from sacoplan.rules import timing
 from sacoplan.validate.segments import Placement, place_events
-from sacoplan.validate.simulate import JointTimeline, simulate, well_formed
+from sacoplan.validate.simulate import JointTimeline, Move, simulate, well_formed
 
 
 @dataclass(frozen=True)
@@ -33,3 +34,14 @@ def plan_view(instance: Instance, actions: list[Action]) -> PlanView:
     h0 = instance.horizon_start * 60
     return PlanView(placement=placement, timelines=MappingProxyType(timelines),
                     horizon_s=instance.horizon_end * 60 - h0, h0=h0)
+
+
+def turns(tl: JointTimeline) -> Iterator[tuple[Move, int, int]]:
+    """Each turn of the joint with the angle it starts from and its degrees (the Gantt and the
+    angle panels draw the same turns)."""
+    turn_from = iter(tl.turn_from)
+    for m in tl.moves:
+        a = m.action
+        if a.name.startswith("turn"):
+            frm = next(turn_from)
+            yield m, frm, timing.distance(frm, a.to_angle, a.name == "turn-pos")

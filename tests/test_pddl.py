@@ -296,6 +296,41 @@ def test_to_up_problem_carries_costs_as_action_costs_or_none():
     assert "autotrack" not in names and "sc-untrack" in names
 
 
+def test_closed_end_reading_closes_a_window_with_one_timed_literal():
+    """TAMER's reading (``closed_end``): the window's per-joint ``released`` deletes become
+    one ``window-open`` delete at the same instant, which every action that needs
+    ``released`` needs throughout; nothing else changes, and a horizon is left as it is."""
+    import unified_planning.model as m
+
+    from sacoplan.pddl.domain import SETTLE
+    from sacoplan.pddl.up import WINDOW_OPEN, to_up_problem
+
+    inst, model, horizon = compiled("easy-2")
+    window = compile_windows(inst, DEFAULT, 4, model=model)[2]
+
+    def timed(pb):
+        return sorted((Fraction(t.delay), str(e.fluent), str(e.value))
+                      for t, es in pb.timed_effects.items() for e in es)
+
+    plain = to_up_problem(window, metric=False)
+    closed = to_up_problem(window, metric=False, closed_end=True)
+    end = Fraction(window.end_s) + SETTLE
+    dropped = [x for x in timed(plain) if x[1].startswith("released") and x[2] == "false"]
+    assert len(dropped) == 10 and {x[0] for x in dropped} == {end}
+    assert timed(closed) == sorted([x for x in timed(plain) if x not in dropped]
+                                   + [(end, WINDOW_OPEN, "false")])
+    during = m.OpenTimeInterval(m.StartTiming(), m.EndTiming())
+    for a in closed.actions:
+        needs_released = any(str(c).startswith("released")
+                             for cs in a.conditions.values() for c in cs)
+        wo = [i for i, cs in a.conditions.items() for c in cs if str(c) == WINDOW_OPEN]
+        assert wo == ([during] if needs_released else []), a.name
+    assert any(str(c).startswith("released") for a in closed.actions
+               for cs in a.conditions.values() for c in cs)
+    assert timed(to_up_problem(horizon, metric=False, closed_end=True)) == timed(
+        to_up_problem(horizon, metric=False))
+
+
 def test_ground_costs_are_the_problem_files_costs():
     """``ground_costs`` (for Aries' metric): one ground turn per ``can-turn`` fact of the
     problem text, each costing that text's ``turn-*-cost`` value; a choose costs its

@@ -19,13 +19,17 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from sacoplan.pddl.problem import CompiledProblem
 
-__all__ = ["to_up_problem", "engine_env", "action_exprs", "rebuild_action", "written_fluents"]
+__all__ = ["to_up_problem", "engine_env", "action_exprs", "rebuild_action", "written_fluents",
+           "WINDOW_OPEN"]
 
 COST = "plan-cost"
 # sc-autotrack-span makes an autotrack's duration a fluent that actions change, which TAMER
 # rejects ("InternalError: (duration == autotrack-seconds(...))"); without it each autotrack
 # grounding keeps one duration (its first use in the embedded plan), which is static
 ENGINE_DROPS = frozenset({"sc-autotrack-span"})
+# the one fact that closes a window in the ``closed_end`` reading
+WINDOW_OPEN = "window-open"
+RELEASED = "released"
 
 
 def engine_env(problem: CompiledProblem) -> dict[str, str]:
@@ -37,12 +41,21 @@ def engine_env(problem: CompiledProblem) -> dict[str, str]:
     return {"ARIES_PLANNING_HORIZON": str(max(100_000, 10 * (int(problem.end_s) + 10)))}
 
 
-def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: bool = True
-                  ) -> unified_planning.model.Problem:
+def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: bool = True,
+                  closed_end: bool = False) -> unified_planning.model.Problem:
     """``problem.up_problem`` for an engine: every numeric fluent is already an integer
     (``integer`` is accepted for callers; the model has no real values); with ``metric``
     the ``plan-cost`` increases become the actions' costs (``MinimizeActionCosts``), without
-    it they are dropped; dead actions, ``ENGINE_DROPS`` and unused fluents are left out."""
+    it they are dropped; dead actions, ``ENGINE_DROPS`` and unused fluents are left out.
+
+    ``closed_end`` (window problems only; a horizon is left as it is): the timed literals
+    that take every joint's ``released`` away at the window's end become one, which ends
+    ``window-open``, a fact every action that needs ``released`` also needs throughout. A
+    stricter problem: no joint acts after the window's end, not even after its check (which
+    the original allows and the window chain rejects, ``outside_window``), so each of its plans
+    is a plan of the original. Why: TAMER's forward search, measured on easy-2 window 3 (70
+    ground actions, a 19-action plan), found no plan in 67 s of CPU with the ten deletes and
+    one in 2.4 s with the one fact (``weight`` 1.0; docs/planners.md)."""
     import unified_planning.model as m
 
     del integer  # every quantity of the model is an integer (docs/pddl.md)
@@ -84,13 +97,22 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
         if f.name in used:
             out.add_fluent(f, default_initial_value=src.fluents_defaults.get(f))
     out.add_objects(src.all_objects)
-    for a in actions:
-        out.add_action(a)
     for k, v in src.explicit_initial_values.items():
         if k.fluent().name in used:
             out.set_initial_value(k, v)
+    closing = closed_end and getattr(problem, "window", None) is not None
+    if closing:
+        actions = _closed_end(out, actions)
+    for a in actions:
+        out.add_action(a)
+    closed_at = set()
     for t, effs in src.timed_effects.items():
         for e in effs:
+            if closing and e.fluent.fluent().name == RELEASED and e.value.is_false():
+                if t not in closed_at:
+                    closed_at.add(t)
+                    out.add_timed_effect(t, out.fluent(WINDOW_OPEN)(), False)
+                continue
             out.add_timed_effect(t, e.fluent, e.value)
     for g in src.goals:
         out.add_goal(g)
@@ -105,6 +127,24 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
                     default=q.default, environment=env)
             out.add_quality_metric(q)
     return out
+
+
+def _closed_end(out, actions: list) -> list:  # noqa: ANN001
+    """``window-open`` (true until the window's end) added to ``out``, and over all to every
+    action that needs ``released`` (``to_up_problem``'s ``closed_end``)."""
+    import unified_planning.model as m
+
+    env = out.environment
+    wo = m.Fluent(WINDOW_OPEN, env.type_manager.BoolType(), environment=env)
+    out.add_fluent(wo, default_initial_value=False)
+    out.set_initial_value(wo(), True)
+    fve = env.free_vars_extractor
+    during = m.OpenTimeInterval(m.StartTiming(), m.EndTiming())
+    for a in actions:
+        if any(fx.fluent().name == RELEASED for cs in a.conditions.values() for c in cs
+               for fx in fve.get(c)):
+            a.add_condition(during, wo())
+    return actions
 
 
 def action_exprs(a: object) -> list:

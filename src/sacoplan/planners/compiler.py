@@ -60,10 +60,11 @@ def track_start(problem: Any, start: Any) -> int:
     return _pddl().track_start(problem, start)
 
 
-def to_up_problem(problem: Any, *, integer: bool, metric: bool) -> Any:
+def to_up_problem(problem: Any, *, integer: bool, metric: bool, closed_end: bool = False
+                  ) -> Any:
     from sacoplan.pddl.up import to_up_problem
 
-    return to_up_problem(problem, integer=integer, metric=metric)
+    return to_up_problem(problem, integer=integer, metric=metric, closed_end=closed_end)
 
 
 def engine_env(problem: Any) -> dict[str, str]:

@@ -26,12 +26,17 @@ ENGINES: dict[str, EngineSpec] = {
     spec.name: spec for spec in (
         # TAMER: satisficing (with the metric it took 103 s on easy-1 window 1, 19 s without)
         # and one optimizer candidate per side (k = 1: 3.9 s; its forward search tries the
-        # alternative goal candidates one after the other)
+        # alternative goal candidates one after the other); windows closed by one timed
+        # literal (``closed_end``)
         EngineSpec("tamer", "up-oneshot",
                    "TAMER (up-tamer): temporal forward search; ignores timeouts",
                    module="up_tamer", up_name="tamer",
-                   reading=UpReading(integer=True, metric=False, ground_horizon=True),
-                   candidates=1),
+                   reading=UpReading(integer=True, metric=False, ground_horizon=True,
+                                     closed_end=True),
+                   candidates=1,
+                   # greedy best-first (weight 1: f = h): easy-2 window 3 2.6 s of CPU
+                   # against 17 s with TAMER's default weight; medium-1 window 1 28 s
+                   params=(("weight", 1.0),)),
         # Aries: "Real types are not supported" and only constant action costs (the turn
         # costs are fluents), so integer fluents and no metric (satisficing); one candidate
         # per side (medium-1 window 1, loaded machine: 12 s with k = 1, 30 s with 2, 50 s

@@ -18,6 +18,10 @@ class UpReading:
     # ground the whole-horizon problem only (Aries: the lifted easy-1 horizon timed out at
     # 100 s, 60 checks of one template; grounded it solves in 1.6 s)
     ground_horizon: bool = False
+    # window problems: one timed literal closes the window instead of one per joint
+    # (``to_up_problem``'s ``closed_end``; TAMER: easy-2 window 3 from 67 s of CPU with no
+    # plan to 2.4 s)
+    closed_end: bool = False
 
 
 @dataclass(frozen=True)
@@ -46,3 +50,6 @@ class EngineSpec:
     # optimizer candidates per configuration and side in the problems this engine gets
     # (the compiler's k): a forward-search engine pays for every alternative goal state
     candidates: int = 4
+    # UP engines: the engine's parameters (``params`` of UP's factory) unless the caller's
+    # options say otherwise
+    params: tuple[tuple[str, object], ...] = ()

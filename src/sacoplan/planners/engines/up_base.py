@@ -50,7 +50,8 @@ def build_up_problem(spec: EngineSpec, problem: EngineProblem) -> tuple[object, 
                 env: dict[str, str] = {}
             else:
                 pb = compiler.to_up_problem(problem, integer=spec.reading.integer,
-                                            metric=spec.reading.metric)
+                                            metric=spec.reading.metric,
+                                            closed_end=spec.reading.closed_end)
                 env = {k: saved.get(k, v) for k, v in compiler.engine_env(problem).items()}
         finally:  # key by key: another thread may be copying os.environ
             for k in [k for k in os.environ if k not in saved]:

@@ -18,7 +18,8 @@ class UpOneshotAdapter(UpAdapter):
               ) -> EngineOutcome:
         pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
         factory = pb.environment.factory  # type: ignore[attr-defined]
-        with factory.OneshotPlanner(name=spec.up_name, params=options or None) as planner:
+        params = {**dict(spec.params), **options}
+        with factory.OneshotPlanner(name=spec.up_name, params=params or None) as planner:
             planner.skip_checks = True  # engines under-declare TILs (UP #670); we validate
             res = planner.solve(pb, timeout=left)
         plan = res.plan

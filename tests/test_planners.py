@@ -107,7 +107,7 @@ def test_registry_names_the_issue_engines():
     assert "tamer" in INSTALLED  # a dependency of sacoplan
     assert {spec.kind for spec in ENGINES.values()} == set(ADAPTERS)  # every kind in use
     assert all(adapter_for(kind) is adapter_for(kind) for kind in ADAPTERS)
-    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground_horizon=True)
+    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground=True)
     assert dataclasses.is_dataclass(ENGINES["aries"])
     with pytest.raises(dataclasses.FrozenInstanceError):
         ENGINES["aries"].kind = "lpg"  # type: ignore[misc]

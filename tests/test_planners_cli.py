@@ -137,32 +137,35 @@ def _easy1_window1():
 @pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
 def test_aries_solves_a_compiled_window_through_the_integer_problem():
     """Aries reads ``to_up_problem(integer=True, metric=False)`` (the plain reading has real
-    fluents and fluent action costs, both rejected); window 1 of easy-1 is solved and its
-    plan converts to actions inside the window."""
+    fluents and fluent action costs, both rejected), grounded in the worker; window 1 of
+    easy-1 is solved and its plan, mapped back to the lifted actions, converts to actions
+    inside the window."""
     from sacoplan.planners.attempt import solve_problem
     from sacoplan.planners.convert import outside_window
     from sacoplan.planners.engines import ENGINES, UpReading
 
-    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground_horizon=True)
+    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground=True)
     inst, problem = _easy1_window1()
     out = solve_problem("aries", problem, timeout=WINDOW_TIMEOUT_S)
     assert out.solved, out.error
     assert outside_window(out.actions, 0, inst.configurations[1].start_s) == ""
 
 
-@pytest.mark.parametrize("engine", ["lpg", "aries"])
-def test_engines_solve_the_easy_1_horizon_as_one_problem_val_accepts(engine):
+@pytest.mark.parametrize("engine,name", [("lpg", "easy-1"), ("aries", "easy-1"),
+                                         ("aries", "easy-2")])
+def test_engines_solve_a_horizon_as_one_problem_val_accepts(engine, name):
     """The whole horizon as one problem (no windows): the plan as the engine gave it is valid
     under PDDL 2.1's semantics (VAL) for the problem text we write, and the stitched plan under
     our validator. LPG crashed here until its copy of the problem added back the timed
-    literals it cannot count (``lpg_input``) and spans lost their arity-4 fact."""
+    literals it cannot count (``lpg_input``) and spans lost their arity-4 fact; it finds no
+    plan for easy-2's horizon (docs/planners.md, open issue 3)."""
     from sacoplan.model.instance import load_instance
     from sacoplan.pddl.val import val_binary, validate_plan_text
     from sacoplan.planners import plan_external
 
     if engine not in available_engines() or val_binary() is None:
         pytest.skip(f"{engine} or VAL is not installed")
-    inst = load_instance(INSTANCES / "easy-1")
+    inst = load_instance(INSTANCES / name)
     sol = plan_external(inst, engine, windows=False, timeout=WINDOW_TIMEOUT_S)
     assert sol.report.valid, sol.report.violations[:3]
     (w,) = sol.windows

@@ -40,10 +40,13 @@ ENGINES: dict[str, EngineSpec] = {
         # Aries: "Real types are not supported" and only constant action costs (the turn
         # costs are fluents), so integer fluents and no metric (satisficing); one candidate
         # per side (medium-1 window 1, loaded machine: 12 s with k = 1, 30 s with 2, 50 s
-        # with 4 — a satisficing engine gains nothing from more goal states)
+        # with 4 — a satisficing engine gains nothing from more goal states); grounded, each
+        # window too: lifted, its search deepens per action template (ten checks of one
+        # template), and medium-2 window 4 from its own chained state timed out at 90 and
+        # 120 s, grounded 5.2 s (docs/planners.md, open issue 8)
         EngineSpec("aries", "up-oneshot", "Aries (up-aries): constraint-based temporal planner",
                    module="up_aries", up_name="aries",
-                   reading=UpReading(integer=True, metric=False, ground_horizon=True),
+                   reading=UpReading(integer=True, metric=False, ground=True),
                    candidates=1),
         # the same engine optimising the metric: the grounded problem has constant action
         # costs (pddl.ground.ground_costs), and its anytime mode improves on its first plan

@@ -11,7 +11,6 @@ fluent over a type without objects.
 
 from __future__ import annotations
 
-import os
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -36,8 +35,11 @@ def engine_env(problem: CompiledProblem) -> dict[str, str]:
     """Environment an engine process needs for ``problem``. Aries bounds plan time by its
     own planning horizon (ARIES_PLANNING_HORIZON): measured here, windows spanning more than
     about 10 000 s (easy-1 window 2: 18 000 s) were never solved while shorter ones took a few
-    seconds, and with the bound raised they solve. ``to_up_problem`` sets it (unless already
-    set) in its own process, so an Aries started from there inherits it."""
+    seconds, and with the bound raised they solve. The engine runner puts it in the engine
+    process's environment (a value the user set wins). ``to_up_problem`` no longer sets it in
+    its own process: the first problem's value stayed for every later one (a test suite that
+    built an easy-1 window first left 100 000, and Aries then timed out on easy-2's horizon,
+    which needs 1 089 100; measured: 60 s without a plan, against 6–7 s)."""
     return {"ARIES_PLANNING_HORIZON": str(max(100_000, 10 * (int(problem.end_s) + 10)))}
 
 
@@ -64,8 +66,6 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
         from unified_planning.io import PDDLReader
 
         src = PDDLReader().parse_problem_string(problem.domain_text, problem.problem_text)
-    for k, v in engine_env(problem).items():
-        os.environ.setdefault(k, v)  # read by the Aries server UP starts from this process
     env = src.environment
     written = written_fluents(src)
     true_facts = {k.fluent().name for k, v in src.explicit_initial_values.items()

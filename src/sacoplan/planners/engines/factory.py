@@ -54,8 +54,10 @@ ENGINES: dict[str, EngineSpec] = {
                    "constant action costs; anytime: stops 5 s after its last improvement)",
                    module="up_aries", up_name="aries",
                    reading=UpReading(integer=True, metric=True, ground=True),
-                   # the ground problem is now and then harder for Aries' search than the
-                   # lifted one (medium-1 window 12: no plan in 20 s once in two runs)
+                   # with the metric, Aries' search now and then finds no first plan
+                   # (medium-1 window 12: no plan in 20 s once in two runs; then measured
+                   # against the lifted reading); the second is Aries without the metric
+                   # (grounded too since issue 9's engines session)
                    second="aries"),
         EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
                    module="up_lpg"),

@@ -27,10 +27,10 @@ if TYPE_CHECKING:  # pragma: no cover
 PICKLE_FILE = "problem.pkl"
 GROUND_FILE = "ground"  # present: the worker grounds the problem (``UpReading``)
 
-# ``to_up_problem`` sets the engine's environment variables in its own process (for an Aries
-# started from there); the parent builds problems for several engines at once (the portfolio's
-# threads) and must not keep one problem's values for the next, so it builds under this lock
-# and puts os.environ back
+# the parent builds problems for several engines at once (the portfolio's threads) and must
+# not keep one problem's environment values for the next (``to_up_problem`` once set them in
+# its own process, which left the first problem's Aries horizon for every later one), so it
+# builds under this lock and puts os.environ back
 _ENVIRON_LOCK = threading.Lock()
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import cv2
 
-from sacoplan.model.instance import HEADERS_FILE, TABLES_DIR, load_instance
+from sacoplan.instance import HEADERS_FILE, TABLES_DIR, load_instance
 from sacoplan.parse.headers_xlsx import read_headers
 from sacoplan.reduce.cache import TableCache
 from sacoplan.reduce.loader import load_tables

@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.planners import (
     ExternalPlanningError,
     available_engines,

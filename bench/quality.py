@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.solve.exact import solve_exact
 from sacoplan.solve.solver import solve

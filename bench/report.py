@@ -17,7 +17,7 @@ from pathlib import Path
 
 from plotly.offline import get_plotlyjs
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.report import render_report
 from sacoplan.report.page import DATA_ID
 from sacoplan.rules.preferences import DEFAULT

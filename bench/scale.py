@@ -99,7 +99,7 @@ def _profiled(fn, top: int) -> tuple[object, float, str]:
 
 def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
     """Everything for one instance, in this (fresh) process."""
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     from sacoplan.reduce.cache import TableCache
     from sacoplan.rules.preferences import DEFAULT
     from sacoplan.solve.solver import solve

@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.solve.solver import solve
 from sacoplan.sweep.run import run_sweep

@@ -19,7 +19,7 @@ _loaded: dict[str, object] = {}
 
 def load(name: str):
     """A bundled instance, loaded once per test session."""
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
 
     if name not in _loaded:
         _loaded[name] = load_instance(INSTANCES / name)

@@ -21,14 +21,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables
 from sacoplan.model.headers import HeaderRow
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import JOINTS, is_sarj
+from sacoplan.model.joints import JOINTS, JointState, is_sarj
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, GREEN, RED, SIDES, TABLE_TYPES, YELLOW, EventName
 from sacoplan.model.windows import schedule_windows
-from sacoplan.parse.initial_state import JointState, default_initial_state
+from sacoplan.parse.initial_state import default_initial_state
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing

@@ -90,7 +90,7 @@ def test_poisoned_entries_change_no_verdict(kind, plans, tmp_path, monkeypatch, 
     pack.write_bytes(bytes(blob))
 
     cache = TableCache(cache_dir)
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
 
     load_instance(inst, cache=cache)
     assert cache.discarded == len(poisoned) <= cache.misses  # files may share one entry

@@ -14,7 +14,7 @@ from fractions import Fraction
 import pytest
 from support import INSTANCES
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.planners.engines.lpg_input import CURRENT_LEAD, PAD, lpg_problem_text
 from sacoplan.rules.preferences import DEFAULT
 

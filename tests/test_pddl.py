@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.model.joints import BGA_RATE, is_sarj
 from sacoplan.pddl import (
     build_model,

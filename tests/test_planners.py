@@ -512,7 +512,7 @@ def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
 def easy1():
     from support import INSTANCES
 
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     from sacoplan.rules.preferences import DEFAULT
     from sacoplan.solve.solver import solve
 

@@ -34,7 +34,7 @@ def test_val_accepts_every_window_plan_of_a_chained_engine(engine):
     """Each window plan, as the engine gave it (bookkeeping included), is a valid plan of the
     problem it was given under PDDL 2.1's semantics (VAL), and the stitched plan is valid
     under our validator (plan_external checks it)."""
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     from sacoplan.pddl.val import val_binary, validate_plan_text
     from sacoplan.planners import plan_external
 
@@ -125,7 +125,7 @@ def test_aries_anytime_keeps_its_best_plan_at_the_hard_kill():
 
 def _easy1_window1():
     """easy-1 and its window 1, compiled from the initial state (as a chain starts)."""
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     from sacoplan.pddl import build_model, compile_window
     from sacoplan.planners.chain import chained_start
 
@@ -156,7 +156,7 @@ def test_engines_solve_the_easy_1_horizon_as_one_problem_val_accepts(engine):
     under PDDL 2.1's semantics (VAL) for the problem text we write, and the stitched plan under
     our validator. LPG crashed here until its copy of the problem added back the timed
     literals it cannot count (``lpg_input``) and spans lost their arity-4 fact."""
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     from sacoplan.pddl.val import val_binary, validate_plan_text
     from sacoplan.planners import plan_external
 

@@ -10,8 +10,8 @@ from support import INSTANCES, load
 
 from sacoplan.cli import main
 from sacoplan.errors import InputError
-from sacoplan.model.joints import JOINTS
-from sacoplan.parse.initial_state import LiveJoint, read_initial_state, read_live_state
+from sacoplan.model.joints import JOINTS, LiveJoint
+from sacoplan.parse.initial_state import read_initial_state, read_live_state
 from sacoplan.plan.actions import format_plan
 from sacoplan.replan.cut import cut_instance, cut_plan, rest_instant, rest_state, running_turns
 from sacoplan.rules.preferences import DEFAULT

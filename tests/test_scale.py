@@ -8,7 +8,7 @@ from pathlib import Path
 import generate_instances
 import numpy as np
 
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.colours import array_options
 

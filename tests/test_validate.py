@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables
 from sacoplan.model.headers import HeaderRow
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import BGAS, JOINTS, SARJS, is_sarj
+from sacoplan.model.joints import BGAS, JOINTS, SARJS, JointState, is_sarj
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, RED, TABLE_TYPES, YELLOW, EventName
 from sacoplan.model.windows import schedule_windows
-from sacoplan.parse.initial_state import JointState, default_initial_state
+from sacoplan.parse.initial_state import default_initial_state
 from sacoplan.plan.actions import Action, angle_name, format_plan
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing
@@ -558,7 +558,7 @@ EASY1 = Path(__file__).resolve().parents[1] / "instances" / "easy-1"
 
 @pytest.mark.skipif(not (EASY1 / "timeline.pdf").exists(), reason="instances not generated")
 def test_easy1_all_autotrack_is_valid():
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     inst = load_instance(EASY1)
     rep = validate_plan(inst, all_autotrack(inst))
     assert rep.valid, rep.text()

@@ -115,7 +115,7 @@ EASY1 = Path(__file__).resolve().parents[1] / "instances" / "easy-1"
 
 @pytest.mark.skipif(not (EASY1 / "timeline.pdf").exists(), reason="instances not generated")
 def test_easy1_from_disk(tmp_path, capsys):
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     inst = load_instance(EASY1)
     plan = write(tmp_path, helpers.all_autotrack(inst))
     assert main(["validate", str(EASY1), plan]) == 0

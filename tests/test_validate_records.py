@@ -16,8 +16,7 @@ import pytest
 import test_validate as tv  # the in-memory instance builders (tests/ is on sys.path)
 from test_validate import act, lock, track, turn, unlock
 
-from sacoplan.model.joints import JOINTS
-from sacoplan.parse.initial_state import JointState
+from sacoplan.model.joints import JOINTS, JointState
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.validate import validate_plan, validate_plan_text

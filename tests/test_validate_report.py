@@ -10,8 +10,7 @@ import pytest
 import test_validate as tv
 from test_validate import act, track, turn
 
-from sacoplan.model.joints import JOINTS
-from sacoplan.parse.initial_state import JointState
+from sacoplan.model.joints import JOINTS, JointState
 from sacoplan.timefmt import format_seconds
 from sacoplan.validate import PlanViolation, ValidationReport, validate_plan
 

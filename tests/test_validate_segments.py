@@ -16,14 +16,13 @@ import numpy as np
 import pytest
 import test_validate as tv
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables
 from sacoplan.model.headers import HeaderRow
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, JointState
 from sacoplan.model.timeline import ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, RED, TABLE_TYPES, EventName
 from sacoplan.model.windows import schedule_windows
-from sacoplan.parse.initial_state import JointState
 from sacoplan.plan.actions import Action
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.validate import validate_plan

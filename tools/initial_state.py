@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from sacoplan.model.instance import INITIAL_STATE_FILE, load_instance
+from sacoplan.instance import INITIAL_STATE_FILE, load_instance
 from sacoplan.model.joints import bga_of, lock_word, sarj_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.optimize.configuration import optimize_configuration

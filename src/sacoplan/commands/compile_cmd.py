@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.progress import table_progress
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 

@@ -8,7 +8,7 @@ import sys
 from collections import Counter
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import HEADERS_FILE, Instance, load_instance
+from sacoplan.instance import HEADERS_FILE, Instance, load_instance
 from sacoplan.model.vocabulary import TABLE_TYPE_NAMES, TABLE_TYPES
 from sacoplan.progress import table_progress
 from sacoplan.timefmt import format_minutes

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.parse.initial_state import read_live_state
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 from sacoplan.timefmt import format_minutes, format_seconds, parse_mission_time

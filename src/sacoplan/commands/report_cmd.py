@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from sacoplan.commands.validate_cmd import read_plan_file
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 from sacoplan.validate import validate_plan
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from sacoplan.errors import InputError
 from sacoplan.execute import connect
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.progress import task_progress
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.sweep.rows import FEASIBLE, INFEASIBLE, REJECTED, VariantRow, severity

@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.plan.actions import parse_plan
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 from sacoplan.validate import validate_plan

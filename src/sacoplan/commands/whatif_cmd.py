@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.model.instance import load_instance
+from sacoplan.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.timefmt import format_seconds
 from sacoplan.whatif import (

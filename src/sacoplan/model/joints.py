@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from sacoplan.model.vocabulary import ARRAYS
 
 SARJS = ("sarj-port", "sarj-stbd")
@@ -11,6 +13,26 @@ BGA_RATE = 18  # deg/min (spec §2.4.3)
 
 AUTOTRACK, PARK, LOCK = "autotrack", "park", "lock"  # LOCK means Lock (SARJ) or Latch (BGA)
 MODES = (AUTOTRACK, PARK, LOCK)
+
+TURN = "turn"  # a live state only: the joint is turning
+
+
+@dataclass(frozen=True)
+class JointState:
+    mode: str  # autotrack | park | lock (lock = Lock or Latch)
+    angle: int
+
+
+@dataclass(frozen=True)
+class LiveJoint:
+    """A joint's state now: at rest or autotracking (as ``JointState``; ``angle`` where it is
+    now), or turning from ``angle`` (where it is now) to ``to``, the positive way round or not
+    (None: the shorter way)."""
+
+    mode: str  # autotrack | park | lock | turn
+    angle: int
+    to: int | None = None
+    positive: bool | None = None
 
 
 def side_of(joint: str) -> str:

@@ -10,8 +10,8 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import bga_of, sarj_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.optimize.keys import KeyCodec

@@ -9,36 +9,23 @@ checked against ``SCHEMA`` first (unknown keys and wrong types are errors naming
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 from sacoplan.errors import InputError, excerpt
-from sacoplan.model.joints import AUTOTRACK, JOINTS, LOCK, PARK, is_sarj
+from sacoplan.model.joints import (
+    AUTOTRACK,
+    JOINTS,
+    LOCK,
+    PARK,
+    TURN,
+    JointState,
+    LiveJoint,
+    is_sarj,
+)
 from sacoplan.parse.toml_schema import Table, check, load_toml
 
 SCHEMA = Table({"joints": Table(values=Table({"mode": str, "angle": int, "to": int,
                                               "direction": str}))})
-
-TURN = "turn"  # a live state only: the joint is turning
-
-
-@dataclass(frozen=True)
-class JointState:
-    mode: str  # autotrack | park | lock (lock = Lock or Latch)
-    angle: int
-
-
-@dataclass(frozen=True)
-class LiveJoint:
-    """A joint's state now: at rest or autotracking (as ``JointState``; ``angle`` where it is
-    now), or turning from ``angle`` (where it is now) to ``to``, the positive way round or not
-    (None: the shorter way)."""
-
-    mode: str  # autotrack | park | lock | turn
-    angle: int
-    to: int | None = None
-    positive: bool | None = None
-
 
 def default_initial_state() -> dict[str, JointState]:
     return {j: JointState(AUTOTRACK, 0) for j in JOINTS}

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.domain import SIDE_JOINTS

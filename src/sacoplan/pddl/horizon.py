@@ -6,7 +6,7 @@ import time
 from collections.abc import Sequence
 from types import MappingProxyType
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
 from sacoplan.pddl.candidates import PlanningModel, build_model

@@ -13,7 +13,7 @@ from types import MappingProxyType
 import unified_planning.model as up_model
 
 from sacoplan.atomic import write_output_set
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate
 from sacoplan.pddl.domain import LOCK_RUNS, build_domain

@@ -11,7 +11,7 @@ import time
 from collections.abc import Sequence
 from types import MappingProxyType
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate, PlanningModel, build_model, plan_window_starts

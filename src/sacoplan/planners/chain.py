@@ -16,7 +16,7 @@ and closed at the horizon end after the last window.
 
 from __future__ import annotations
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.planners import compiler

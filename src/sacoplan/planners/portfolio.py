@@ -6,7 +6,7 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.planners.engines.factory import PORTFOLIO_ORDER, available_engines
 from sacoplan.planners.progress import Progress, quiet
 from sacoplan.planners.run import plan_external

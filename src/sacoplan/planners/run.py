@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.planners import compiler
 from sacoplan.planners.attempt import solve_problem

@@ -4,7 +4,7 @@ an engine's ``second`` engine, backtracking and the built-in plan as ``--fallbac
 
 from __future__ import annotations
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.planners import compiler
 from sacoplan.planners.attempt import solve_in_window

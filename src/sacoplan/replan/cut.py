@@ -16,10 +16,9 @@ import math
 from dataclasses import dataclass, replace
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import HEADERS_FILE, Instance, configure
-from sacoplan.model.joints import AUTOTRACK, JOINTS, PARK
+from sacoplan.instance import HEADERS_FILE, Instance, configure
+from sacoplan.model.joints import AUTOTRACK, JOINTS, PARK, TURN, JointState, LiveJoint
 from sacoplan.model.timeline import Timeline
-from sacoplan.parse.initial_state import TURN, JointState, LiveJoint
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules import timing
 from sacoplan.timefmt import format_minutes

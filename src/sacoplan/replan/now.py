@@ -8,8 +8,8 @@ so "legal now" and "a re-plan can be valid from here" say the same thing.
 
 from __future__ import annotations
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import bga_of, sarj_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.replan.cut import RunningTurn

@@ -12,7 +12,7 @@ from pathlib import Path
 import plotly.io as pio
 
 from sacoplan.atomic import write_text
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.report.angles import angles_figure
 from sacoplan.report.axis import axis_epoch_ms, mission_time

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import plotly.graph_objects as go
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import lock_word
 from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import angle_name

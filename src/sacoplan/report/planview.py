@@ -11,7 +11,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules import timing
 from sacoplan.validate.segments import Placement, place_events

@@ -13,7 +13,7 @@ import zlib
 
 import numpy as np
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import bga_of, sarj_of
 from sacoplan.model.vocabulary import ARRAYS, COLOUR_NAMES, SIDES, TABLE_TYPES
 from sacoplan.report.axis import mission_time

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sacoplan.errors import PlanningError
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
 from sacoplan.optimize.keys import INF

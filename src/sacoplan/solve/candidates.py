@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 from sacoplan.errors import PlanningError
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import sarj_of, side_bgas
 from sacoplan.model.vocabulary import SIDES, TABLE_TYPES
 from sacoplan.optimize.keys import KeyCodec

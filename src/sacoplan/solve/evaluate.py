@@ -8,8 +8,8 @@ rules as the validator's.
 
 from __future__ import annotations
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.colours import judge
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, array_colour_levels

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.solver import Solution, solve
 

@@ -19,8 +19,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action

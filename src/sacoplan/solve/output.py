@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from sacoplan.atomic import write_output_set
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action, format_plan
 from sacoplan.rules.colours import MODE_NAME

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import side_bgas
 from sacoplan.model.restrictions import stuck_positions
 from sacoplan.model.vocabulary import RED

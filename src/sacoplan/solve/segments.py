@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 
 

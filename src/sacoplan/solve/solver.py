@@ -10,7 +10,7 @@ import time
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds

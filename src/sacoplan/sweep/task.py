@@ -12,7 +12,7 @@ import time
 from dataclasses import dataclass
 
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.sweep.rows import FEASIBLE, INFEASIBLE, REJECTED, VariantRow, failure_place

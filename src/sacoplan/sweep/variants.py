@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action
 from sacoplan.timefmt import format_minutes

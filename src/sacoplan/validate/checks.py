@@ -16,8 +16,8 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
 from sacoplan.model.joints import JOINTS, bga_of, is_sarj, sarj_of, side_of
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES
 from sacoplan.reduce.tables import ReducedTable

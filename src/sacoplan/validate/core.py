@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action, parse_plan
 from sacoplan.rules.preferences import DEFAULT, Preferences
 from sacoplan.validate.checks import (

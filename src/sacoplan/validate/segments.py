@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration, build_configurations, resolve_tables
-from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.timefmt import format_seconds
 from sacoplan.validate.report import PlanViolation

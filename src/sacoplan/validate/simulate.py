@@ -13,8 +13,7 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
-from sacoplan.model.joints import JOINTS, is_sarj, lock_word
-from sacoplan.parse.initial_state import JointState
+from sacoplan.model.joints import JOINTS, JointState, is_sarj, lock_word
 from sacoplan.plan.actions import JOINT_ACTIONS, Action, angle_name
 from sacoplan.rules import timing
 from sacoplan.rules.colours import MODE_CODE, MODE_NAME, A, K, P

@@ -1,7 +1,7 @@
 """``apply_changes``: a new instance with the changes made, the given one untouched.
 
 The configurations are derived from the events, so a changed timeline goes through the same
-builders as loading (``model.instance.configure``): windows, configurations, tables. Tables and
+builders as loading (``sacoplan.instance.configure``): windows, configurations, tables. Tables and
 headers are shared with the original (they are read-only). The rules for a move are those of
 docs/whatif.md: the moved event keeps its length; an Attitude Hold next to it gives or takes the
 time; any other fixed neighbour keeps its times, so overlapping it or leaving a gap beside it is
@@ -14,12 +14,11 @@ from collections.abc import Iterable
 from dataclasses import replace
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import HEADERS_FILE, Instance, configure
-from sacoplan.model.joints import PARK
+from sacoplan.instance import HEADERS_FILE, Instance, configure
+from sacoplan.model.joints import PARK, JointState
 from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, EventName
-from sacoplan.parse.initial_state import JointState
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.segments import nominal_event_starts, segment_actions

@@ -1,7 +1,9 @@
 """An instance folder read into one model: timeline, configurations, headers and tables.
 
 This is the one entry point later stages use (optimizer, compiler, solver, validator), so the
-checks on input happen here, once, in the data-flow order parse → model → reduce.
+checks on input happen here, once, in the data-flow order parse → model → reduce. It sits
+above the layers it assembles (``parse``, ``reduce``, ``rules``), so that ``model`` below them
+imports none of them (docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -19,11 +21,12 @@ from sacoplan.model.configurations import (
     resolve_tables,
 )
 from sacoplan.model.headers import HeaderRow
+from sacoplan.model.joints import JointState
 from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Timeline
 from sacoplan.model.windows import schedule_windows
 from sacoplan.parse.headers_xlsx import read_headers
-from sacoplan.parse.initial_state import JointState, read_initial_state
+from sacoplan.parse.initial_state import read_initial_state
 from sacoplan.parse.timeline_pdf import read_timeline
 from sacoplan.reduce.cache import TableCache
 from sacoplan.reduce.loader import load_tables

@@ -24,7 +24,7 @@ import pytest
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables
 from sacoplan.model.headers import HeaderRow
-from sacoplan.model.joints import JOINTS, JointState, is_sarj
+from sacoplan.model.joints import JOINTS, A, JointState, K, P, is_sarj
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, GREEN, RED, SIDES, TABLE_TYPES, YELLOW, EventName
 from sacoplan.model.windows import schedule_windows
@@ -32,7 +32,7 @@ from sacoplan.parse.initial_state import default_initial_state
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing
-from sacoplan.rules.colours import A, K, P, judge, required_fixed_modes
+from sacoplan.rules.colours import judge, required_fixed_modes
 from sacoplan.rules.preferences import (
     CONFIG_LEVELS,
     DEFAULT,

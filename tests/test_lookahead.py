@@ -17,12 +17,10 @@ from types import SimpleNamespace
 import pytest
 from support import SMALL, load
 
-from sacoplan.model.joints import BGA_RATE, is_sarj
+from sacoplan.model.joints import BGA_RATE, SIDE_JOINTS, A, P, is_sarj
 from sacoplan.pddl import build_model, compile_window, plan_window_starts, track_start
-from sacoplan.pddl.domain import SIDE_JOINTS
 from sacoplan.pddl.lookahead import arrival_labels, filter_goals, viable
 from sacoplan.pddl.plans import JointStart
-from sacoplan.rules.colours import A, P
 
 PORT = SIDE_JOINTS["port"]
 

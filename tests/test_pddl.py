@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from sacoplan.instance import load_instance
-from sacoplan.model.joints import BGA_RATE, is_sarj
+from sacoplan.model.joints import BGA_RATE, A, is_sarj
 from sacoplan.pddl import (
     build_model,
     compile_horizon,
@@ -29,7 +29,6 @@ from sacoplan.pddl import (
 from sacoplan.pddl.plans import JointStart
 from sacoplan.pddl.val import parse_domain_problem, val_binary, validate_plan_text
 from sacoplan.plan.actions import angle_name
-from sacoplan.rules.colours import A
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.rules.timing import autotrack_end_angle
 from sacoplan.validate import validate_plan

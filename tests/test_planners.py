@@ -462,9 +462,9 @@ def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
     the stitched plan
     is valid exactly when every engine run succeeds. ``calls`` records the windows compiled,
     in order, with the start states they were given."""
+    from sacoplan.model.joints import A
     from sacoplan.pddl import JointStart
     from sacoplan.planners.windows import fallback_window
-    from sacoplan.rules.colours import A
 
     mod = types.ModuleType("fake_pddl_compiler")
     starts = [c.start_s for c in inst.configurations]
@@ -560,10 +560,9 @@ def test_windows_are_chained_in_order_from_the_engine_states(monkeypatch, easy1)
 def test_chained_start_reads_the_given_plan_not_the_builtin_one(easy1):
     """easy-1's built-in plan autotracks every joint all day; a plan that stops the port SARJ
     at 600 s leaves it parked at configuration 1, and open tracks read as autotracking."""
-    from sacoplan.model.joints import JOINTS
+    from sacoplan.model.joints import JOINTS, A, P
     from sacoplan.plan.actions import Action
     from sacoplan.planners.chain import chained_start, close_open_tracks
-    from sacoplan.rules.colours import A, P
     from sacoplan.rules.timing import autotrack_end_angle
 
     inst, _ = easy1

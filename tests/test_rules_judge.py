@@ -16,10 +16,11 @@ import test_validate as tv
 from test_validate import cells, lock, track, turn
 
 from sacoplan.errors import InputError
+from sacoplan.model.joints import A, K, P
 from sacoplan.model.vocabulary import RED, YELLOW
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing
-from sacoplan.rules.colours import A, ArrayTables, K, P, array_options, colours, judge
+from sacoplan.rules.colours import ArrayTables, array_options, colours, judge
 from sacoplan.rules.preferences import (
     LEVELS,
     Preferences,

@@ -3,7 +3,7 @@ SARJ before BGA, lock after turn."""
 
 from __future__ import annotations
 
-from sacoplan.rules.colours import A, K, P
+from sacoplan.model.joints import A, K, P
 from sacoplan.solve.transition import JointLabel, Target, plan_joint, plan_side
 
 

@@ -17,10 +17,10 @@ import sys
 from pathlib import Path
 
 from sacoplan.instance import INITIAL_STATE_FILE, load_instance
-from sacoplan.model.joints import bga_of, lock_word, sarj_of
+from sacoplan.model.joints import A, K, bga_of, lock_word, sarj_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.optimize.configuration import optimize_configuration
-from sacoplan.rules.colours import A, K, judge
+from sacoplan.rules.colours import judge
 
 
 def default_is_legal(inst) -> bool:

@@ -1,20 +1,48 @@
-"""The ten rotary joints, their names in plan files (RULINGS §8) and their arrays."""
+"""The ten rotary joints, their names in plan files (RULINGS §8) and their arrays, their modes,
+the names of the actions that move them, and the records of a joint's state."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
-from sacoplan.model.vocabulary import ARRAYS
+from sacoplan.model.vocabulary import ARRAYS, SIDES
 
 SARJS = ("sarj-port", "sarj-stbd")
 BGAS = tuple(f"bga-{a.lower()}" for a in ARRAYS)
 JOINTS = SARJS + BGAS
 BGA_RATE = 18  # deg/min (spec §2.4.3)
 
-AUTOTRACK, PARK, LOCK = "autotrack", "park", "lock"  # LOCK means Lock (SARJ) or Latch (BGA)
-MODES = (AUTOTRACK, PARK, LOCK)
+
+
+class Mode(IntEnum):
+    """A joint's mode, ranked as the rules rank them ("most constraining wins", spec §2.4.4):
+    an int, so that numpy arrays of modes and comparisons take it as it is."""
+
+    AUTOTRACK = 0
+    PARK = 1
+    LOCK = 2  # Lock (SARJ) or Latch (BGA)
+
+    @property
+    def word(self) -> str:
+        """The mode as state files and ``JointState.mode`` spell it."""
+        return self.name.lower()
+
+
+A, P, K = Mode.AUTOTRACK, Mode.PARK, Mode.LOCK  # short names for the array code
+AUTOTRACK, PARK, LOCK = (m.word for m in Mode)  # the words JointState.mode holds
+MODE_CODE = {m.word: m for m in Mode}
+MODE_NAME = {m: m.word for m in Mode}
 
 TURN = "turn"  # a live state only: the joint is turning
+
+# the actions of plan files (RULINGS §8) that move a joint: first those with a target angle
+TURN_POS, TURN_NEG = "turn-pos", "turn-neg"
+TURN_ACTIONS = (TURN_POS, TURN_NEG)
+MOVE_ACTIONS = (*TURN_ACTIONS, "autotrack")
+LOCK_ACTIONS = ("lock", "latch", "unlock", "unlatch")
+JOINT_ACTIONS = MOVE_ACTIONS + LOCK_ACTIONS
+BOOKKEEPING_PREFIX = "sc-"  # the PDDL model's own actions (docs/pddl.md), never in plan files
 
 
 @dataclass(frozen=True)
@@ -61,3 +89,7 @@ def side_bgas(side: str) -> tuple[str, ...]:
 def lock_word(joint: str) -> str:
     """The name of the hard-stop mode of a joint: lock (SARJ) or latch (BGA)."""
     return "lock" if is_sarj(joint) else "latch"
+
+
+# each side's joints, SARJ first, then its BGAs
+SIDE_JOINTS = {side: (sarj_of(side), *side_bgas(side)) for side in SIDES}

@@ -25,12 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sacoplan.errors import PlanningError
+from sacoplan.model.joints import MODE_NAME
+from sacoplan.model.joints import A as AUTO
+from sacoplan.model.joints import K as LOCK
+from sacoplan.model.joints import P as PARK
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
-from sacoplan.rules.colours import MODE_NAME, ArrayTables, array_options, colours
-from sacoplan.rules.colours import A as AUTO
-from sacoplan.rules.colours import K as LOCK
-from sacoplan.rules.colours import P as PARK
+from sacoplan.rules.colours import ArrayTables, array_options, colours
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 
 JointState = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)

@@ -13,12 +13,11 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
+from sacoplan.model.joints import BGA_RATE, JOINTS, SIDE_JOINTS, A, K, is_sarj
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.domain import SIDE_JOINTS
 from sacoplan.pddl.plans import JointStart, Target, histories, joint_starts_at, lock_runs
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import A, K, required_fixed_modes
+from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import DEFAULT, Preferences
 
 __all__ = ["Candidate", "PlanningModel", "build_model", "plan_window_starts"]

@@ -16,13 +16,12 @@ from __future__ import annotations
 import bisect
 from fractions import Fraction
 
-from sacoplan.model.joints import JOINTS, is_sarj
-from sacoplan.pddl.domain import SETTLE, SIDE_JOINTS, TURN_ACTIONS
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, TURN_ACTIONS, TURN_POS, A, K, is_sarj
+from sacoplan.pddl.domain import SETTLE
 from sacoplan.pddl.plans import histories, lock_runs
 from sacoplan.pddl.problem import CompiledProblem
 from sacoplan.pddl.writer import number
 from sacoplan.plan.actions import Action, angle_name
-from sacoplan.rules.colours import A, K
 
 Item = tuple[Fraction, str, tuple[str, ...], Fraction]
 ONE = Fraction(1)
@@ -121,7 +120,7 @@ def _directions(hist: dict) -> list[Item]:
             if a.name == "autotrack":
                 d = 1
             elif a.name in TURN_ACTIONS:
-                want = 1 if a.name == "turn-pos" else -1
+                want = 1 if a.name == TURN_POS else -1
                 sign = "pos" if want == 1 else "neg"
                 if d != want:
                     kind = "first" if d == 0 else "reverse"

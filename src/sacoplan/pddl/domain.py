@@ -31,18 +31,10 @@ from unified_planning.model import (
 )
 from unified_planning.shortcuts import BoolType, IntType, UserType
 
+from sacoplan.model.joints import BGAS, SARJS, SIDE_JOINTS
+
 DOMAIN_NAME = "iss-solar-arrays"
-JOINT_CONSTANTS = {
-    "sarj": ("sarj-port", "sarj-stbd"),
-    "bga": ("bga-p1", "bga-p2", "bga-p3", "bga-p4", "bga-s1", "bga-s2", "bga-s3", "bga-s4"),
-}
-SIDE_JOINTS = {
-    "port": ("sarj-port", "bga-p1", "bga-p2", "bga-p3", "bga-p4"),
-    "stbd": ("sarj-stbd", "bga-s1", "bga-s2", "bga-s3", "bga-s4"),
-}
-BOOKKEEPING_PREFIX = "sc-"
-TURN_ACTIONS = ("turn-pos", "turn-neg")
-LOCK_ACTIONS = ("lock", "latch", "unlock", "unlatch")
+JOINT_CONSTANTS = {"sarj": SARJS, "bga": BGAS}
 # timed literals sit this far from a configuration start (never on a whole second)
 SETTLE = Fraction(1, 10)
 LOCK_RUNS = ("new", "lone", "old")

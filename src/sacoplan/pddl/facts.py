@@ -12,14 +12,13 @@ import unified_planning.model as up_model
 from unified_planning.model import GlobalStartTiming, Problem
 from unified_planning.model.metrics import MinimizeExpressionOnFinalState
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate, merge_spans
-from sacoplan.pddl.domain import JOINT_CONSTANTS, SETTLE, SIDE_JOINTS, Domain
+from sacoplan.pddl.domain import JOINT_CONSTANTS, SETTLE, Domain
 from sacoplan.pddl.options import Options
 from sacoplan.pddl.weights import Scalarisation
 from sacoplan.plan.actions import angle_name
-from sacoplan.rules.colours import A, K
 from sacoplan.rules.preferences import COLOUR_LEVELS
 from sacoplan.rules.timing import distance
 

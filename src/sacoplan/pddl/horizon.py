@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, MODE_CODE, A, K
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
 from sacoplan.pddl.candidates import PlanningModel, build_model
 from sacoplan.pddl.domain import SETTLE, build_domain
@@ -25,7 +25,6 @@ from sacoplan.pddl.metric import problem_scalarisation
 from sacoplan.pddl.options import horizon_options, initially_tracking
 from sacoplan.pddl.problem import CompiledProblem, header, problem_stats
 from sacoplan.plan.actions import Action, angle_name
-from sacoplan.rules.colours import MODE_CODE, A, K
 from sacoplan.rules.preferences import DEFAULT, Preferences
 from sacoplan.rules.timing import autotrack_end_angle
 

@@ -22,9 +22,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sacoplan.pddl.domain import SIDE_JOINTS
+from sacoplan.model.joints import SIDE_JOINTS, A
 from sacoplan.pddl.plans import JointStart
-from sacoplan.rules.colours import A
 from sacoplan.solve.transition import JointLabel, Target, close_autotracks, plan_side
 
 DEFAULT_DEPTH = 3  # configurations looked ahead (a no-turn event and the two after it)

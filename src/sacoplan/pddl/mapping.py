@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-from sacoplan.pddl.domain import BOOKKEEPING_PREFIX
+from sacoplan.model.joints import BOOKKEEPING_PREFIX
 from sacoplan.pddl.problem import CompiledProblem
 from sacoplan.plan.actions import Action, angle_name
 

@@ -6,11 +6,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, K
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import PlanningModel
 from sacoplan.pddl.weights import Scalarisation, scalarise
-from sacoplan.rules.colours import K
 from sacoplan.rules.preferences import COLOUR_LEVELS, LEVELS
 
 TURNS_PER_TRANSITION = 2  # plan-level bound used for the metric weights (docs/pddl.md)

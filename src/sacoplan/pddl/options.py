@@ -14,12 +14,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, LOCK_ACTIONS, MODE_CODE, TURN_ACTIONS, A, K
 from sacoplan.pddl.candidates import PlanningModel
-from sacoplan.pddl.domain import LOCK_ACTIONS, TURN_ACTIONS
 from sacoplan.pddl.plans import JointStart, Target
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import MODE_CODE, A, K
 from sacoplan.rules.timing import (
     AUTOTRACK_MIN_SECONDS,
     LOCK_SECONDS,

@@ -12,9 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, MOVE_ACTIONS, TURN_ACTIONS, TURN_POS, A, K, P
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import A, K, P
 from sacoplan.rules.timing import distance
 
 Target = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
@@ -58,7 +57,7 @@ class JointHistory:
                     return Rest(A, a.from_angle, a.start, a)
                 return Rest(None, None, a.start, a)
             mode = K if a.name in ("lock", "latch") else P
-            if a.name in ("turn-pos", "turn-neg", "autotrack"):
+            if a.name in MOVE_ACTIONS:
                 angle = a.to_angle
             else:
                 angle = a.to_angle
@@ -76,8 +75,8 @@ class JointHistory:
                 break
             if a.name == "autotrack":
                 last, cur = 1, a.to_angle
-            elif a.name in ("turn-pos", "turn-neg"):
-                positive = a.name == "turn-pos"
+            elif a.name in TURN_ACTIONS:
+                positive = a.name == TURN_POS
                 if distance(cur, a.to_angle, positive):
                     last = 1 if positive else -1
                 cur = a.to_angle
@@ -85,7 +84,7 @@ class JointHistory:
 
 
 def histories(actions: list[Action], initial: dict) -> dict[str, JointHistory]:
-    from sacoplan.rules.colours import MODE_CODE
+    from sacoplan.model.joints import MODE_CODE
 
     return {j: JointHistory(j, actions, MODE_CODE[initial[j].mode], initial[j].angle)
             for j in JOINTS}

@@ -14,6 +14,7 @@ import unified_planning.model as up_model
 
 from sacoplan.atomic import write_output_set
 from sacoplan.instance import Instance
+from sacoplan.model.joints import K
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate
 from sacoplan.pddl.domain import LOCK_RUNS, build_domain
@@ -22,7 +23,6 @@ from sacoplan.pddl.options import Options
 from sacoplan.pddl.weights import Scalarisation
 from sacoplan.pddl.writer import domain_text as _domain_text
 from sacoplan.pddl.writer import problem_text as _problem_text
-from sacoplan.rules.colours import K
 
 __all__ = ["CompiledProblem", "domain_text", "write_compiled", "header", "problem_stats"]
 

@@ -12,10 +12,10 @@ from collections.abc import Sequence
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import Candidate, PlanningModel, build_model, plan_window_starts
-from sacoplan.pddl.domain import SETTLE, SIDE_JOINTS, build_domain
+from sacoplan.pddl.domain import SETTLE, build_domain
 from sacoplan.pddl.facts import (
     ProblemBuilder,
     configuration_starts,
@@ -31,7 +31,6 @@ from sacoplan.pddl.options import Options, window_options
 from sacoplan.pddl.plans import JointStart, Target
 from sacoplan.pddl.problem import CompiledProblem, header, problem_stats
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import A, K
 from sacoplan.rules.preferences import DEFAULT, Preferences
 
 __all__ = ["compile_window", "compile_windows"]

@@ -6,9 +6,8 @@ import re
 from dataclasses import dataclass
 
 from sacoplan.errors import InputError, excerpt
-from sacoplan.model.joints import JOINTS, is_sarj
+from sacoplan.model.joints import JOINT_ACTIONS, JOINTS, MOVE_ACTIONS, is_sarj
 
-JOINT_ACTIONS = ("turn-pos", "turn-neg", "autotrack", "lock", "latch", "unlock", "unlatch")
 ACTIONS = JOINT_ACTIONS + ("segment",)
 
 
@@ -34,7 +33,7 @@ class Action:
 
     @property
     def to_angle(self) -> int:
-        if self.name in ("turn-pos", "turn-neg", "autotrack"):
+        if self.name in MOVE_ACTIONS:
             return angle_value(self.args[2])
         return angle_value(self.args[1])
 
@@ -101,7 +100,7 @@ def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
             raise InputError("segment takes one event id (e01, e02, ...)", file=source,
                              where=where)
         return
-    want = 3 if name in ("turn-pos", "turn-neg", "autotrack") else 2
+    want = 3 if name in MOVE_ACTIONS else 2
     if len(args) != want:
         raise InputError(f"{name} takes {want} arguments, got {len(args)}", file=source,
                          where=where)

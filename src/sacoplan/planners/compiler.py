@@ -12,6 +12,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from sacoplan.model.joints import SIDE_JOINTS
+
 PDDL_API = "sacoplan.pddl"  # the module the compile functions below come from
 
 
@@ -24,7 +26,6 @@ def _pddl() -> Any:
 # the prefix is bookkeeping, which plan files do not carry.
 TRACK_ACTION = "sc-track"
 UNTRACK_ACTION = "sc-untrack"
-BOOKKEEPING_PREFIX = "sc-"
 
 
 def build_model(inst: Any, prefs: Any, k: int, plans: Any = None) -> Any:
@@ -82,8 +83,6 @@ def ground_costs(pb: Any) -> tuple[Any, Any]:
 
 def side_joints() -> dict[str, tuple[str, ...]]:
     """Each side's joints, SARJ first, then its BGAs (the model's candidate sides)."""
-    from sacoplan.pddl.domain import SIDE_JOINTS
-
     return SIDE_JOINTS
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+from sacoplan.model.joints import BOOKKEEPING_PREFIX
 from sacoplan.plan.actions import Action, angle_value
 from sacoplan.planners import compiler
 from sacoplan.planners.chain import OpenTracks
@@ -31,7 +32,7 @@ def lines_to_actions(lines: list[str] | tuple[str, ...], offset_s: int = 0) -> l
     seconds (``snap_seconds``) and shifted by ``offset_s``."""
     return [Action(offset_s + snap_seconds(r.start), r.name, r.args, snap_seconds(r.duration))
             for r in read_plan_lines(lines)
-            if not r.name.startswith(compiler.BOOKKEEPING_PREFIX)]
+            if not r.name.startswith(BOOKKEEPING_PREFIX)]
 
 
 def convert(problem: object, lines: list[str] | tuple[str, ...]) -> list[Action]:

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import bga_of, sarj_of
+from sacoplan.model.joints import MODE_CODE, bga_of, sarj_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.replan.cut import RunningTurn
-from sacoplan.rules.colours import MODE_CODE, judge
+from sacoplan.rules.colours import judge
 from sacoplan.rules.ids import NO_TURN_RULE
 from sacoplan.timefmt import format_seconds
 from sacoplan.validate.report import PlanViolation

@@ -11,11 +11,10 @@ import math
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from sacoplan.model.joints import is_sarj
+from sacoplan.model.joints import TURN_POS, A, is_sarj
 from sacoplan.report.axis import axis_time, date_axis
 from sacoplan.report.planview import PlanView, turns
 from sacoplan.report.rows import JOINT_ROWS
-from sacoplan.rules.colours import A
 from sacoplan.validate.simulate import JointTimeline
 
 Piece = tuple[float, float, float, float]  # start s, end s, start angle, degrees moved
@@ -30,7 +29,7 @@ def pieces(tl: JointTimeline, horizon_s: int) -> list[Piece]:
         delta = r.rate * (r.end - r.start) / 60 if r.mode == A else 0.0
         out.append((r.start, r.end, float(r.angle), delta))
     for m, frm, deg in turns(tl):
-        out.append((m.start, m.end, float(frm), deg if m.action.name == "turn-pos" else -deg))
+        out.append((m.start, m.end, float(frm), deg if m.action.name == TURN_POS else -deg))
     for m in tl.moves:
         a = m.action
         if not a.name.startswith("turn"):

@@ -10,14 +10,13 @@ from __future__ import annotations
 import plotly.graph_objects as go
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import lock_word
+from sacoplan.model.joints import TURN_POS, A, P, lock_word
 from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import angle_name
 from sacoplan.report.axis import axis_time, date_axis, duration_text, mission_time
 from sacoplan.report.findings import violation_marks
 from sacoplan.report.planview import PlanView, turns
 from sacoplan.report.rows import EVENTS_ROW, JOINT_ROWS, WINDOWS_ROW, gantt_rows
-from sacoplan.rules.colours import A, P
 from sacoplan.validate.report import ValidationReport
 
 COLOURS = {
@@ -146,7 +145,7 @@ def joint_bars(view: PlanView) -> tuple[list[_Bars], dict]:
             kinds["turn"].add(h0, joint, m.start, max(m.end, m.start + 1), text)
             marks["x"].append(axis_time(h0, (m.start + m.end) / 2))
             marks["y"].append(joint)
-            marks["symbol"].append("triangle-right" if a.name == "turn-pos"
+            marks["symbol"].append("triangle-right" if a.name == TURN_POS
                                    else "triangle-left")
             marks["hover"].append(text)
         for m in tl.moves:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
+from sacoplan.model.joints import TURN_POS
 from sacoplan.plan.actions import Action
 from sacoplan.rules import timing
 from sacoplan.validate.segments import Placement, place_events
@@ -44,4 +45,4 @@ def turns(tl: JointTimeline) -> Iterator[tuple[Move, int, int]]:
         a = m.action
         if a.name.startswith("turn"):
             frm = next(turn_from)
-            yield m, frm, timing.distance(frm, a.to_angle, a.name == "turn-pos")
+            yield m, frm, timing.distance(frm, a.to_angle, a.name == TURN_POS)

@@ -11,12 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sacoplan.model.joints import A, K, P
 from sacoplan.model.vocabulary import GREEN, RED, YELLOW
 from sacoplan.reduce.tables import ReducedTable
 
-A, P, K = 0, 1, 2  # autotrack, park, lock/latch
-MODE_CODE = {"autotrack": A, "park": P, "lock": K}
-MODE_NAME = {A: "autotrack", P: "park", K: "lock"}
 TYPES = ("P", "L", "S", "E")
 
 

@@ -29,11 +29,11 @@ import numpy as np
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import sarj_of, side_bgas
+from sacoplan.model.joints import MODE_CODE, A, K, P, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
 from sacoplan.optimize.keys import INF
 from sacoplan.optimize.side import SideOptimum, optimize_side, state_of
-from sacoplan.rules.colours import MODE_CODE, A, K, P, required_fixed_modes
+from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import CONFIG_LEVELS, PLAN_LEVELS, Preferences
 from sacoplan.rules.timing import AUTOTRACK_MIN_SECONDS
 from sacoplan.solve.evaluate import side_levels

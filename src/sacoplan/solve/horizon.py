@@ -113,7 +113,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     windows = no_turn_windows(configs)
     end = configs[-1].end_s
     init = [inst.initial_state[j] for j in joints]
-    from sacoplan.rules.colours import MODE_CODE
+    from sacoplan.model.joints import MODE_CODE
 
     start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0,
                                +1 if MODE_CODE[s.mode] == A else 0) for s in init]

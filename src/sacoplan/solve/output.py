@@ -12,9 +12,8 @@ from pathlib import Path
 
 from sacoplan.atomic import write_output_set
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, MODE_NAME
 from sacoplan.plan.actions import Action, format_plan
-from sacoplan.rules.colours import MODE_NAME
 from sacoplan.solve.bounds import bounds_text
 from sacoplan.timefmt import format_seconds
 
@@ -68,7 +67,7 @@ def solution_data(inst: Instance, planner: str, actions: list[Action], report, s
 def judged_states(inst: Instance, report) -> list[list[tuple[int, int]]]:
     """Planned (mode, angle) of every joint (JOINTS order) at each configuration start, as the
     validator judged them: the ``states`` of ``write_solution``."""
-    from sacoplan.rules.colours import MODE_CODE
+    from sacoplan.model.joints import MODE_CODE
 
     rows = []
     for cfg in report.configurations:

@@ -16,11 +16,11 @@ import numpy as np
 
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import side_bgas
+from sacoplan.model.joints import A, side_bgas
 from sacoplan.model.restrictions import stuck_positions
 from sacoplan.model.vocabulary import RED
 from sacoplan.reduce.tables import ReducedTable
-from sacoplan.rules.colours import A, ArrayTables
+from sacoplan.rules.colours import ArrayTables
 from sacoplan.timefmt import format_minutes
 
 Stuck = tuple[tuple[int, int], ...]  # (position on the side: 0 SARJ, 1..4 BGAs; angle)

@@ -12,8 +12,8 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, replace
 
+from sacoplan.model.joints import TURN_NEG, TURN_POS, A, K, P
 from sacoplan.plan.actions import Action, angle_name
-from sacoplan.rules.colours import A, K, P
 from sacoplan.rules.timing import (
     AUTOTRACK_MIN_SECONDS,
     LOCK_SECONDS,
@@ -145,7 +145,7 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     last = label.last_dir if label.mode != A else +1
     if dist:
         direction = +1 if positive else -1
-        acts.append(Action(s, "turn-pos" if positive else "turn-neg",
+        acts.append(Action(s, TURN_POS if positive else TURN_NEG,
                            (joint, angle_name(a), angle_name(b)), d))
         change = int(last != 0 and direction != last)
     end = s + d

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import JOINTS, bga_of, is_sarj, sarj_of, side_of
+from sacoplan.model.joints import JOINTS, A, K, bga_of, is_sarj, sarj_of, side_of
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES
 from sacoplan.reduce.tables import ReducedTable
-from sacoplan.rules.colours import A, ArrayTables, K, judge, required_fixed_modes
+from sacoplan.rules.colours import ArrayTables, judge, required_fixed_modes
 from sacoplan.rules.ids import NO_TURN_RULE
 from sacoplan.validate.report import PlanViolation
 from sacoplan.validate.segments import Placement

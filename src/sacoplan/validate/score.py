@@ -14,8 +14,7 @@
 
 from __future__ import annotations
 
-from sacoplan.model.joints import JOINTS
-from sacoplan.rules.colours import MODE_NAME, K, P
+from sacoplan.model.joints import JOINTS, MODE_NAME, TURN_POS, K, P
 from sacoplan.rules.preferences import LEVELS, MODE_COST, PLAN_LEVELS, array_colour_levels
 from sacoplan.rules.timing import distance
 from sacoplan.validate.checks import Judged
@@ -66,7 +65,7 @@ def joint_plan_levels(tl: JointTimeline) -> dict[str, int]:
         if not is_turn:
             prev_dir = 1
             continue
-        positive = a.name == "turn-pos"
+        positive = a.name == TURN_POS
         deg = distance(frm, a.to_angle, positive)
         levels["turn-distance"] += deg
         if deg == 0:

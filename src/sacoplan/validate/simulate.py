@@ -13,15 +13,27 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
-from sacoplan.model.joints import JOINTS, JointState, is_sarj, lock_word
-from sacoplan.plan.actions import JOINT_ACTIONS, Action, angle_name
+from sacoplan.model.joints import (
+    JOINT_ACTIONS,
+    JOINTS,
+    MODE_CODE,
+    MODE_NAME,
+    MOVE_ACTIONS,
+    TURN_ACTIONS,
+    TURN_POS,
+    A,
+    JointState,
+    K,
+    P,
+    is_sarj,
+    lock_word,
+)
+from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules import timing
-from sacoplan.rules.colours import MODE_CODE, MODE_NAME, A, K, P
 from sacoplan.validate.report import PlanViolation
 
 FOREVER = 2**62  # end of the last rest: a joint holds its last state past the horizon
 
-TURNS = ("turn-pos", "turn-neg")
 LOCKS = ("lock", "latch")
 UNLOCKS = ("unlock", "unlatch")
 
@@ -119,7 +131,7 @@ def well_formed(a: Action) -> str | None:
         return None if len(a.args) == 1 else "segment takes one event id"
     if a.name not in JOINT_ACTIONS:
         return f"unknown action {a.name!r}"
-    want = 3 if a.name in TURNS + ("autotrack",) else 2
+    want = 3 if a.name in MOVE_ACTIONS else 2
     if len(a.args) != want or a.args[0] not in JOINTS:
         return f"{a.name} takes a joint and {want - 1} angle(s)"
     for x in a.args[1:]:
@@ -175,8 +187,8 @@ def simulate_joint(joint: str, actions: list[Action], initial: JointState, sarj_
             need = Rest(start, start, want_mode, stated).describe(joint)
             out.append(PlanViolation("FROM-ANGLE", joint, a.start,
                                      f"{a.name} needs the joint {need}, it is {now}", a.line))
-        if a.name in TURNS:
-            positive = a.name == "turn-pos"
+        if a.name in TURN_ACTIONS:
+            positive = a.name == TURN_POS
             deg = timing.distance(angle, a.to_angle, positive)
             need_s = timing.turn_seconds(deg, rate)
             if a.duration < need_s:

@@ -6,7 +6,7 @@ joint may do) → ``facts`` / ``horizon`` / ``window`` (a UP ``Problem`` over ``
 bookkeeping to a §8 plan, ``val`` runs the reference validator.
 """
 
-from sacoplan.pddl.candidates import Candidate, PlanningModel, build_model, plan_window_starts
+from sacoplan.pddl.candidates import CandidateObject, PlanningModel, build_model, plan_window_starts
 from sacoplan.pddl.complete import complete_plan, plan_text
 from sacoplan.pddl.horizon import compile_horizon
 from sacoplan.pddl.mapping import to_plan_actions, track_start
@@ -15,7 +15,7 @@ from sacoplan.pddl.problem import CompiledProblem, domain_text, write_compiled
 from sacoplan.pddl.up import engine_env, to_up_problem
 from sacoplan.pddl.window import compile_window, compile_windows
 
-__all__ = ["Candidate", "PlanningModel", "build_model", "plan_window_starts", "complete_plan",
-           "plan_text", "compile_horizon", "to_plan_actions", "track_start", "JointStart",
-           "CompiledProblem", "domain_text", "write_compiled", "engine_env", "to_up_problem",
-           "compile_window", "compile_windows"]
+__all__ = ["CandidateObject", "PlanningModel", "build_model", "plan_window_starts",
+           "complete_plan", "plan_text", "compile_horizon", "to_plan_actions", "track_start",
+           "JointStart", "CompiledProblem", "domain_text", "write_compiled", "engine_env",
+           "to_up_problem", "compile_window", "compile_windows"]

@@ -13,18 +13,20 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import BGA_RATE, JOINTS, SIDE_JOINTS, A, K, is_sarj
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.plans import JointStart, Target, histories, joint_starts_at, lock_runs
+from sacoplan.pddl.plans import JointStart, histories, joint_starts_at, lock_runs
 from sacoplan.plan.actions import Action
+from sacoplan.rules import timing
 from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import DEFAULT, Preferences
+from sacoplan.solve.transition import Target
 
-__all__ = ["Candidate", "PlanningModel", "build_model", "plan_window_starts"]
+__all__ = ["CandidateObject", "PlanningModel", "build_model", "plan_window_starts"]
 
 
 @dataclass(frozen=True)
-class Candidate:
+class CandidateObject:
     """A legal planned state of one side in one configuration, as a problem object."""
 
     name: str
@@ -64,14 +66,14 @@ class PlanningModel:
         self.plans = [list(p) for p in plans]
         self.hist = [histories(p, inst.initial_state) for p in self.plans]
         cand_fn = make_candidate_fn(inst, prefs, k)
-        self.cands: dict[tuple[str, int], list[Candidate]] = {}
+        self.cands: dict[tuple[str, int], list[CandidateObject]] = {}
         self.plan_states: list[list[dict[str, Target | None]]] = [
-            [{j: h[j].rest_at(t).target for j in JOINTS} for t in self.starts]
+            [{j: h[j].state_at(t).target for j in JOINTS} for t in self.starts]
             for h in self.hist]
         for ci, cfg in enumerate(self.cfgs):
             for side in SIDES:
                 joints = SIDE_JOINTS[side]
-                seen: dict[tuple[Target, ...], Candidate] = {}
+                seen: dict[tuple[Target, ...], CandidateObject] = {}
                 proposals: list[tuple[Target, ...]] = []
                 for st in self.plan_states:
                     tg = tuple(st[ci][j] for j in joints)
@@ -100,12 +102,11 @@ class PlanningModel:
             self.plan_runs.append(req)
 
     def _candidate(self, ci: int, side: str, tg: tuple[Target, ...], n: int
-                   ) -> Candidate | None:
+                   ) -> CandidateObject | None:
         from sacoplan.solve.evaluate import side_levels
-        from sacoplan.solve.transition import Target as SolverTarget
 
         cfg = self.cfgs[ci]
-        levels = side_levels(self.inst, cfg, side, [SolverTarget(m, a) for m, a in tg])
+        levels = side_levels(self.inst, cfg, side, [Target(m, a) for m, a in tg])
         if levels is None:
             return None
         joints = SIDE_JOINTS[side]
@@ -117,17 +118,17 @@ class PlanningModel:
                                                       sa or 0, ba or 0)
                 required[joints[0]] |= need_s == K
                 required[bga] = need_b == K
-        return Candidate(f"k{ci:03d}{side[0]}{n}", side, ci, tg, MappingProxyType(dict(levels)),
-                         MappingProxyType(required))
+        return CandidateObject(f"k{ci:03d}{side[0]}{n}", side, ci, tg,
+                               MappingProxyType(dict(levels)), MappingProxyType(required))
 
-    def find(self, side: str, ci: int, tg: tuple[Target, ...]) -> Candidate | None:
+    def find(self, side: str, ci: int, tg: tuple[Target, ...]) -> CandidateObject | None:
         for c in self.cands.get((side, ci), []):
             if c.targets == tg:
                 return c
         return None
 
     def rate(self, j: str) -> int:
-        return self.sarj_rate if is_sarj(j) else BGA_RATE
+        return timing.rate(j, self.sarj_rate)
 
     def joint_targets(self, j: str, ci: int, top: int | None = None) -> set[Target]:
         """Joint j's states in the candidates of configuration ci; with ``top``, only in the

@@ -68,7 +68,7 @@ def _checks(problem: CompiledProblem, hist: dict, cfgs: list[int], starts: list[
             ) -> list[Item]:
     states, required, chosen = [], [], []
     for ci, t in zip(cfgs, starts, strict=True):
-        row = {j: hist[j].rest_at(t).target for j in JOINTS}
+        row = {j: hist[j].state_at(t).target for j in JOINTS}
         states.append(row)
         req: dict[str, bool] = {}
         picks = {}

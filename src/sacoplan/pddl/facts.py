@@ -14,7 +14,7 @@ from unified_planning.model.metrics import MinimizeExpressionOnFinalState
 
 from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.candidates import Candidate, merge_spans
+from sacoplan.pddl.candidates import CandidateObject, merge_spans
 from sacoplan.pddl.domain import JOINT_CONSTANTS, SETTLE, Domain
 from sacoplan.pddl.options import Options
 from sacoplan.pddl.weights import Scalarisation
@@ -123,7 +123,7 @@ def write_options(b: ProblemBuilder, opts: Options, sc: Scalarisation) -> None:
         b.til(t + SETTLE, "stop-open", j, fa, value=False)
 
 
-def write_configuration(b: ProblemBuilder, ci: int, cands: dict[str, list[Candidate]],
+def write_configuration(b: ProblemBuilder, ci: int, cands: dict[str, list[CandidateObject]],
                         sc: Scalarisation) -> str:
     """Configuration ``ci``'s candidates (static facts) and its open choice per side; its
     checks happen once ``(current c)`` holds (timed literals, by the caller)."""

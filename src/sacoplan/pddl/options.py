@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from sacoplan.model.joints import JOINTS, LOCK_ACTIONS, MODE_CODE, TURN_ACTIONS, A, K
 from sacoplan.pddl.candidates import PlanningModel
-from sacoplan.pddl.plans import JointStart, Target
+from sacoplan.pddl.plans import JointStart
 from sacoplan.plan.actions import Action
 from sacoplan.rules.timing import (
     AUTOTRACK_MIN_SECONDS,
@@ -25,8 +25,8 @@ from sacoplan.rules.timing import (
     distance,
     turn_seconds,
 )
+from sacoplan.solve.transition import SCAN_STEP, Target  # SCAN_STEP: the solver's stops
 
-SCAN_STEP = 30  # seconds between tried stop times of an autotrack alternative
 MAX_RUN = 3  # an autotrack alternative spans at most this many configurations
 
 __all__ = ["Options", "horizon_options", "window_options", "initially_tracking", "SCAN_STEP"]

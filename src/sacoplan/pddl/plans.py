@@ -15,12 +15,11 @@ from dataclasses import dataclass
 from sacoplan.model.joints import JOINTS, MOVE_ACTIONS, TURN_ACTIONS, TURN_POS, A, K, P
 from sacoplan.plan.actions import Action
 from sacoplan.rules.timing import distance
-
-Target = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
+from sacoplan.solve.transition import Target
 
 
 @dataclass(frozen=True)
-class Rest:
+class StateAt:
     """A joint's state at an instant: mode, angle (fixed angle; for autotrack the FROM angle),
     and for autotrack the action's start. ``mode`` is None while the joint turns or locks."""
 
@@ -46,7 +45,7 @@ class JointHistory:
         self.init_mode = init_mode
         self.init_angle = init_angle
 
-    def rest_at(self, t: int) -> Rest:
+    def state_at(self, t: int) -> StateAt:
         """State after every happening at ``t`` (actions starting at t have started)."""
         mode, angle = (P if self.init_mode == A else self.init_mode), self.init_angle
         for a in self.actions:
@@ -54,16 +53,16 @@ class JointHistory:
                 break
             if a.end > t or (a.start == t and a.duration == 0):
                 if a.name == "autotrack":
-                    return Rest(A, a.from_angle, a.start, a)
-                return Rest(None, None, a.start, a)
+                    return StateAt(A, a.from_angle, a.start, a)
+                return StateAt(None, None, a.start, a)
             mode = K if a.name in ("lock", "latch") else P
             if a.name in MOVE_ACTIONS:
                 angle = a.to_angle
             else:
                 angle = a.to_angle
         if self.init_mode == A and not self.actions:
-            return Rest(A, self.init_angle, 0)
-        return Rest(mode, angle)
+            return StateAt(A, self.init_angle, 0)
+        return StateAt(mode, angle)
 
     def direction_before(self, t: int) -> int:
         """+1/-1: the direction of the last motion that started before ``t``; 0 for none (a
@@ -140,7 +139,7 @@ def joint_starts_at(hist: dict, runs: list[dict[str, str]], req: list[dict[str, 
     one place that reads the lock-run state, for embedded plans and engine plans alike."""
     out = {}
     for j in JOINTS:
-        r = hist[j].rest_at(t)
+        r = hist[j].state_at(t)
         run = None
         if r.mode == K:
             before = runs[ci][j]

@@ -16,7 +16,7 @@ from sacoplan.atomic import write_output_set
 from sacoplan.instance import Instance
 from sacoplan.model.joints import K
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.candidates import Candidate
+from sacoplan.pddl.candidates import CandidateObject
 from sacoplan.pddl.domain import LOCK_RUNS, build_domain
 from sacoplan.pddl.facts import ProblemBuilder
 from sacoplan.pddl.options import Options
@@ -47,7 +47,7 @@ class CompiledProblem:
     end_s: int  # plan time of the horizon end / of the window's configuration start
     scalarisation: Scalarisation
     stats: Mapping[str, int | float]
-    candidates: Mapping[tuple[str, int], Sequence[Candidate]]
+    candidates: Mapping[tuple[str, int], Sequence[CandidateObject]]
     config_starts: Mapping[int, int]  # configuration index -> plan time of its start
     # joint -> (absolute start, FROM angle) of the autotrack running at the problem's start
     # (a window's, or the horizon's for joints that start in Autotrack); ``sc-untrack``
@@ -87,7 +87,7 @@ def header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> tuple[s
 
 
 def problem_stats(b: ProblemBuilder, opts: Options, cands: Mapping[tuple[str, int],
-                  Sequence[Candidate]]) -> dict[str, int]:
+                  Sequence[CandidateObject]]) -> dict[str, int]:
     """Sizes, and the number of ground actions the static facts allow (each §8 option, a
     choose per candidate, a check per candidate and joint — three lock-run variants for a
     locked one — the direction and phase bookkeeping)."""

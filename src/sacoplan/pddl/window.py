@@ -14,7 +14,7 @@ from types import MappingProxyType
 from sacoplan.instance import Instance
 from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.candidates import Candidate, PlanningModel, build_model, plan_window_starts
+from sacoplan.pddl.candidates import CandidateObject, PlanningModel, build_model, plan_window_starts
 from sacoplan.pddl.domain import SETTLE, build_domain
 from sacoplan.pddl.facts import (
     ProblemBuilder,
@@ -28,10 +28,11 @@ from sacoplan.pddl.facts import (
 from sacoplan.pddl.lookahead import DEFAULT_DEPTH, filter_goals
 from sacoplan.pddl.metric import problem_scalarisation
 from sacoplan.pddl.options import Options, window_options
-from sacoplan.pddl.plans import JointStart, Target
+from sacoplan.pddl.plans import JointStart
 from sacoplan.pddl.problem import CompiledProblem, header, problem_stats
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import DEFAULT, Preferences
+from sacoplan.solve.transition import Target
 
 __all__ = ["compile_window", "compile_windows"]
 
@@ -107,7 +108,8 @@ def _start_state(b: ProblemBuilder, start: dict[str, JointStart]) -> None:
 
 
 def _prune(model: PlanningModel, ci: int, start: dict[str, JointStart], opts: Options,
-           lookahead: int = DEFAULT_DEPTH) -> tuple[dict[str, list[Candidate]], dict[str, int]]:
+           lookahead: int = DEFAULT_DEPTH
+           ) -> tuple[dict[str, list[CandidateObject]], dict[str, int]]:
     """What window ``ci`` needs: the candidates every joint of which can reach its state from
     ``start`` with the window's options and from which the next ``lookahead`` configurations
     can be planned (``lookahead.filter_goals``), then only the turns, stops and lock angles

@@ -17,9 +17,10 @@ and closed at the horizon end after the last window.
 from __future__ import annotations
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
+from sacoplan.model.joints import JOINTS
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.planners import compiler
+from sacoplan.rules import timing
 from sacoplan.rules.timing import autotrack_end_angle
 
 OpenTracks = dict[str, tuple[int, int]]  # joint -> (absolute start s, FROM angle)
@@ -48,7 +49,7 @@ def close_open_tracks(inst: Instance, open_tracks: OpenTracks) -> list[Action]:
     out = []
     for j, (t0, frm) in sorted(open_tracks.items()):
         d = end - t0
-        rate = inst.timeline.sarj_rate if is_sarj(j) else BGA_RATE
+        rate = timing.rate(j, inst.timeline.sarj_rate)
         out.append(Action(t0, "autotrack", (j, angle_name(frm),
                                             angle_name(autotrack_end_angle(frm, d, rate))), d))
     return out
@@ -64,7 +65,7 @@ def chained_start(inst: Instance, model: object, actions: list[Action],
     acts = [a for a in with_open_tracks(inst, actions, open_tracks) if a.name != "segment"]
     hist = compiler.histories(acts, inst.initial_state)
     starts = [c.start_s for c in inst.configurations][:ci + 1]
-    states = [{j: hist[j].rest_at(t).target for j in JOINTS} for t in starts]
+    states = [{j: hist[j].state_at(t).target for j in JOINTS} for t in starts]
     find = getattr(model, "find", None)
     req: list[dict[str, bool]] = []
     for c, st in enumerate(states):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 from sacoplan.model.joints import TURN_NEG, TURN_POS, A, K, P
 from sacoplan.plan.actions import Action, angle_name
@@ -41,8 +42,10 @@ class JointLabel:
         return self.angle
 
 
-@dataclass(frozen=True)
-class Target:
+class Target(NamedTuple):
+    """A joint's planned state in a configuration: what its turns and mode changes reach.
+    A tuple, so that the PDDL model's ``(mode, angle)`` pairs are targets as they are."""
+
     mode: int
     angle: int | None  # None when autotracking
 

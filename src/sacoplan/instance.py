@@ -24,6 +24,7 @@ from sacoplan.model.headers import HeaderRow
 from sacoplan.model.joints import JointState
 from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Timeline
+from sacoplan.model.vocabulary import TABLE_TYPES
 from sacoplan.model.windows import schedule_windows
 from sacoplan.parse.headers_xlsx import read_headers
 from sacoplan.parse.initial_state import read_initial_state
@@ -70,7 +71,7 @@ class Instance:
 
     def array_tables(self, cfg: Configuration, array: str) -> ArrayTables:
         """The P, L, S, E tables that apply to ``array`` in ``cfg``."""
-        return ArrayTables(*(self.table(cfg, array, t) for t in ("P", "L", "S", "E")))
+        return ArrayTables(*(self.table(cfg, array, t) for t in TABLE_TYPES))
 
 
 def table_path(instance: Path, h: HeaderRow) -> Path:

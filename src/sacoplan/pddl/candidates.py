@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K, side_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.plans import JointStart, histories, joint_starts_at, lock_runs
 from sacoplan.plan.actions import Action
@@ -133,7 +133,7 @@ class PlanningModel:
     def joint_targets(self, j: str, ci: int, top: int | None = None) -> set[Target]:
         """Joint j's states in the candidates of configuration ci; with ``top``, only in the
         embedded plans' states and the ``top`` best optimizer candidates."""
-        side = "port" if j in SIDE_JOINTS["port"] else "stbd"
+        side = side_of(j)
         idx = SIDE_JOINTS[side].index(j)
         cands = self.cands[(side, ci)]
         if top is not None:

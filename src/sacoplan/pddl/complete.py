@@ -16,7 +16,16 @@ from __future__ import annotations
 import bisect
 from fractions import Fraction
 
-from sacoplan.model.joints import JOINTS, SIDE_JOINTS, TURN_ACTIONS, TURN_POS, A, K, is_sarj
+from sacoplan.model.joints import (
+    JOINTS,
+    SIDE_JOINTS,
+    TURN_ACTIONS,
+    TURN_POS,
+    A,
+    K,
+    is_sarj,
+    side_of,
+)
 from sacoplan.pddl.domain import SETTLE
 from sacoplan.pddl.plans import histories, lock_runs
 from sacoplan.pddl.problem import CompiledProblem
@@ -148,7 +157,7 @@ def _phases(actions: list[Action], starts: list[int]) -> list[Item]:
     first_bga: dict[tuple[str, int], int] = {}
     for a in actions:
         if a.name in TURN_ACTIONS and a.duration > 0 and not is_sarj(a.args[0]):
-            side = "port" if a.args[0] in SIDE_JOINTS["port"] else "stbd"
+            side = side_of(a.args[0])
             key = (side, bisect.bisect_right(starts, a.start))
             first_bga[key] = min(first_bga.get(key, a.start), a.start)
     return [(Fraction(s), f"sc-bga-turns-{side}", (), ONE)

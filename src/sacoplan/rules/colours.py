@@ -12,10 +12,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from sacoplan.model.joints import A, K, P
-from sacoplan.model.vocabulary import GREEN, RED, YELLOW
+from sacoplan.model.vocabulary import (
+    COLOUR_NAMES,
+    GREEN,
+    RED,
+    TABLE_TYPE_NAMES,
+    TABLE_TYPES,
+    YELLOW,
+)
 from sacoplan.reduce.tables import ReducedTable
-
-TYPES = ("P", "L", "S", "E")
 
 
 @dataclass(frozen=True)
@@ -41,7 +46,7 @@ def colours(t: ArrayTables, sarj_mode: int, alpha: int, bga_mode: int, beta: int
             ) -> dict[str, int]:
     """Colour read from each table for this state (RULINGS §3)."""
     out = {}
-    for name in TYPES:
+    for name in TABLE_TYPES:
         tab = t.get(name)
         if sarj_mode == A and bga_mode == A:
             out[name] = tab.worst
@@ -61,7 +66,7 @@ def judge(t: ArrayTables, contingency: bool, sarj_mode: int, alpha: int, bga_mod
     v: list[Violation] = []
     for name, rule in (("P", "COLOUR-POWER"), ("L", "COLOUR-LOADS"), ("S", "COLOUR-SHADOW")):
         if c[name] == RED:
-            v.append(Violation(rule, f"{_what(name)} is red"))
+            v.append(Violation(rule, f"{TABLE_TYPE_NAMES[name]} is red"))
     L, E = t.L, t.E
     max_loads = YELLOW if contingency else GREEN
     if sarj_mode == A or bga_mode == A:
@@ -74,7 +79,7 @@ def judge(t: ArrayTables, contingency: bool, sarj_mode: int, alpha: int, bga_mod
         if loads > max_loads:
             note = " (contingency allows yellow)" if contingency else ""
             v.append(Violation("AUTOTRACK-LOADS",
-                               f"autotrack sweeps {_colour(loads)} loads in {swept}{note}"))
+                               f"autotrack sweeps {COLOUR_NAMES[loads]} loads in {swept}{note}"))
         if env == RED and not contingency:
             v.append(Violation("AUTOTRACK-ENV", f"autotrack sweeps red environment in {swept}"))
     else:
@@ -83,7 +88,7 @@ def judge(t: ArrayTables, contingency: bool, sarj_mode: int, alpha: int, bga_mod
             rule = "LOADS-LOCK-LATCH" if int(L.col_worst[beta]) != RED else "LOADS-LOCK"
             v.append(Violation(rule, f"SARJ must be locked (loads at cell {alpha},{beta}: "
                                f"column has red={L.col_has_red(beta)}, cell "
-                               f"{_colour(int(L.cells[alpha, beta]))}, row has red="
+                               f"{COLOUR_NAMES[int(L.cells[alpha, beta])]}, row has red="
                                f"{L.row_has_red(alpha)})"))
         if bga_mode < need_b:
             v.append(Violation("LOADS-LATCH", f"BGA must be latched (loads row {alpha} has red)"))
@@ -96,14 +101,6 @@ def required_fixed_modes(L: ReducedTable, alpha: int, beta: int) -> tuple[int, i
     sarj = K if (L.col_has_red(beta) or (row_red and int(L.cells[alpha, beta]) == YELLOW)) else P
     bga = K if row_red else P
     return sarj, bga
-
-
-def _what(name: str) -> str:
-    return {"P": "power", "L": "loads", "S": "shadowing", "E": "environment"}[name]
-
-
-def _colour(c: int) -> str:
-    return ("green", "yellow", "red")[c]
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import JOINTS, A, K, bga_of, is_sarj, sarj_of, side_of
-from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES, TABLE_TYPES
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules.colours import ArrayTables, judge, required_fixed_modes
 from sacoplan.rules.ids import NO_TURN_RULE
@@ -50,7 +50,7 @@ class _Judge:
         self._memo: dict[tuple, tuple] = {}
 
     def tables(self, cfg: Configuration, array: str) -> tuple[tuple[str, ...], ArrayTables]:
-        files = tuple(cfg.table(array, t).file for t in ("P", "L", "S", "E"))
+        files = tuple(cfg.table(array, t).file for t in TABLE_TYPES)
         tabs = self._arrays.get(files)
         if tabs is None:
             tabs = self._arrays[files] = ArrayTables(*(self._tables[f] for f in files))

@@ -27,7 +27,7 @@ from sacoplan.model.headers import HeaderRow
 from sacoplan.model.joints import JOINTS, A, JointState, K, P, is_sarj
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, GREEN, RED, SIDES, TABLE_TYPES, YELLOW, EventName
-from sacoplan.model.windows import schedule_windows
+from sacoplan.model.windows import scheduled
 from sacoplan.parse.initial_state import default_initial_state
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.reduce.tables import ReducedTable
@@ -88,7 +88,7 @@ def tiny_instance(seed: int, n: int = 3, configs: int = 3) -> Instance:
     events = [_event(i) for i in range(configs)]
     timeline = Timeline(events=events, thrusters=[ThrusterRow(i + 1, ax, H0, None, "ISS-SM")
                                                   for i, ax in enumerate("RPY")])
-    schedule_windows(timeline)
+    timeline = scheduled(timeline)
     green = np.zeros((n, n), dtype=np.uint8)
     tables = {"green.png": ReducedTable.from_cells(green)}
     headers = [HeaderRow(i + 2, a, t, "green.png")
@@ -100,8 +100,8 @@ def tiny_instance(seed: int, n: int = 3, configs: int = 3) -> Instance:
                 tables[name] = ReducedTable.from_cells(cells)
                 headers.append(HeaderRow(len(headers) + 2, array, ttype, name,
                                          event=e.name))
-    cfgs = build_configurations(timeline)
-    assert not resolve_tables(cfgs, headers)
+    cfgs, unresolved = resolve_tables(build_configurations(timeline), headers)
+    assert not unresolved
     state = default_initial_state()
     state.update({j: JointState("park", 0) for j in PORT})
     return Instance(path=Path(f"tiny-{seed}"), timeline=timeline, headers=headers,

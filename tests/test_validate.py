@@ -18,7 +18,7 @@ from sacoplan.model.headers import HeaderRow
 from sacoplan.model.joints import BGAS, JOINTS, SARJS, JointState, is_sarj
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, RED, TABLE_TYPES, YELLOW, EventName
-from sacoplan.model.windows import schedule_windows
+from sacoplan.model.windows import scheduled
 from sacoplan.parse.initial_state import default_initial_state
 from sacoplan.plan.actions import Action, angle_name, format_plan
 from sacoplan.reduce.tables import ReducedTable
@@ -58,7 +58,7 @@ def make_instance(events: list[Event], overrides: dict | None = None,
     (all green, wildcard) table, an event kind adds a more specific header row."""
     timeline = Timeline(events=events, thrusters=[ThrusterRow(i + 1, ax, H0, None, "ISS-SM")
                                                   for i, ax in enumerate("RPY")])
-    schedule_windows(timeline)
+    timeline = scheduled(timeline)
     tables = {"green.png": ReducedTable.from_cells(cells())}
     default = {(a, t): "green.png" for a in ARRAYS for t in TABLE_TYPES}
     extra = []
@@ -72,8 +72,8 @@ def make_instance(events: list[Event], overrides: dict | None = None,
     headers = [HeaderRow(i + 2, a, t, f) for i, ((a, t), f) in enumerate(default.items())]
     headers += [HeaderRow(len(headers) + i + 2, a, t, f, event=e)
                 for i, (a, t, f, e) in enumerate(extra)]
-    configs = build_configurations(timeline)
-    assert not resolve_tables(configs, headers)
+    configs, unresolved = resolve_tables(build_configurations(timeline), headers)
+    assert not unresolved
     state = default_initial_state()
     state.update(initial or {})
     return Instance(path=Path("memory"), timeline=timeline, headers=headers,
@@ -595,10 +595,12 @@ def test_moved_events_reuse_the_instances_tables_as_matching_would_choose():
         starts.append(t)
         last = t
     assert starts != nominal
-    fresh = build_configurations(inst.timeline, event_starts_s=starts)
-    reused = build_configurations(inst.timeline, event_starts_s=starts)
-    assert resolve_tables(fresh, inst.headers) == resolve_tables(
-        reused, inst.headers, resolved=inst.configurations[::2]) == []
+    fresh, missing = resolve_tables(build_configurations(inst.timeline, event_starts_s=starts),
+                                    inst.headers)
+    reused, missing_reused = resolve_tables(
+        build_configurations(inst.timeline, event_starts_s=starts), inst.headers,
+        resolved=inst.configurations[::2])
+    assert missing == missing_reused == []
     assert [c.context for c in fresh] == [c.context for c in reused]
     assert [c.tables for c in fresh] == [c.tables for c in reused]
 

@@ -22,7 +22,7 @@ from sacoplan.model.headers import HeaderRow
 from sacoplan.model.joints import JOINTS, JointState
 from sacoplan.model.timeline import ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, RED, TABLE_TYPES, EventName
-from sacoplan.model.windows import schedule_windows
+from sacoplan.model.windows import scheduled
 from sacoplan.plan.actions import Action
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.validate import validate_plan
@@ -217,7 +217,7 @@ def _thruster_instance() -> Instance:
                  ThrusterRow(3, "P", tv.H0, None, "ISS-SM"),
                  ThrusterRow(4, "Y", tv.H0, None, "ISS-SM")]
     timeline = Timeline(events=events, thrusters=thrusters)
-    schedule_windows(timeline)
+    timeline = scheduled(timeline)
     red = np.zeros((360, 360), dtype=np.uint8)
     red[0, 0] = RED
     tables = {"green.png": ReducedTable.from_cells(np.zeros((360, 360), dtype=np.uint8)),
@@ -243,8 +243,8 @@ def _thruster_instance() -> Instance:
             else:
                 rows.append(dict(array=a, type=t, file="green.png"))
     headers = [HeaderRow(i + 2, **r) for i, r in enumerate(rows)]
-    configs = build_configurations(timeline)
-    assert not resolve_tables(configs, headers)
+    configs, unresolved = resolve_tables(build_configurations(timeline), headers)
+    assert not unresolved
     parked = {j: JointState("park", 0) for j in JOINTS}
     return Instance(path=tv.Path("memory"), timeline=timeline, headers=headers,
                     configurations=configs, tables=tables, initial_state=parked)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path, PurePosixPath
 
 from sacoplan.errors import InputError, excerpt
@@ -25,7 +25,7 @@ from sacoplan.model.joints import JointState
 from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Timeline
 from sacoplan.model.vocabulary import TABLE_TYPES
-from sacoplan.model.windows import schedule_windows
+from sacoplan.model.windows import scheduled
 from sacoplan.parse.headers_xlsx import read_headers
 from sacoplan.parse.initial_state import read_initial_state
 from sacoplan.parse.timeline_pdf import read_timeline
@@ -40,8 +40,11 @@ TABLES_DIR = "tables"
 INITIAL_STATE_FILE = "initial-state.toml"
 
 
-@dataclass
+@dataclass(frozen=True)
 class Instance:
+    """Everything later stages read of one instance folder; a changed instance (what-if,
+    re-plan) is a new one (``dataclasses.replace``)."""
+
     path: Path
     timeline: Timeline
     headers: list[HeaderRow]
@@ -98,19 +101,21 @@ def table_path(instance: Path, h: HeaderRow) -> Path:
 
 
 def configure(timeline: Timeline, headers: list[HeaderRow], headers_file: str, *,
-              strict: bool = True) -> tuple[list[Configuration], list[Unresolved]]:
+              strict: bool = True
+              ) -> tuple[Timeline, list[Configuration], list[Unresolved]]:
     """Check the timeline, cut it into configurations and attach their tables: what loading
     derives from the events, and what a changed timeline (``sacoplan whatif``) derives again.
 
-    Fills ``timeline.windows``. ``strict``: an unresolved applicability is an error.
+    Returns the timeline complete with its windows. ``strict``: an unresolved applicability
+    is an error.
     """
-    schedule_windows(timeline)
+    timeline = scheduled(timeline)
     configs = build_configurations(timeline)
-    unresolved = resolve_tables(configs, headers)
+    configs, unresolved = resolve_tables(configs, headers)
     if strict and unresolved:
         raise InputError(unresolved[0].message(headers_file)
                          + (f" (and {len(unresolved) - 1} more)" if len(unresolved) > 1 else ""))
-    return configs, unresolved
+    return timeline, configs, unresolved
 
 
 def load_instance(
@@ -131,11 +136,11 @@ def load_instance(
     path = Path(path)
     if not path.is_dir():
         raise InputError("instance folder not found", file=str(path))
-    timeline = read_timeline(path / TIMELINE_FILE)
-    timeline.horizon_end_override = horizon_end
+    timeline = replace(read_timeline(path / TIMELINE_FILE), horizon_end_override=horizon_end)
     headers = read_headers(path / HEADERS_FILE)
     initial = read_initial_state(path / INITIAL_STATE_FILE)
-    configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE), strict=strict)
+    timeline, configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE),
+                                              strict=strict)
     cache = cache or TableCache()
     files: dict[str, tuple[str, Path, str]] = {}
     for h in headers:

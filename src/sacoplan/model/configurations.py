@@ -9,7 +9,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from sacoplan.errors import InputError
 from sacoplan.model.headers import Context, HeaderRow
@@ -18,8 +18,11 @@ from sacoplan.model.vocabulary import ARRAYS, AXES, TABLE_TYPES
 from sacoplan.timefmt import format_minutes
 
 
-@dataclass
+@dataclass(frozen=True)
 class Configuration:
+    """One interval of constant event, attitude, thrusters and contingency, and the table of
+    each (array, type) that applies in it (attached by ``resolve_tables``)."""
+
     index: int
     event: Event
     start: int  # absolute minutes (nominal, or as the plan placed the event, rounded down)
@@ -100,8 +103,8 @@ def build_configurations(timeline: Timeline,
                           roll_thruster=th["R"], pitch_thruster=th["P"], yaw_thruster=th["Y"],
                           contingency=ev.contingency)
             if configs and configs[-1].event is ev and configs[-1].context == ctx:
-                configs[-1].end_s = b  # a thruster row that changes nothing
-                configs[-1].end = (h0 + b) // 60
+                # a thruster row that changes nothing
+                configs[-1] = replace(configs[-1], end=(h0 + b) // 60, end_s=b)
                 continue
             configs.append(Configuration(index=len(configs), event=ev, start=(h0 + a) // 60,
                                          end=(h0 + b) // 60, context=ctx, start_s=a, end_s=b))
@@ -109,8 +112,10 @@ def build_configurations(timeline: Timeline,
 
 
 def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
-                   resolved: Iterable[Configuration] = ()) -> list[Unresolved]:
-    """Attach the applicable table of each (array, type); return what could not be resolved.
+                   resolved: Iterable[Configuration] = ()
+                   ) -> tuple[list[Configuration], list[Unresolved]]:
+    """The configurations with the applicable table of each (array, type) attached, and what
+    could not be resolved.
 
     ``resolved``: configurations already resolved against the same ``headers`` (the
     instance's, when a plan moves its events): their choices are reused rather than matched
@@ -124,7 +129,9 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     for cfg in resolved:
         memo.setdefault(cfg.context, {}).update(cfg.tables)
     unresolved: list[Unresolved] = []
+    out: list[Configuration] = []
     for cfg in configs:
+        tables = dict(cfg.tables)
         choices = memo.setdefault(cfg.context, {})
         for array in ARRAYS:
             for ttype in TABLE_TYPES:
@@ -133,12 +140,13 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
                     choice = choices[(array, ttype)] = _choose(by_key.get((array, ttype), []),
                                                                cfg.context)
                 if isinstance(choice, HeaderRow):
-                    cfg.tables[(array, ttype)] = choice
+                    tables[(array, ttype)] = choice
                 else:
                     reason, rows = choice
                     unresolved.append(Unresolved(cfg.index, array, ttype,
                                                  format_minutes(cfg.start), reason, rows))
-    return unresolved
+        out.append(replace(cfg, tables=tables))
+    return out, unresolved
 
 
 def _choose(rows: list[HeaderRow], ctx: Context) -> HeaderRow | tuple[str, tuple[int, ...]]:

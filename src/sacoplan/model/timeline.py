@@ -8,7 +8,7 @@ timeline allows (each event lasting at least one minute).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from sacoplan.model.vocabulary import NO_TURN_KINDS, EventName
 
@@ -58,13 +58,21 @@ class ThrusterRow:
     value: str  # canonical: ISS-SM, ISS-CMG, Docked Progress DC1
 
 
-@dataclass
+@dataclass(frozen=True)
 class Timeline:
-    events: list[Event]
-    thrusters: list[ThrusterRow]
+    """The two tables of ``timeline.pdf`` as read, with what is derived from them when built:
+    the horizon end (a command line may override it) and, once ``windows.scheduled`` has
+    checked the timeline, each event's ``(earliest, latest)`` start."""
+
+    events: tuple[Event, ...]
+    thrusters: tuple[ThrusterRow, ...]
     source: str = "timeline.pdf"
     horizon_end_override: int | None = None
-    windows: list[tuple[int, int]] = field(default_factory=list)  # filled by schedule_windows
+    windows: tuple[tuple[int, int], ...] = ()  # see windows.scheduled
+
+    def __post_init__(self) -> None:
+        for name in ("events", "thrusters", "windows"):  # read-only, whatever was passed
+            object.__setattr__(self, name, tuple(getattr(self, name)))
 
     @property
     def horizon_start(self) -> int:

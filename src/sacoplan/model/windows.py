@@ -8,6 +8,8 @@ overlap between fixed events is an input error naming the rows.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from sacoplan.errors import InputError
 from sacoplan.model.timeline import Timeline
 from sacoplan.timefmt import format_minutes as fm
@@ -86,5 +88,9 @@ def schedule_windows(timeline: Timeline) -> list[tuple[int, int]]:
                 f"{fm(latest[i])} and leave the next event its place "
                 f"(next starts by {fm(nxt_latest)})",
                 file=src, where=f"event row {e.number}")
-    timeline.windows = list(zip(earliest, latest, strict=True))
-    return timeline.windows
+    return list(zip(earliest, latest, strict=True))
+
+
+def scheduled(timeline: Timeline) -> Timeline:
+    """The timeline checked and complete with its windows: what every later stage reads."""
+    return replace(timeline, windows=tuple(schedule_windows(timeline)))

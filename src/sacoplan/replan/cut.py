@@ -92,7 +92,8 @@ def cut_instance(inst: Instance, t0_s: int, initial: dict[str, JointState],
     timeline = Timeline(events=[first, *events[k + 1:]], thrusters=list(inst.timeline.thrusters),
                         source=inst.timeline.source, horizon_end_override=inst.horizon_end)
     try:
-        configs, unresolved = configure(timeline, inst.headers, str(inst.path / HEADERS_FILE))
+        timeline, configs, unresolved = configure(timeline, inst.headers,
+                                                  str(inst.path / HEADERS_FILE))
     except InputError as exc:
         raise InputError(f"the horizon cut at {format_minutes(t0)} does not hold: {exc}") \
             from None

@@ -134,8 +134,10 @@ def _placement(inst: Instance, starts: list[int], horizon: int, *, from_plan: bo
         configs = inst.configurations
         unresolved = {(u.configuration, u.array) for u in inst.unresolved}
     else:
-        configs = build_configurations(inst.timeline, event_starts_s=starts)
-        for u in resolve_tables(configs, inst.headers, resolved=inst.configurations):
+        configs, missing = resolve_tables(build_configurations(inst.timeline,
+                                                               event_starts_s=starts),
+                                          inst.headers, resolved=inst.configurations)
+        for u in missing:
             unresolved.add((u.configuration, u.array))
             if out is not None:
                 out.append(PlanViolation(

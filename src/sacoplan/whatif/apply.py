@@ -72,8 +72,8 @@ def apply_changes(instance: Instance, changes: Iterable[Change]) -> Instance:
                             horizon_end_override=instance.horizon_end)
         what = ", ".join(c.text() for c in changes if isinstance(c, MoveEvent | CancelEvent))
         try:
-            configs, unresolved = configure(timeline, instance.headers,
-                                            str(instance.path / HEADERS_FILE))
+            timeline, configs, unresolved = configure(timeline, instance.headers,
+                                                      str(instance.path / HEADERS_FILE))
         except InputError as exc:
             raise InputError(f"the changed timeline does not hold: {exc}", where=what) from None
         out = replace(out, timeline=timeline, configurations=configs, unresolved=unresolved)

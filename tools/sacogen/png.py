@@ -39,11 +39,3 @@ def write_table_png(path: str | Path, array_uint8: np.ndarray, *, bits: int = 2)
     # optimize=False keeps the palette (Pillow's optimize may drop or reorder unused entries);
     # compress_level=9 gives the size.
     img.save(path, format="PNG", bits=bits, compress_level=9, optimize=False)
-
-
-def read_table_png(path: str | Path) -> np.ndarray:
-    """Read back a table written by ``write_table_png`` (nearest pure colour), for self-checks."""
-    rgb = np.asarray(Image.open(path).convert("RGB"), dtype=np.int32)
-    pal = np.array(PALETTE, dtype=np.int32)
-    d = ((rgb[:, :, None, :] - pal[None, None, :, :]) ** 2).sum(-1)
-    return d.argmin(-1).astype(np.uint8)

@@ -110,9 +110,6 @@ class ScenarioBuilder:
                 self.rows.append(row)
                 self._thr[ax] = row
 
-    def thrusters_now(self) -> tuple[str, str, str]:
-        return tuple(self._thr[ax].value for ax in AXES)  # type: ignore[return-value]
-
     # ----------------------------------------------------------------- events
     def seg(
         self,

@@ -17,8 +17,6 @@ from sacoplan.energy.tc import N_IDS, BasicTC
 # Pointing modes, with the TC_PF_PTG mode codes of the paper (0 Standby, 1 Mission, 2 Downlink).
 STANDBY, MISSION, DOWNLINK = 0, 1, 2
 MANEUVER = 3  # transient: an ongoing TC_PF_PTG
-POINTING_NAMES = {STANDBY: "STANDBY", MISSION: "MISSION", DOWNLINK: "DOWNLINK",
-                  MANEUVER: "MANEUVER"}
 
 PAYLOAD_MODES = ("OFF", "ON", "OFF_ON", "ON_OFF", "ACQUISITION", "DOWNLOAD", "REMOVE")
 

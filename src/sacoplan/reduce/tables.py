@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from sacoplan.model.vocabulary import GREEN, RED
+from sacoplan.model.vocabulary import RED
 
 
 class ReducedTable:
@@ -47,12 +47,6 @@ class ReducedTable:
 
     def col_has_red(self, beta: int) -> bool:
         return bool(self.col_worst[beta] == RED)
-
-    def row_all_green(self, alpha: int) -> bool:
-        return bool(self.row_worst[alpha] == GREEN)
-
-    def col_all_green(self, beta: int) -> bool:
-        return bool(self.col_worst[beta] == GREEN)
 
     def __reduce__(self):
         """Pickled run-length encoded (a sweep ships an instance's thousands of tables to its

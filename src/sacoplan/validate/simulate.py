@@ -17,7 +17,6 @@ from sacoplan.model.joints import (
     JOINT_ACTIONS,
     JOINTS,
     MODE_CODE,
-    MODE_NAME,
     MOVE_ACTIONS,
     TURN_ACTIONS,
     TURN_POS,
@@ -241,6 +240,3 @@ def simulate(actions: list[Action], initial: dict[str, JointState], sarj_rate: i
                               sarj_rate, out)
             for j, acts in by_joint.items()}
 
-
-def mode_name(mode: int) -> str:
-    return MODE_NAME[mode]

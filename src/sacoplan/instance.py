@@ -59,17 +59,21 @@ class Instance:
 
     @property
     def name(self) -> str:
+        """The instance folder's name, as messages and reports title it."""
         return self.path.name
 
     @property
     def horizon_start(self) -> int:
+        """Absolute minute of the horizon start (the first event's start)."""
         return self.timeline.horizon_start
 
     @property
     def horizon_end(self) -> int:
+        """Absolute minute of the horizon end, the command line's override if any."""
         return self.timeline.horizon_end
 
     def table(self, cfg: Configuration, array: str, ttype: str) -> ReducedTable:
+        """The reduced table of one type that applies to ``array`` in ``cfg``."""
         return self.tables[cfg.table(array, ttype).file]
 
     def array_tables(self, cfg: Configuration, array: str) -> ArrayTables:

@@ -34,15 +34,21 @@ class Configuration:
 
     @property
     def thrusters(self) -> tuple[str, str, str]:
+        """Roll, pitch and yaw thruster values, in the order header rows match them."""
         c = self.context
         return (c.roll_thruster, c.pitch_thruster, c.yaw_thruster)
 
     def table(self, array: str, ttype: str) -> HeaderRow:
+        """The header row that applies to ``array`` for ``ttype`` (attached by
+        ``resolve_tables``)."""
         return self.tables[(array, ttype)]
 
 
 @dataclass(frozen=True)
 class Unresolved:
+    """An (array, table type) of a configuration that no header row, or several equally specific
+    ones, cover: an input error, or a finding of ``inspect``."""
+
     configuration: int
     array: str
     type: str
@@ -51,6 +57,8 @@ class Unresolved:
     candidates: tuple[int, ...]  # header-file rows
 
     def message(self, headers_file: str) -> str:
+        """The one-line error naming the array, type, time and candidate header rows (RULINGS
+        §2)."""
         rows = ", ".join(str(r) for r in self.candidates) or "none"
         what = ("no table applies" if self.reason == "no table"
                 else "two or more equally specific tables apply")
@@ -58,6 +66,7 @@ class Unresolved:
                 f"(candidate rows: {rows})")
 
     def as_dict(self) -> dict:
+        """The JSON form ``inspect --json`` writes."""
         return {"configuration": self.configuration, "array": self.array, "type": self.type,
                 "time": self.time, "reason": self.reason, "candidate_rows": list(self.candidates)}
 

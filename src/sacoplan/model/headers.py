@@ -33,6 +33,8 @@ class Context:
 
 @dataclass(frozen=True)
 class HeaderRow:
+    """One row of the header file: the context in which a table applies, and its PNG."""
+
     row: int  # spreadsheet row number, for messages
     array: str
     type: str
@@ -51,6 +53,7 @@ class HeaderRow:
 
     @property
     def specificity(self) -> int:
+        """How many fields are given (not wildcards): the most specific matching row wins."""
         fields = (self.solar_beta, self.attitude, self.frame, self.roll, self.pitch, self.yaw,
                   self.event, self.roll_thruster, self.pitch_thruster, self.yaw_thruster,
                   self.contingency)
@@ -60,6 +63,8 @@ class HeaderRow:
         return score
 
     def matches(self, ctx: Context) -> bool:
+        """Does this row apply in ``ctx`` (blank fields match anything, angles within a
+        tolerance)?"""
         def angle_ok(mine: float | None, theirs: float) -> bool:
             return mine is None or abs(mine - theirs) <= ANGLE_TOLERANCE
 

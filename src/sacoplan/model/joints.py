@@ -47,6 +47,8 @@ BOOKKEEPING_PREFIX = "sc-"  # the PDDL model's own actions (docs/pddl.md), never
 
 @dataclass(frozen=True)
 class JointState:
+    """A joint's mode word and angle where it rests: the initial state, and a planned state."""
+
     mode: str  # autotrack | park | lock (lock = Lock or Latch)
     angle: int
 
@@ -71,18 +73,22 @@ def side_of(joint: str) -> str:
 
 
 def sarj_of(side: str) -> str:
+    """The SARJ that turns a side's arrays."""
     return f"sarj-{side}"
 
 
 def bga_of(array: str) -> str:
+    """The BGA that turns one array."""
     return f"bga-{array.lower()}"
 
 
 def is_sarj(joint: str) -> bool:
+    """SARJs and BGAs differ in rate, lock word and the rules of their mode."""
     return joint in SARJS
 
 
 def side_bgas(side: str) -> tuple[str, ...]:
+    """The four BGAs a side's SARJ carries, in array order."""
     return BGAS[:4] if side == "port" else BGAS[4:]
 
 

@@ -17,6 +17,8 @@ HORIZON_TAIL_MINUTES = 90  # horizon end after a flexible last event (RULINGS §
 
 @dataclass(frozen=True)
 class Event:
+    """One row of the event timeline, with the attitude and rates that hold during it."""
+
     number: int  # timeline row '#', 1-based
     name: EventName
     start: int | None  # fixed start (absolute minutes), None when flexible
@@ -38,19 +40,24 @@ class Event:
 
     @property
     def fixed(self) -> bool:
+        """Does the event have a fixed start (else only a latest start)?"""
         return self.start is not None
 
     @property
     def nominal_start(self) -> int:
+        """Its start as given: the fixed start, or the latest start of a flexible event."""
         return self.start if self.start is not None else self.latest_start  # type: ignore
 
     @property
     def no_turn(self) -> bool:
+        """May no joint turn during this event (docking, undocking, reboost, maneuver)?"""
         return self.name.kind in NO_TURN_KINDS
 
 
 @dataclass(frozen=True)
 class ThrusterRow:
+    """One row of the thruster configuration timeline: an axis's thruster from its start."""
+
     number: int
     axis: str  # R, P or Y
     start: int
@@ -76,10 +83,12 @@ class Timeline:
 
     @property
     def horizon_start(self) -> int:
+        """Absolute minute at which planning starts: the first event's start."""
         return self.events[0].nominal_start
 
     @property
     def horizon_end(self) -> int:
+        """Absolute minute at which planning ends (RULINGS §1), the override if one was given."""
         if self.horizon_end_override is not None:
             return self.horizon_end_override
         last = self.events[-1]
@@ -89,6 +98,8 @@ class Timeline:
 
     @property
     def sarj_rate(self) -> int:
+        """The SARJ turn rate (deg/min), constant over the horizon (checked by
+        ``schedule_windows``)."""
         return self.events[0].sarj_rate
 
     def nominal_boundaries(self) -> list[int]:

@@ -13,6 +13,8 @@ ACTIONS = JOINT_ACTIONS + ("segment",)
 
 @dataclass(frozen=True)
 class Action:
+    """One line of a plan file: what planners, the solver and the validator exchange."""
+
     start: int  # seconds from the horizon start
     name: str
     args: tuple[str, ...]
@@ -21,31 +23,38 @@ class Action:
 
     @property
     def end(self) -> int:
+        """Second at which the action is over."""
         return self.start + self.duration
 
     @property
     def joint(self) -> str | None:
+        """The joint a joint action moves; None for ``segment``."""
         return self.args[0] if self.name in JOINT_ACTIONS else None
 
     @property
     def from_angle(self) -> int:
+        """The angle a joint action starts from."""
         return angle_value(self.args[1])
 
     @property
     def to_angle(self) -> int:
+        """The angle a joint action leaves the joint at (for a lock change, the angle it holds)."""
         if self.name in MOVE_ACTIONS:
             return angle_value(self.args[2])
         return angle_value(self.args[1])
 
     def text(self) -> str:
+        """The action as a plan-file line (RULINGS §8)."""
         return f"{self.start}: ({self.name} {' '.join(self.args)}) [{self.duration}]"
 
 
 def angle_name(a: int) -> str:
+    """The plan-file name of an angle: ``a000`` ... ``a359``."""
     return f"a{a % 360:03d}"
 
 
 def angle_value(name: str) -> int:
+    """The angle an ``aNNN`` name stands for."""
     return int(name[1:])
 
 
@@ -120,6 +129,8 @@ def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
 
 
 def format_plan(actions: list[Action], header: list[str] | None = None) -> str:
+    """A plan file's text, in time order with each instant's segments first, so that the same plan
+    always reads the same."""
     lines = [f"; {h}" for h in header or []]
     lines += [a.text() for a in sorted(actions, key=lambda a: (a.start, a.name != "segment",
                                                               a.args))]

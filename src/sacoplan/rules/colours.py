@@ -33,11 +33,14 @@ class ArrayTables:
     E: ReducedTable
 
     def get(self, t: str) -> ReducedTable:
+        """The table of one type by its letter (P, L, S, E)."""
         return getattr(self, t)
 
 
 @dataclass(frozen=True)
 class Violation:
+    """A rule a state breaks, with the reason in words."""
+
     rule: str
     text: str
 
@@ -127,6 +130,7 @@ class ArrayOptions:
 
 
 def array_options(t: ArrayTables, contingency: bool) -> ArrayOptions:
+    """Every state of one array judged at once: what the optimizer searches."""
     tabs = [t.P, t.L, t.S, t.E]
     ff_col = np.stack([x.cells for x in tabs])
     af_col = np.stack([x.col_worst for x in tabs])

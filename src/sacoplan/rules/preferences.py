@@ -32,6 +32,7 @@ MODE_COST = (0, 1, 2)  # autotrack, park, lock/latch
 
 
 def array_colour_levels(p: int, l: int, s: int, e: int) -> dict[str, int]:  # noqa: E741
+    """The colour levels of one array's state that the score counts."""
     return {
         "yellow-power": int(p == YELLOW), "yellow-loads": int(l == YELLOW),
         "yellow-shadow": int(s == YELLOW), "red-environment": int(e == RED),
@@ -41,13 +42,18 @@ def array_colour_levels(p: int, l: int, s: int, e: int) -> dict[str, int]:  # no
 
 @dataclass(frozen=True)
 class Preferences:
+    """The score's tiers and their weights: the default order of docs/preferences.md, or a
+    preference file's."""
+
     tiers: tuple[tuple[tuple[str, int], ...], ...] = field(
         default_factory=lambda: tuple(((name, 1),) for name in LEVELS))
 
     def score(self, levels: dict[str, int]) -> tuple[int, ...]:
+        """The lexicographic score of a plan's levels, most important tier first."""
         return tuple(sum(w * levels.get(name, 0) for name, w in tier) for tier in self.tiers)
 
     def tier_names(self) -> list[str]:
+        """Each tier's name as the summary and reports print it."""
         return [" + ".join(n if w == 1 else f"{w}·{n}" for n, w in tier) for tier in self.tiers]
 
     def weights(self, level: str) -> list[int]:

@@ -29,6 +29,7 @@ def shortest(frm: int, to: int) -> tuple[int, bool]:
 
 
 def turn_seconds(degrees: int, deg_per_min: int) -> int:
+    """Seconds a turn of ``degrees`` takes, rounded up so that no rate is exceeded."""
     return math.ceil(degrees * 60 / deg_per_min)
 
 

@@ -38,6 +38,7 @@ class RunningTurn:
 
 
 def running_turns(live: dict[str, LiveJoint], at_s: int, sarj_rate: int) -> list[RunningTurn]:
+    """The live state's turns under way at the cut, as records the re-plan starts from."""
     out = []
     for j in JOINTS:
         s = live[j]

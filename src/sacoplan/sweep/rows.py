@@ -16,6 +16,8 @@ FEASIBLE, INFEASIBLE, REJECTED = "feasible", "infeasible", "rejected"
 
 @dataclass(frozen=True)
 class VariantRow:
+    """One variant's outcome: a row of sweep.csv and an entry of sweep.json."""
+
     id: str
     name: str
     changes: str  # as sacoplan whatif arguments
@@ -34,6 +36,7 @@ class VariantRow:
     seconds: float
 
     def as_dict(self) -> dict:
+        """The JSON form, score vectors as lists."""
         d = asdict(self)
         for k in ("tiers", "baseline", "score", "delta"):
             d[k] = list(d[k])
@@ -45,6 +48,7 @@ _VECTORS = ("baseline", "score", "delta")
 
 
 def to_csv(row: VariantRow) -> dict[str, str]:
+    """The CSV form: score vectors joined, blanks for None, so the file reads in a spreadsheet."""
     out = {}
     for k, v in asdict(row).items():
         if k in _VECTORS:

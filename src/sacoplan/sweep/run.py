@@ -71,6 +71,8 @@ def run_sweep(ctx: SweepContext, variants: Sequence[Variant], out: Path, *,
 
 def write_json(path: Path, rows: Sequence[VariantRow], *, complete: bool, total: int,
                meta: dict) -> None:
+    """Write sweep.json atomically, so an interrupted sweep leaves a whole file that says how
+    far it got."""
     doc = dict(meta, variants=total, finished=len(rows), complete=complete,
                rows=[r.as_dict() for r in rows])
     write_text(path, json.dumps(doc, indent=2) + "\n")

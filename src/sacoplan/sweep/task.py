@@ -24,12 +24,16 @@ from sacoplan.whatif.compare import compare_scores
 
 @dataclass(frozen=True)
 class SweepContext:
+    """What every worker needs for every variant, shipped once: the instance, the baseline plan
+    and the optimizer's ``k``."""
+
     instance: Instance
     plan: tuple[Action, ...]  # the baseline plan
     k: int = 6
 
 
 def run_variant(ctx: SweepContext, v: Variant) -> VariantRow:
+    """Re-plan one variant and judge the baseline plan under it: the work of one task."""
     from sacoplan.solve.solver import solve
     from sacoplan.validate import validate_plan
 

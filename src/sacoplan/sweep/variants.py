@@ -30,6 +30,9 @@ from sacoplan.whatif import (
 
 @dataclass(frozen=True)
 class Variant:
+    """A named list of what-if changes, with an id stable across runs (``--resume`` finds
+    finished rows by it)."""
+
     id: str
     name: str
     changes: tuple[Change, ...]
@@ -41,6 +44,8 @@ class Variant:
 
 
 def variant(name: str, changes: Sequence[Change]) -> Variant:
+    """A variant whose id is a digest of its name and changes, so that re-running a sweep names
+    it the same."""
     changes = tuple(changes)
     text = " ".join(c.text() for c in changes)
     digest = hashlib.sha1(f"{name}\n{text}".encode()).hexdigest()[:12]
@@ -82,6 +87,7 @@ def move_each(instance: Instance) -> list[Variant]:
 
 
 def preference_variants(paths: Iterable[str]) -> list[Variant]:
+    """One variant per preference file: the same instance scored another way."""
     out = []
     for p in paths:
         change = read_preferences_change(p)

@@ -69,6 +69,8 @@ class _Judge:
 def judge_configurations(inst: Instance, placement: Placement,
                          timelines: dict[str, JointTimeline],
                          out: list[PlanViolation]) -> Judged:
+    """The rules judged per configuration (colours, modes, loads locks) on the states the
+    simulation found."""
     configs = placement.configurations
     jd = _Judge(inst.tables)
     result = Judged()

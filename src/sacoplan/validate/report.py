@@ -33,6 +33,7 @@ class PlanViolation:
         return f"{self.rule} {self.joint or '-'} at {self.time_s} s: {self.message}"
 
     def as_dict(self, horizon_start_s: int) -> dict:
+        """The JSON form, with the time as mission time too."""
         return {"rule": self.rule, "joint": self.joint,
                 "time": format_seconds(horizon_start_s + self.time_s), "time_s": self.time_s,
                 "message": self.message, "line": self.line}
@@ -50,6 +51,8 @@ class JudgedJoint:
 
 @dataclass
 class JudgedConfiguration:
+    """What the validator found in one configuration: each joint's state and cost, for reports."""
+
     index: int
     event: str  # e01, e02, ...
     start_s: int
@@ -58,6 +61,7 @@ class JudgedConfiguration:
     colours: dict[str, dict[str, int]] = field(default_factory=dict)  # array -> type -> colour
 
     def as_dict(self, horizon_start_s: int) -> dict:
+        """The JSON form, with the start as mission time too."""
         return {
             "index": self.index, "event": self.event,
             "start": format_seconds(horizon_start_s + self.start_s), "start_s": self.start_s,
@@ -71,6 +75,9 @@ class JudgedConfiguration:
 
 @dataclass
 class ValidationReport:
+    """The validator's verdict on a plan: violations, levels and score, and the
+    per-configuration detail reports show."""
+
     violations: list[PlanViolation]
     levels: dict[str, int]
     score: tuple[int, ...]
@@ -81,12 +88,15 @@ class ValidationReport:
 
     @property
     def valid(self) -> bool:
+        """A plan is valid when it breaks no rule."""
         return not self.violations
 
     def rules(self) -> set[str]:
+        """The rule ids broken, for tests and summaries."""
         return {v.rule for v in self.violations}
 
     def as_dict(self, *, with_configurations: bool = False) -> dict:
+        """The JSON form ``validate --json`` writes."""
         out = {
             "valid": self.valid,
             "violations": [v.as_dict(self.horizon_start_s) for v in self.violations],

@@ -25,6 +25,8 @@ from sacoplan.validate.simulate import JointTimeline
 
 def score_levels(placement: Placement, timelines: dict[str, JointTimeline], judged: Judged
                  ) -> tuple[dict[str, int], list[JudgedConfiguration]]:
+    """The plan's preference levels and each configuration's judged joints: what the score and
+    reports read."""
     levels = dict.fromkeys(LEVELS, 0)
     out: list[JudgedConfiguration] = []
     n = len(placement.configurations)

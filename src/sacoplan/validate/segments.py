@@ -33,6 +33,7 @@ class Placement:
 
 def place_events(inst: Instance, actions: list[Action],
                  out: list[PlanViolation]) -> Placement:
+    """Where the plan's segments place the events, checking them against the timeline's windows."""
     tl = inst.timeline
     h0 = inst.horizon_start * 60
     horizon = inst.horizon_end * 60 - h0

@@ -48,6 +48,7 @@ class Rest:
     rate: int = 0  # deg/min while autotracking
 
     def angle_at(self, t: int) -> int:
+        """The joint's angle at ``t`` within this rest (autotrack moves with the sun)."""
         if self.mode != A:
             return self.angle
         return timing.autotrack_end_angle(self.angle, max(0, t - self.start), self.rate)
@@ -57,6 +58,7 @@ class Rest:
         return (self.mode, -1 if self.mode == A else self.angle)
 
     def describe(self, joint: str) -> str:
+        """The rest in words, for violation messages."""
         if self.mode == A:
             return "autotracking"
         word = "parked" if self.mode == P else lock_word(joint) + "ed"
@@ -74,6 +76,8 @@ class Move:
 
 @dataclass
 class JointTimeline:
+    """One joint's rests and moves through the horizon, as the simulation found them."""
+
     joint: str
     rests: list[Rest] = field(default_factory=list)
     moves: list[Move] = field(default_factory=list)
@@ -86,6 +90,7 @@ class JointTimeline:
         self._move_starts: list[int] = []
 
     def freeze(self) -> None:
+        """Index the rests and moves by start, once they are complete, for lookups by time."""
         self._rest_starts = [r.start for r in self.rests]
         self._move_starts = [m.start for m in self.moves]
 
@@ -232,6 +237,8 @@ def simulate_joint(joint: str, actions: list[Action], initial: JointState, sarj_
 
 def simulate(actions: list[Action], initial: dict[str, JointState], sarj_rate: int,
              out: list[PlanViolation]) -> dict[str, JointTimeline]:
+    """Every joint's timeline under ``actions``, from ``initial``, with the timing rules checked
+    on the way."""
     by_joint: dict[str, list[Action]] = {j: [] for j in JOINTS}
     for a in actions:
         if a.joint is not None:

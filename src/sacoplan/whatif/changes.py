@@ -32,6 +32,7 @@ class MoveEvent:
     start: int
 
     def text(self) -> str:
+        """The change as ``sacoplan whatif`` arguments, so outputs say what was changed."""
         return f"--move {self.event}={format_minutes(self.start)}"
 
 
@@ -42,6 +43,7 @@ class CancelEvent:
     event: str
 
     def text(self) -> str:
+        """The change as ``sacoplan whatif`` arguments, so outputs say what was changed."""
         return f"--cancel {self.event}"
 
 
@@ -54,6 +56,7 @@ class StuckJoint:
     at: int | None = None
 
     def text(self) -> str:
+        """The change as ``sacoplan whatif`` arguments, so outputs say what was changed."""
         when = f"@{format_minutes(self.at)}" if self.at is not None else ""
         return f"--stuck {self.joint}={self.angle}{when}"
 
@@ -66,6 +69,7 @@ class PreferencesChange:
     preferences: Preferences
 
     def text(self) -> str:
+        """The change as ``sacoplan whatif`` arguments, so outputs say what was changed."""
         return f"--preferences {self.source}"
 
 
@@ -121,6 +125,8 @@ def parse_stuck(text: str, where: str = "--stuck") -> StuckJoint:
 
 
 def read_preferences_change(path: str | Path) -> PreferencesChange:
+    """A preference file read as a change (checked now, so a bad file fails before any
+    re-planning)."""
     return PreferencesChange(str(path), read_preferences(path))
 
 

@@ -15,6 +15,8 @@ from sacoplan.timefmt import format_seconds
 
 @dataclass(frozen=True)
 class StateChange:
+    """A joint whose planned state at a configuration start differs between the two plans."""
+
     configuration: int  # index in the changed instance
     event: str
     start_s: int  # in the changed instance
@@ -23,6 +25,7 @@ class StateChange:
     after: str
 
     def as_dict(self, horizon_start_s: int) -> dict:
+        """The JSON form, with the start as mission time too."""
         return {"configuration": self.configuration, "event": self.event,
                 "start": format_seconds(horizon_start_s + self.start_s),
                 "start_s": self.start_s, "joint": self.joint, "before": self.before,
@@ -64,12 +67,15 @@ def state_changes(before, after) -> list[StateChange]:
 
 @dataclass(frozen=True)
 class ScoreComparison:
+    """The original and re-planned scores tier by tier, and which is better."""
+
     tiers: tuple[str, ...]
     original: tuple[int, ...]
     new: tuple[int, ...]
 
     @property
     def delta(self) -> tuple[int, ...]:
+        """New minus original, per tier (negative is better)."""
         return tuple(n - o for o, n in zip(self.original, self.new, strict=True))
 
     @property
@@ -80,10 +86,12 @@ class ScoreComparison:
         return "better" if self.new < self.original else "worse"
 
     def as_dict(self) -> dict:
+        """The JSON form ``whatif --json`` writes."""
         return {"tiers": list(self.tiers), "original": list(self.original),
                 "new": list(self.new), "delta": list(self.delta), "verdict": self.verdict}
 
     def text(self) -> str:
+        """The comparison as the table ``whatif`` prints."""
         w = max(len(t) for t in self.tiers)
         lines = [f"  {'tier':<{w + 4}} {'original':>9} {'new':>9} {'change':>8}"]
         for i, (t, o, n, d) in enumerate(zip(self.tiers, self.original, self.new, self.delta,

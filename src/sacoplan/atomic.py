@@ -39,6 +39,7 @@ def write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
 
 
 def write_text(path: str | os.PathLike[str], text: str) -> None:
+    """``write_bytes`` for text: UTF-8, replaced atomically."""
     write_bytes(path, text.encode("utf-8"))
 
 

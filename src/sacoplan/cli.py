@@ -38,6 +38,7 @@ MESSAGE_LIMIT = 400  # characters of one error line
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``sacoplan`` parser, each command registered by its own module."""
     parser = argparse.ArgumentParser(
         prog="sacoplan",
         description="Plan ISS solar-array operations; energy-threshold onboard plans. "
@@ -59,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def one_line(text: str, limit: int = MESSAGE_LIMIT) -> str:
+    """An error message on one line, cut at ``limit``: a bad input never floods the terminal."""
     text = " ".join(str(text).split())
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
@@ -112,6 +114,7 @@ def library_chatter(verbose: bool) -> Iterator[None]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command and map every error to its exit code (docs/errors.md)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -14,6 +14,7 @@ from sacoplan.rules.preferences import DEFAULT, read_preferences
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan compile`` to the parser."""
     p = sub.add_parser("compile", help="write the instance as a PDDL domain and problem(s)",
                        description="Write OUT/domain.pddl and OUT/problem.pddl (the whole "
                        "horizon); with --windows, also OUT/windows/NNN/problem.pddl, one small "
@@ -40,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Write the PDDL domain, problem(s) and, with ``--plan``, the completed plan."""
     from sacoplan.pddl import (
         build_model,
         compile_horizon,

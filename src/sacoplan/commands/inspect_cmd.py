@@ -15,6 +15,7 @@ from sacoplan.timefmt import format_minutes
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan inspect`` to the parser."""
     p = sub.add_parser("inspect", help="show what an instance folder contains")
     p.add_argument("instance", help="instance folder (timeline.pdf, headers.xlsx, tables/)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -23,6 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def summary(inst: Instance) -> dict:
+    """What ``inspect`` reports of an instance, as one JSON-ready dict."""
     events = inst.timeline.events
     by_type = Counter(h.type for h in inst.headers)
     used = {h.file for c in inst.configurations for h in c.tables.values()}
@@ -49,6 +51,7 @@ def summary(inst: Instance) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Load an instance leniently and report what it holds, unresolved applicability included."""
     from sacoplan.reduce.cache import TableCache
 
     cache = TableCache(enabled=not args.no_cache)

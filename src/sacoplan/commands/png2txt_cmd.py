@@ -12,6 +12,7 @@ from sacoplan.parse.table_png import classes_to_text, decode_table
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan png2txt`` to the parser."""
     p = sub.add_parser("png2txt", help="convert a constraint table PNG to R/Y/G text")
     p.add_argument("table", help="360 × 360 PNG table")
     p.add_argument("-o", "--output", help="output .txt (default: standard output)")
@@ -19,6 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Convert one table PNG to the spec §4 text form."""
     path = Path(args.table)
     try:
         data = path.read_bytes()

@@ -22,6 +22,7 @@ from sacoplan.timefmt import format_minutes, format_seconds, parse_mission_time
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan replan`` to the parser."""
     p = sub.add_parser("replan", help="judge the live state, check the committed plan from "
                        "now on, and plan from here",
                        description="Say whether the joints' current state (STATE.toml) is "
@@ -57,6 +58,7 @@ def _at(inst, text: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Judge the live state, check the committed plan from now, and plan from here."""
     from sacoplan.commands.validate_cmd import read_plan_file
     from sacoplan.replan.cut import (
         cut_instance,

@@ -19,6 +19,7 @@ from sacoplan.validate import validate_plan
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan report`` to the parser."""
     p = sub.add_parser("report", help="write an HTML report of a plan (timeline, angles, "
                        "tables, score, findings)",
                        description="Validate PLAN on INSTANCE and write one HTML file that "
@@ -38,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate a plan and write its HTML report; the exit code says whether it is valid."""
     from sacoplan.report import write_report
 
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT

@@ -21,6 +21,7 @@ PLANNERS = ("builtin", "aries", "aries-anytime", "lpg", "tamer", "kairos", "opti
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan solve`` to the parser."""
     p = sub.add_parser("solve", help="plan the solar arrays over the horizon",
                        description="Find safe, preferred states for the ten joints through every "
                        "configuration, schedule the turns and mode changes, validate the plan "
@@ -70,6 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Solve with the built-in solver or an external planner and write the validated plan."""
     from sacoplan.solve.output import write_solution
     from sacoplan.solve.solver import solve
 
@@ -144,6 +146,7 @@ def report_files(args: argparse.Namespace, inst, actions, report, prefs, planner
 
 
 def wrote_line(out: Path, extra: dict[str, str]) -> str:
+    """The line that tells the user which files were written."""
     names = ["plan.pddl", "plan.json", "summary.txt", *extra]
     return "wrote " + ", ".join(str(out / n) for n in names)
 

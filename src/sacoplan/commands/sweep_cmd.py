@@ -32,6 +32,7 @@ from sacoplan.whatif import apply_changes
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan sweep`` to the parser."""
     p = sub.add_parser("sweep", help="re-plan many what-if variants in parallel (local pool or "
                        "Dask cluster) and rank them against the baseline",
                        description="Each variant (a set of whatif changes) is applied, the "
@@ -63,6 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Build the variants, run them on the executor and write sweep.csv and sweep.json."""
     from sacoplan.commands.validate_cmd import read_plan_file
     from sacoplan.solve.solver import solve
     from sacoplan.validate import validate_plan
@@ -110,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def summary(rows: list[VariantRow], resumed: int, top: int, out: Path) -> str:
+    """The sweep's closing summary: counts by status and the most harmful variants."""
     n = {s: sum(r.status == s for r in rows) for s in (FEASIBLE, INFEASIBLE, REJECTED)}
     worse = sum(r.verdict == "worse" for r in rows)
     lines = [f"{len(rows)} variants ({resumed} from an earlier run): {n[INFEASIBLE]} without a "

@@ -18,6 +18,7 @@ from sacoplan.validate import validate_plan
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan validate`` to the parser."""
     p = sub.add_parser("validate", help="check a plan file against the flight rules and score it",
                        description="Simulate every joint through the horizon, report each "
                        "broken rule (rule id, joint, mission time, expected and found) and the "
@@ -38,6 +39,8 @@ MAX_PLAN_BYTES = 64 << 20  # a plan line is ~60 bytes: a million actions fit
 
 
 def read_plan_file(path: str):
+    """A plan file read with a size limit and one-line errors: every command that takes a plan
+    reads it here."""
     src = Path(path)
     try:
         if src.stat().st_size > MAX_PLAN_BYTES:
@@ -52,6 +55,7 @@ def read_plan_file(path: str):
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate a plan file and print the verdict; exit 1 on a violation."""
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
     actions = read_plan_file(args.plan)
     inst = load_instance(args.instance)

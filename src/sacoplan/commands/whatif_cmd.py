@@ -32,6 +32,7 @@ from sacoplan.whatif.compare import compare_scores, state_changes
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan whatif`` to the parser."""
     p = sub.add_parser("whatif", help="check a plan against a changed timeline, a failed "
                        "joint or other preferences, and re-plan",
                        description="Apply the changes, say whether the given plan (default: "
@@ -73,6 +74,7 @@ def read_changes(args: argparse.Namespace) -> list:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Apply the changes, judge the plan under them, re-plan and compare the scores."""
     from sacoplan.commands.validate_cmd import read_plan_file
     from sacoplan.solve.output import judged_states, write_solution
     from sacoplan.solve.solver import solve

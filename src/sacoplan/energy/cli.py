@@ -23,6 +23,7 @@ def _emit(text: str, out: str | None) -> None:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
+    """``sacoplan energy plan``: the ground's synthetic plan with its thresholds."""
     sc = load_scenario(args.scenario)
     g = plan_ground(sc)
     if args.json:
@@ -45,6 +46,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_onboard(args: argparse.Namespace) -> int:
+    """``sacoplan energy onboard``: a synthetic plan expanded onboard for one scenario."""
     sc = load_scenario(args.scenario)
     plan = read_synthetic_plan(args.plan)
     sc.check_synthetic(plan, file=args.plan)
@@ -64,6 +66,7 @@ def cmd_onboard(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    """``sacoplan energy simulate``: many randomised runs through the executor, summarised."""
     from sacoplan.energy.simulate import format_report, simulate
 
     if args.runs <= 0:
@@ -80,6 +83,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``sacoplan energy`` and its subcommands to the parser."""
     p = subparsers.add_parser("energy", help="energy thresholds and onboard plan adaptation",
                               description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="energy_command", required=True)

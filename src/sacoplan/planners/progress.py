@@ -9,8 +9,10 @@ Progress = Callable[[str], None]
 
 
 def stderr_progress(message: str) -> None:
+    """Progress messages on standard error, so that standard output stays the result."""
     print(message, file=sys.stderr, flush=True)
 
 
 def quiet(message: str) -> None:
+    """No progress messages (tests, library use)."""
     pass

@@ -34,6 +34,7 @@ def plan_seconds(h0: int, axis_value: str) -> float:
 
 
 def mission_time(h0: int, plan_s: int) -> str:
+    """Mission time of a plan second, as the report's axes and tables show it."""
     return format_seconds(h0 + plan_s)
 
 

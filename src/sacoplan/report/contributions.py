@@ -19,6 +19,8 @@ from sacoplan.validate.score import joint_plan_levels
 
 @dataclass(frozen=True)
 class Item:
+    """What one configuration's array or joint adds to a tier: a cell of the score section."""
+
     configuration: int | None  # None for the plan levels (a joint over the whole plan)
     label: str  # the configuration's event, or "whole plan"
     unit: str  # an array (colour levels) or a joint (mode, plan levels)
@@ -27,6 +29,8 @@ class Item:
 
 @dataclass(frozen=True)
 class TierShare:
+    """One tier's score and who contributes to it, for the report's score section."""
+
     rank: int
     name: str
     value: int  # the validator's score for this tier
@@ -36,6 +40,7 @@ class TierShare:
 
 
 def items(view: PlanView, report: ValidationReport) -> list[Item]:
+    """Every contribution to the levels, configuration by configuration and for the whole plan."""
     events = {c.index: c.event for c in view.placement.configurations}
     out = []
     for jc in report.configurations:
@@ -54,6 +59,7 @@ def items(view: PlanView, report: ValidationReport) -> list[Item]:
 
 def tier_shares(view: PlanView, report: ValidationReport, prefs: Preferences
                 ) -> list[TierShare]:
+    """Each tier's value split by array or joint, so a controller sees where a score comes from."""
     all_items = items(view, report)
     out = []
     for rank, (tier, name, value) in enumerate(

@@ -20,6 +20,8 @@ from sacoplan.validate.report import PlanViolation, ValidationReport
 
 @dataclass(frozen=True)
 class Finding:
+    """One violation as the report lists it: numbered, with the rule's text and mission time."""
+
     number: int
     rule: str
     rule_text: str
@@ -31,6 +33,7 @@ class Finding:
 
 
 def findings(report: ValidationReport) -> list[Finding]:
+    """The validator's violations as numbered findings, in its order."""
     h0 = report.horizon_start_s
     return [Finding(i, v.rule, RULES[v.rule], v.joint or "-", mission_time(h0, v.time_s),
                     v.time_s, v.message, v.line)
@@ -38,10 +41,12 @@ def findings(report: ValidationReport) -> list[Finding]:
 
 
 def mark_row(v: PlanViolation) -> str:
+    """The Gantt row a violation is marked on: its joint's, else the events row."""
     return v.joint if v.joint in JOINT_ROWS else EVENTS_ROW
 
 
 def violation_marks(view: PlanView, report: ValidationReport) -> dict[str, list]:
+    """Where each violation is marked on the Gantt chart, with its hover text."""
     marks: dict[str, list] = {"x": [], "y": [], "hover": []}
     for f, v in zip(findings(report), report.violations, strict=True):
         t = min(max(v.time_s, 0), view.horizon_s)

@@ -162,6 +162,7 @@ def _line(line: int) -> str:
 
 
 def gantt_figure(inst: Instance, view: PlanView, report: ValidationReport) -> go.Figure:
+    """The Gantt chart: events, windows and each joint's states and turns, violations marked."""
     events, windows, shapes = event_bars(inst, view)
     bars, turn_marks = joint_bars(view)
     rows = gantt_rows(bool(windows.rows))

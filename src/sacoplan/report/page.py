@@ -28,6 +28,7 @@ def _asset(name: str) -> str:
 
 
 def data_block(payload: dict) -> str:
+    """The report's data as an inline JSON block the page script reads (no fetch, works offline)."""
     text = json.dumps(payload, separators=(",", ":"), allow_nan=False)
     # a JSON string may hold "</script>"; "<\/" is the same JSON and ends no element
     return (f'<script type="application/json" id="{DATA_ID}">'
@@ -35,6 +36,7 @@ def data_block(payload: dict) -> str:
 
 
 def banner(valid: bool, n_violations: int, n_rules: int) -> str:
+    """The verdict at the top of the page."""
     if valid:
         return '<p class="banner ok">VALID: the plan breaks no flight rule.</p>'
     return (f'<p class="banner bad">INVALID: {n_violations} violation'
@@ -43,6 +45,7 @@ def banner(valid: bool, n_violations: int, n_rules: int) -> str:
 
 
 def findings_section(rows: list[Finding]) -> str:
+    """The findings table, or the sentence that there are none."""
     if not rows:
         return ('<section id="findings"><h2>Findings</h2><p>No violations: every rule of '
                 'docs/rules.md holds.</p></section>')
@@ -70,6 +73,7 @@ def _shares(pairs: tuple[tuple[str, int], ...]) -> str:
 
 
 def score_section(shares: list[TierShare]) -> str:
+    """The score table, tier by tier with its contributors."""
     body = "".join(
         f"<tr><td>{s.rank}</td><td><code>{_esc(s.name)}</code></td>"
         f"<td class='num'>{s.value}</td><td>{_shares(s.by_unit)}</td>"
@@ -85,6 +89,7 @@ def score_section(shares: list[TierShare]) -> str:
 
 def page(title: str, facts: list[tuple[str, str]], banner_html: str, findings_html: str,
          score_html: str, payload: dict) -> str:
+    """The whole self-contained HTML page."""
     facts_html = "".join(f"<dt>{_esc(k)}</dt><dd>{_esc(v)}</dd>" for k, v in facts)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">

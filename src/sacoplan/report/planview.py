@@ -21,6 +21,9 @@ from sacoplan.validate.simulate import JointTimeline, Move, simulate, well_forme
 
 @dataclass(frozen=True)
 class PlanView:
+    """The plan as the validator sees it (event placement, joint timelines), shared by every
+    panel."""
+
     placement: Placement
     timelines: Mapping[str, JointTimeline]
     horizon_s: int  # plan seconds from the horizon start to its end
@@ -28,6 +31,8 @@ class PlanView:
 
 
 def plan_view(instance: Instance, actions: list[Action]) -> PlanView:
+    """The placement and simulation of a plan's well-formed actions, for drawing even an invalid
+    plan."""
     kept = [a for a in actions if well_formed(a) is None]
     scratch: list = []  # the violations: the ValidationReport has them
     placement = place_events(instance, kept, scratch)

@@ -10,4 +10,5 @@ JOINT_ROWS = (SARJS[0], *BGAS[:4], SARJS[1], *BGAS[4:])  # port side, then starb
 
 
 def gantt_rows(has_flexible: bool) -> list[str]:
+    """The Gantt's rows top to bottom; the windows row only when an event is flexible."""
     return [EVENTS_ROW, *([WINDOWS_ROW] if has_flexible else []), *JOINT_ROWS]

@@ -35,19 +35,25 @@ class Block:
 
     @property
     def start(self) -> int:
+        """The block's first start: when its merged acquisition begins."""
         return min(c.start for c in self.members)
 
     @property
     def end(self) -> int:
+        """The block's last end: when its merged acquisition is over."""
         return max(c.end for c in self.members)
 
     @property
     def preferred_id(self) -> int | None:
+        """The file identifier the block keeps: the first member's that has one."""
         return next((c.file_id for c in self.members if c.file_id is not None), None)
 
 
 @dataclass
 class GroundPlan:
+    """The ground's output: the synthetic plan, its mandatory-only robust version, and what was
+    left out."""
+
     synthetic: list[SyntheticTC]
     robust: list[SyntheticTC]  # π1: the mandatory activities only
     rejected: list[Candidate] = field(default_factory=list)
@@ -55,6 +61,9 @@ class GroundPlan:
 
 
 class GroundPlanner:
+    """The ground planner of Pralet et al.: selects and merges activities and computes their
+    energy thresholds."""
+
     def __init__(self, sc: Scenario):
         self.sc = sc
         self.sysm = sc.system
@@ -225,6 +234,7 @@ class GroundPlanner:
         return theta
 
     def plan(self) -> GroundPlan:
+        """The synthetic plan with thresholds, the robust plan and the rejected candidates."""
         sc = self.sc
         blocks: list[Block] = []
         rejected: list[Candidate] = []

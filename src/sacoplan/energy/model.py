@@ -45,6 +45,7 @@ class EnergyModel:
     no_production: bool = False
 
     def factor_at(self, t: int) -> float:
+        """The production factor in force at ``t`` (1 before the first breakpoint)."""
         times = [b[0] for b in self.production_factor]
         i = bisect.bisect_right(times, t) - 1
         return self.production_factor[i][1] if i >= 0 else 1.0
@@ -67,6 +68,7 @@ class System:
     memory_capacity: int = 10**9
 
     def sun(self, t: int) -> bool:
+        """Is the satellite in sunlight at ``t`` (outside every night)?"""
         return not any(a <= t < b for a, b in self.nights)
 
 
@@ -81,6 +83,7 @@ class Piece:
 
     @property
     def net(self) -> float:
+        """Production minus consumption: the rate at which the battery charges."""
         return self.production - self.consumption
 
 
@@ -113,15 +116,19 @@ class SatState:
     pending_download: int = -1
 
     def copy(self) -> SatState:
+        """An independent copy, so a projection can run ahead without touching the real state."""
         return copy.deepcopy(self)
 
     def fail(self, message: str) -> None:
+        """Record the first failure (energy, memory, timing) and keep it: later ones follow from
+        it."""
         if self.valid:
             self.valid = False
             self.error = f"t={self.time}: {message}"
 
 
 def initial_state(system: System, time: int, energy: float) -> SatState:
+    """The satellite at the scenario start: its energy, an empty memory."""
     return SatState(time=time, energy=energy, memory_available=system.memory_capacity,
                     min_energy=energy)
 
@@ -139,6 +146,7 @@ class Simulator:
         self._breaks = sorted(bps)
 
     def rates(self, state: SatState, t: int) -> tuple[float, float]:
+        """(production, consumption) at ``t`` in this state, under this energy model."""
         p = self.system.power
         cons = self.model.consumption_factor * (p.platform + p.payload.get(state.cu_mode, 0.0))
         if self.model.no_production or not self.system.sun(t):

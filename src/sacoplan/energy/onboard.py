@@ -57,13 +57,16 @@ class OnboardResult:
 
     @property
     def acquisitions(self) -> int:
+        """How many acquisitions the onboard loop sent."""
         return sum(1 for tc in self.sent if tc.name == "TC_CU_ACQ")
 
     @property
     def downloads(self) -> int:
+        """How many downloads the onboard loop sent."""
         return sum(1 for tc in self.sent if tc.name == "TC_CU_DL")
 
     def to_json(self) -> dict:
+        """The JSON form ``energy onboard --json`` prints."""
         w = self.world
         return {
             "trace": self.trace,
@@ -110,6 +113,7 @@ class OnboardPlanner:
         return self.rules.latest_preparation(p.act)
 
     def run(self) -> OnboardResult:
+        """Run the onboard loop over the horizon: decide, send and simulate until the end."""
         sc, res = self.sc, self.result
         world = initial_state(self.sysm, sc.start, sc.e0)
         committed: list[BasicTC] = []

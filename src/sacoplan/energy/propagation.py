@@ -23,10 +23,12 @@ class Profile:
 
     @property
     def minimum(self) -> float:
+        """The lowest energy the profile reaches: what thresholds guard."""
         return min(self.levels)
 
     @property
     def final(self) -> float:
+        """The energy at the end of the profile."""
         return self.levels[-1]
 
     def at(self, t: int) -> float:

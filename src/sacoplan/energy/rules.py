@@ -92,10 +92,12 @@ class Activity:
 
     @property
     def to_standby(self) -> int:
+        """The time the activity allows to return to Standby (maxDuToStandby)."""
         return self.syn.max_du_to_standby
 
 
 def activity(syn: SyntheticTC, system: System, delete: bool = True) -> Activity:
+    """The activity a synthetic TC stands for: its interval, pointing and basic TCs."""
     if syn.kind == "ACQ":
         end = syn.time + syn.duration
         return Activity(syn, syn.time, end, end, (MISSION, -1),
@@ -148,6 +150,7 @@ class Cursor:
     not_before: int = 0  # no TC may be placed earlier (commit end onboard)
 
     def copy(self) -> Cursor:
+        """A copy to try a decision on without changing what is decided."""
         return copy.copy(self)
 
 
@@ -209,6 +212,7 @@ class Engine:
             cur.standby_at = t_pt + cur.to_standby
 
     def switch_off(self, cur: Cursor, tcs: list[BasicTC], system: System) -> None:
+        """Switch the payload off at the earliest time allowed, as a basic TC."""
         t_off = self._check(max(cur.cu_free, cur.not_before), cur, "payload off")
         tcs.append(BasicTC("TC_CU_OFF", t_off))
         cur.payload_on = False

@@ -39,6 +39,7 @@ class Candidate:
 
     @property
     def end(self) -> int:
+        """The time at which the acquisition is over."""
         return self.start + self.duration
 
 
@@ -53,6 +54,9 @@ class Window:
 
 @dataclass(frozen=True)
 class Scenario:
+    """One energy scenario as read from its TOML file: the system, horizon, activities and
+    energy models."""
+
     system: System
     start: int
     end: int
@@ -161,6 +165,7 @@ def _model(r: _Reader, key: str, name: str, default_pf: float) -> EnergyModel:
 
 
 def scenario_from_dict(data: dict[str, Any], file: str = "<scenario>") -> Scenario:
+    """A scenario from parsed TOML, checked field by field with one-line errors."""
     r = _Reader(data, file)
     start = r.get("horizon.start", int, 0)
     end = r.get("horizon.end", int)

@@ -70,6 +70,7 @@ def generate_day(seed: int = 1, n_candidates: int = 90) -> dict[str, Any]:
 
 
 def sample_actual(sc: Scenario, rng: random.Random) -> EnergyModel:
+    """One sampled actual energy profile for a simulation run."""
     sim = sc.raw.get("simulate", {})
     lo = sc.m1.factor_at(sc.start)
     hi = float(sim.get("actual_max", 1.1))
@@ -82,6 +83,8 @@ def sample_actual(sc: Scenario, rng: random.Random) -> EnergyModel:
 
 @dataclass
 class Report:
+    """What ``energy simulate`` found over its runs, the same for the same seed."""
+
     runs: int
     seed: int
     mandatory: int
@@ -91,6 +94,7 @@ class Report:
     emin: float = 0.0
 
     def to_json(self) -> dict:
+        """The JSON form ``energy simulate --json`` prints."""
         def summary(d: dict[str, list[float]]) -> dict:
             return {"acquisitions_mean": statistics.fmean(d["acq"]),
                     "downloads_mean": statistics.fmean(d["dl"]),
@@ -163,6 +167,7 @@ def simulate(scenario: str | None = None, runs: int = 20, seed: int = 1,
 
 
 def format_report(rep: Report) -> str:
+    """The report as the text ``energy simulate`` prints."""
     j = rep.to_json()
     lines = [f"runs={rep.runs} seed={rep.seed} mandatory activities={rep.mandatory} "
              f"optional activities={rep.optional} Emin={rep.emin:g}",

@@ -57,10 +57,12 @@ class BasicTC:
 
     @property
     def sort_key(self) -> tuple[int, int]:
+        """The order TCs of one instant are sent in (time, then a fixed tie order)."""
         return (self.time, _TIE_ORDER.get(self.name, 9))
 
 
 def ptg(time: int, mode: int, station: int = -1) -> BasicTC:
+    """A pointing TC; the station only for a downlink pointing."""
     return BasicTC("TC_PF_PTG", time, (mode, station if mode == 2 else -1))
 
 
@@ -83,6 +85,7 @@ class SyntheticTC:
 
     @property
     def mandatory(self) -> bool:
+        """A negative threshold marks a mandatory activity: sent whatever the energy."""
         return self.threshold < 0
 
     def __str__(self) -> str:
@@ -187,10 +190,12 @@ def read_synthetic_plan(path: str | Path) -> list[SyntheticTC]:
 
 
 def format_basic_plan(tcs: list[BasicTC]) -> str:
+    """A basic plan's text, in sending order."""
     return "".join(f"{tc}\n" for tc in sorted(tcs, key=lambda t: t.sort_key))
 
 
 def format_synthetic_plan(tcs: list[SyntheticTC], header: str = "") -> str:
+    """A synthetic plan's text, in time order, with an optional comment header."""
     lines = [f"# {h}" for h in header.splitlines()] if header else []
     lines += [str(tc) for tc in sorted(tcs, key=lambda s: s.time)]
     return "\n".join(lines) + "\n"

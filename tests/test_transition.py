@@ -3,8 +3,8 @@ SARJ before BGA, lock after turn."""
 
 from __future__ import annotations
 
-from sacoplan.model.joints import A, K, P
-from sacoplan.solve.transition import JointLabel, Target, plan_joint, plan_side
+from sacoplan.model.joints import A, K, P, Target
+from sacoplan.solve.transition import JointLabel, plan_joint, plan_side
 
 
 def test_autotracking_joint_rides_to_its_target_angle() -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import NamedTuple
 
 from sacoplan.model.vocabulary import ARRAYS, SIDES
 
@@ -51,6 +52,15 @@ class JointState:
 
     mode: str  # autotrack | park | lock (lock = Lock or Latch)
     angle: int
+
+
+class Target(NamedTuple):
+    """A joint's planned state in a configuration, what its turns and mode changes reach: a
+    tuple, so that the ``(mode, angle)`` pairs of the optimizer and the PDDL model are targets
+    as they are."""
+
+    mode: int
+    angle: int | None  # None when autotracking
 
 
 @dataclass(frozen=True)

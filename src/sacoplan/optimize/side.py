@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.joints import MODE_NAME
+from sacoplan.model.joints import MODE_NAME, Target
 from sacoplan.model.joints import A as AUTO
 from sacoplan.model.joints import K as LOCK
 from sacoplan.model.joints import P as PARK
@@ -34,7 +34,6 @@ from sacoplan.optimize.report import SideInfeasibility, diagnose_side
 from sacoplan.rules.colours import ArrayTables, array_options, colours
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 
-JointState = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
 Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
 
 
@@ -47,7 +46,7 @@ def state_index(mode: int, angle: int | None, n: int) -> int:
     return 1 + angle if mode == PARK else 1 + n + angle
 
 
-def state_of(index: int, n: int) -> JointState:
+def state_of(index: int, n: int) -> Target:
     """Inverse of ``state_index``."""
     if index == 0:
         return (AUTO, None)
@@ -56,7 +55,7 @@ def state_of(index: int, n: int) -> JointState:
     return (LOCK, index - 1 - n)
 
 
-def format_state(state: JointState) -> str:
+def format_state(state: Target) -> str:
     mode, angle = state
     return MODE_NAME[mode] if angle is None else f"{MODE_NAME[mode]}@{angle}"
 
@@ -88,8 +87,8 @@ class ModeKeys:
 class SideChoice:
     """A concrete side state: the SARJ's and each BGA's (mode, angle), with its score."""
 
-    sarj: JointState
-    bgas: tuple[JointState, ...]  # the four arrays in side order
+    sarj: Target
+    bgas: tuple[Target, ...]  # the four arrays in side order
     colours: tuple[tuple[int, int, int, int], ...]  # (P, L, S, E) read for each array
     levels: dict[str, int]
     score: tuple[int, ...]
@@ -310,7 +309,7 @@ class SideOptimum:
                           score=self.prefs.score(levels), key=self.codec.encode(levels),
                           distance=int(distance))
 
-    def choose(self, current: Current | None = None, sarj: JointState | None = None
+    def choose(self, current: Current | None = None, sarj: Target | None = None
                ) -> SideChoice:
         """An optimal side state; among ties, the one nearest the current angles.
 

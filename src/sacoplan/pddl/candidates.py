@@ -13,14 +13,13 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K, side_of
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K, Target, side_of
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.plans import JointStart, histories, joint_starts_at, lock_runs
 from sacoplan.plan.actions import Action
 from sacoplan.rules import timing
 from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import DEFAULT, Preferences
-from sacoplan.solve.transition import Target
 
 __all__ = ["CandidateObject", "PlanningModel", "build_model", "plan_window_starts"]
 

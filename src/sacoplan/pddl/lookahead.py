@@ -22,9 +22,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sacoplan.model.joints import SIDE_JOINTS, A
+from sacoplan.model.joints import SIDE_JOINTS, A, Target
 from sacoplan.pddl.plans import JointStart
-from sacoplan.solve.transition import JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.transition import JointLabel, close_autotracks, plan_side
 
 DEFAULT_DEPTH = 3  # configurations looked ahead (a no-turn event and the two after it)
 MAX_FRONTIER = 24  # search states kept per configuration (one per candidate anyway)

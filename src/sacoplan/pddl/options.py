@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from sacoplan.model.joints import JOINTS, LOCK_ACTIONS, MODE_CODE, TURN_ACTIONS, A, K
+from sacoplan.model.joints import JOINTS, LOCK_ACTIONS, MODE_CODE, TURN_ACTIONS, A, K, Target
 from sacoplan.pddl.candidates import PlanningModel
 from sacoplan.pddl.plans import JointStart
 from sacoplan.plan.actions import Action
@@ -25,7 +25,7 @@ from sacoplan.rules.timing import (
     distance,
     turn_seconds,
 )
-from sacoplan.solve.transition import SCAN_STEP, Target  # SCAN_STEP: the solver's stops
+from sacoplan.solve.transition import SCAN_STEP  # SCAN_STEP: the solver's stops
 
 MAX_RUN = 3  # an autotrack alternative spans at most this many configurations
 

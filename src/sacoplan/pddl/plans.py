@@ -12,10 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sacoplan.model.joints import JOINTS, MOVE_ACTIONS, TURN_ACTIONS, TURN_POS, A, K, P
+from sacoplan.model.joints import JOINTS, MOVE_ACTIONS, TURN_ACTIONS, TURN_POS, A, K, P, Target
 from sacoplan.plan.actions import Action
 from sacoplan.rules.timing import distance
-from sacoplan.solve.transition import Target
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K, Target
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import CandidateObject, PlanningModel, build_model, plan_window_starts
 from sacoplan.pddl.domain import SETTLE, build_domain
@@ -32,7 +32,6 @@ from sacoplan.pddl.plans import JointStart
 from sacoplan.pddl.problem import CompiledProblem, header, problem_stats
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import DEFAULT, Preferences
-from sacoplan.solve.transition import Target
 
 __all__ = ["compile_window", "compile_windows"]
 

@@ -29,7 +29,7 @@ import numpy as np
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import MODE_CODE, A, K, P, sarj_of, side_bgas
+from sacoplan.model.joints import MODE_CODE, A, K, P, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
 from sacoplan.optimize.keys import INF
 from sacoplan.optimize.side import SideOptimum, optimize_side, state_of
@@ -37,9 +37,7 @@ from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import CONFIG_LEVELS, PLAN_LEVELS, Preferences
 from sacoplan.rules.timing import AUTOTRACK_MIN_SECONDS
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import Target
 
-State = tuple[int, int | None]  # (mode, angle); angle None when autotracking
 OptimumFn = Callable[[Configuration, str], SideOptimum]
 NO_ANGLE = -1
 
@@ -64,7 +62,7 @@ class TierBound:
 
 # ---------------------------------------------------------------- projections of the optima
 
-def side_projections(opt: SideOptimum) -> list[list[State]]:
+def side_projections(opt: SideOptimum) -> list[list[Target]]:
     """For the SARJ and each BGA of the side, the states it holds in some optimal side state,
     plus, for each parked angle, the lock at that angle (a lock held through neighbouring
     configurations where it is not required scores as Park, docs/preferences.md)."""
@@ -79,7 +77,7 @@ def side_projections(opt: SideOptimum) -> list[list[State]]:
     return out
 
 
-def _with_locks(states: list[State]) -> list[State]:
+def _with_locks(states: list[Target]) -> list[Target]:
     have = set(states)
     extra = [(K, a) for m, a in states if m == P and (K, a) not in have]
     return sorted(have | set(extra), key=lambda s: (s[0], -1 if s[1] is None else s[1]))
@@ -163,13 +161,13 @@ def _change(k: int, e: int) -> int:
     return int(DIRS[k] != 0 and DIRS[k] != e)
 
 
-def _arrays(states: list[State]) -> tuple[np.ndarray, np.ndarray]:
+def _arrays(states: list[Target]) -> tuple[np.ndarray, np.ndarray]:
     mode = np.array([m for m, _ in states], dtype=np.int64)
     ang = np.array([NO_ANGLE if a is None else a for _, a in states], dtype=np.int64)
     return mode, ang
 
 
-def edge_keys(xm: np.ndarray, xa: np.ndarray, y: State, ride: bool,
+def edge_keys(xm: np.ndarray, xa: np.ndarray, y: Target, ride: bool,
               codec: PlanCodec) -> np.ndarray:
     """Relaxed cost of reaching the single state ``y`` from each previous state (modes
     ``xm``, angles ``xa``): an array (3 previous directions, nx, 3 new directions) of plan
@@ -259,8 +257,8 @@ def _stage_costs(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, ym: np.ndarra
     return np.minimum(new, big)
 
 
-def joint_path(initial: State, stages: list[list[State]], rides: list[bool],
-               codec: PlanCodec, *, path: bool = True) -> tuple[int, list[State]]:
+def joint_path(initial: Target, stages: list[list[Target]], rides: list[bool],
+               codec: PlanCodec, *, path: bool = True) -> tuple[int, list[Target]]:
     """Least plan-tier key of one joint over sequences x_0 = ``initial``, x_i ∈ stages[i-1],
     with the relaxed transition costs of ``edge_keys``, and one least sequence.
 
@@ -280,7 +278,7 @@ def joint_path(initial: State, stages: list[list[State]], rides: list[bool],
     if best >= INF or not path:
         return best, []
     y, e = divmod(int(cost.argmin()), 3)
-    seq: list[State] = []
+    seq: list[Target] = []
     for i in range(len(stages), 0, -1):
         seq.append(stages[i - 1][y])
         xm, xa, xcost = history[i - 1]
@@ -304,10 +302,10 @@ class HorizonBounds:
     config_levels: dict[str, int]  # Σ over configurations and sides of the optimum's levels
     plan_tiers: list[int]  # tiers made of plan levels only, when all config tiers precede
     plan_bound: list[int] | None  # lexicographic per-joint bound on those tiers (summed)
-    guides: dict[str, list[State]]  # joint -> a least relaxed state per configuration
-    _stages: dict[str, list[list[State]]]
+    guides: dict[str, list[Target]]  # joint -> a least relaxed state per configuration
+    _stages: dict[str, list[list[Target]]]
     _rides: list[bool]
-    _initial: dict[str, State]
+    _initial: dict[str, Target]
     _single: dict[int, int | None]
     _optimum: OptimumFn
     _inst: Instance
@@ -410,8 +408,8 @@ def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> Ho
     where a configuration has no legal state."""
     configs = inst.configurations
     levels = dict.fromkeys(CONFIG_LEVELS, 0)
-    stages: dict[str, list[list[State]]] = {}
-    memo: dict[int, list[list[State]]] = {}
+    stages: dict[str, list[list[Target]]] = {}
+    memo: dict[int, list[list[Target]]] = {}
     for ci, cfg in enumerate(configs):
         for side in SIDES:
             opt = optimum(cfg, side)
@@ -435,7 +433,7 @@ def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> Ho
     ordered = not cfg_idx or not plan_idx or max(cfg_idx) < min(plan_idx)
     plan_tiers = plan_idx if ordered else []
     later = {j: s[1:] for j, s in stages.items()}  # configuration 0 holds the initial state
-    guides: dict[str, list[State]] = {}
+    guides: dict[str, list[Target]] = {}
     plan_bound = None
     codec = PlanCodec.build(prefs, plan_tiers, len(configs)) if plan_tiers else None
     if codec is not None:

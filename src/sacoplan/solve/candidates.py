@@ -14,14 +14,14 @@ from dataclasses import replace
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import A, K, P, sarj_of, side_bgas
+from sacoplan.model.joints import A, K, P, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import SIDES, TABLE_TYPES
 from sacoplan.optimize.keys import KeyCodec
 from sacoplan.optimize.side import SideOptimum, optimize_side, state_index
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.horizon import Candidate, CandidateFn
 from sacoplan.solve.restrict import keeps_stuck, stuck_message, stuck_on, stuck_tables
-from sacoplan.solve.transition import JointLabel, Target
+from sacoplan.solve.transition import JointLabel
 from sacoplan.timefmt import format_minutes
 
 

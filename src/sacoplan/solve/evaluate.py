@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
+from sacoplan.model.joints import Target
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.colours import judge
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, array_colour_levels
 from sacoplan.solve.restrict import keeps_stuck, stuck_on
-from sacoplan.solve.transition import Target
 
 
 def side_levels(inst: Instance, cfg: Configuration, side: str,

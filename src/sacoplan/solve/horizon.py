@@ -21,12 +21,12 @@ from dataclasses import dataclass, field
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
+from sacoplan.model.joints import BGA_RATE, A, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.transition import JointLabel, close_autotracks, plan_side
 from sacoplan.timefmt import format_seconds
 
 

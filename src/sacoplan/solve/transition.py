@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, replace
-from typing import NamedTuple
 
-from sacoplan.model.joints import TURN_NEG, TURN_POS, A, K, P
+from sacoplan.model.joints import TURN_NEG, TURN_POS, A, K, P, Target
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules.timing import (
     AUTOTRACK_MIN_SECONDS,
@@ -40,14 +39,6 @@ class JointLabel:
         if self.mode == A:
             return autotrack_end_angle(self.angle, t - self.since, rate)
         return self.angle
-
-
-class Target(NamedTuple):
-    """A joint's planned state in a configuration: what its turns and mode changes reach.
-    A tuple, so that the PDDL model's ``(mode, angle)`` pairs are targets as they are."""
-
-    mode: int
-    angle: int | None  # None when autotracking
 
 
 @dataclass

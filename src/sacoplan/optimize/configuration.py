@@ -23,6 +23,8 @@ from sacoplan.timefmt import format_minutes
 
 @dataclass
 class ConfigOptimum:
+    """The optimum of one configuration, both sides, with where it is for messages."""
+
     configuration: int
     event: str  # event id (e01, ...)
     time: str  # DDD/HH:MM of the configuration start
@@ -31,14 +33,17 @@ class ConfigOptimum:
 
     @property
     def feasible(self) -> bool:
+        """Does every side have a legal state?"""
         return all(s.feasible for s in self.sides.values())
 
     @property
     def levels(self) -> dict[str, int]:
+        """The configuration-level preference levels of the optimum, both sides added."""
         return {n: sum(s.levels[n] for s in self.sides.values()) for n in CONFIG_LEVELS}
 
     @property
     def score(self) -> tuple[int, ...]:
+        """The optimum's score, both sides added tier by tier."""
         return tuple(map(sum, zip(*(s.score for s in self.sides.values()), strict=True)))
 
     def choose(self, current: Mapping[str, int | None] | None = None) -> dict[str, SideChoice]:

@@ -53,6 +53,7 @@ class KeyCodec:
 
     @classmethod
     def build(cls, prefs: Preferences, capacity: int = 1) -> KeyCodec:
+        """The codec of ``prefs``, with radices large enough for ``capacity`` added side scores."""
         if capacity < 1:
             raise ValueError("capacity must be at least 1")
         radices = []

@@ -53,6 +53,8 @@ class SideInfeasibility:
     where: str = ""  # configuration, filled in by optimize_configuration
 
     def message(self) -> str:
+        """Why the side has no legal state, in one line naming the arrays and the SARJ states
+        they allow."""
         head = " ".join(p for p in (self.where, f"side {self.side}" if self.side else "side")
                         if p)
         if self.arrays_without_state:
@@ -66,6 +68,8 @@ class SideInfeasibility:
 
 @dataclass(frozen=True)
 class ConfigInfeasibility:
+    """Why a configuration has no legal state: the sides that have none, with where it is."""
+
     configuration: int
     event: str  # event id, as in plan files (e03)
     event_name: str
@@ -73,6 +77,7 @@ class ConfigInfeasibility:
     sides: tuple[SideInfeasibility, ...]
 
     def message(self) -> str:
+        """The sides' reasons in one line."""
         return "; ".join(s.message() for s in self.sides)
 
 

@@ -38,6 +38,7 @@ def _blank(value: object) -> bool:
 
 
 def read_headers(path: str | Path) -> list[HeaderRow]:
+    """Read the header file into rows, with one-line errors naming the row and column."""
     path = Path(path)
     src = str(path)
     if not path.is_file():

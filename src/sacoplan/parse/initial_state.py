@@ -28,6 +28,8 @@ SCHEMA = Table({"joints": Table(values=Table({"mode": str, "angle": int, "to": i
                                               "direction": str}))})
 
 def default_initial_state() -> dict[str, JointState]:
+    """Every joint in Autotrack at angle 0: the state when no initial-state.toml is given
+    (RULINGS §1)."""
     return {j: JointState(AUTOTRACK, 0) for j in JOINTS}
 
 
@@ -84,6 +86,7 @@ def _joint(joint: str, spec: dict, src: str, live: bool) -> LiveJoint:
 
 
 def read_initial_state(path: str | Path) -> dict[str, JointState]:
+    """Read initial-state.toml (optional): listed joints as given, the others at the default."""
     path = Path(path)
     state = default_initial_state()
     if not path.exists() and not path.is_symlink():

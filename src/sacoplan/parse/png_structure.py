@@ -28,6 +28,9 @@ _ADAM7 = ((0, 0, 8, 8), (4, 0, 8, 8), (0, 4, 4, 8), (2, 0, 4, 4), (0, 2, 2, 4), 
 
 @dataclass(frozen=True)
 class PngImage:
+    """What the PNG header says, and the chunks decoding needs: read before decoding, so a
+    malformed file is named."""
+
     width: int
     height: int
     bit_depth: int
@@ -36,6 +39,7 @@ class PngImage:
 
     @property
     def grey(self) -> bool:
+        """Is the image grey (with or without alpha)?"""
         return self.colour_type in GREY_TYPES
 
 

@@ -187,6 +187,7 @@ def _thruster(row: list[str], page: int, src: str) -> ThrusterRow:
 
 
 def read_timeline(path: str | Path) -> Timeline:
+    """Read both tables of the timeline PDF, with one-line errors naming the row."""
     path = Path(path)
     src = str(path)
     tables = _extract_rows(path)

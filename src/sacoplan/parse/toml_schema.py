@@ -20,17 +20,24 @@ MAX_TOML_BYTES = 1 << 20
 
 @dataclass(frozen=True)
 class Table:
+    """A TOML table in a schema: named keys with their schemas, or free keys whose values share
+    one."""
+
     keys: dict[str, Any] = field(default_factory=dict)
     values: Any = None  # schema of every value when the keys are free
 
 
 @dataclass(frozen=True)
 class Items:
+    """A TOML array in a schema: every item has the schema ``item``."""
+
     item: Any
 
 
 @dataclass(frozen=True)
 class AnyOf:
+    """A value in a schema that may take any of several schemas."""
+
     options: tuple[Any, ...]
 
 

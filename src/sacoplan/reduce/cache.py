@@ -35,6 +35,7 @@ log = logging.getLogger("sacoplan.cache")
 
 
 def default_cache_dir() -> Path:
+    """Where decoded tables are cached: ``SACOPLAN_CACHE_DIR``, else the user cache folder."""
     env = os.environ.get("SACOPLAN_CACHE_DIR")
     if env:
         return Path(env)
@@ -43,6 +44,7 @@ def default_cache_dir() -> Path:
 
 
 def content_key(data: bytes) -> str:
+    """The cache key of a PNG: a digest of its bytes, so a changed file is decoded again."""
     return hashlib.blake2b(data, digest_size=_DIGEST).hexdigest()
 
 
@@ -164,6 +166,7 @@ class TableCache:
         return found
 
     def store(self, tables: dict[str, ReducedTable]) -> None:
+        """Write newly decoded tables to the cache (and drop entries that failed verification)."""
         if not self.enabled or not (tables or self.discarded):
             return
         try:

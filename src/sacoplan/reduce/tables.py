@@ -17,6 +17,9 @@ from sacoplan.model.vocabulary import RED
 
 
 class ReducedTable:
+    """What planning needs of one table: its cells and the worst colour of each row, column and
+    the whole table."""
+
     __slots__ = ("_cells", "_expand", "row_worst", "col_worst", "worst")
 
     def __init__(self, row_worst: np.ndarray, col_worst: np.ndarray,
@@ -32,6 +35,7 @@ class ReducedTable:
 
     @classmethod
     def from_cells(cls, cells: np.ndarray) -> ReducedTable:
+        """The reduction of decoded cells."""
         return cls(cells.max(axis=1), cells.max(axis=0), cells=cells)
 
     @property
@@ -43,9 +47,11 @@ class ReducedTable:
         return self._cells
 
     def row_has_red(self, alpha: int) -> bool:
+        """Has row ``alpha`` a red cell (a fixed SARJ there needs the BGA latched)?"""
         return bool(self.row_worst[alpha] == RED)
 
     def col_has_red(self, beta: int) -> bool:
+        """Has column ``beta`` a red cell (a fixed BGA there needs the SARJ locked)?"""
         return bool(self.col_worst[beta] == RED)
 
     def __reduce__(self):
@@ -65,6 +71,7 @@ class RunLengthCells:
 
     @classmethod
     def of(cls, cells: np.ndarray) -> RunLengthCells:
+        """The runs of ``cells``."""
         flat = cells.ravel()
         starts = np.concatenate(([0], np.flatnonzero(flat[1:] != flat[:-1]) + 1))
         lengths = np.diff(np.append(starts, flat.size)).astype(np.uint32)

@@ -56,6 +56,7 @@ def state_of(index: int, n: int) -> Target:
 
 
 def format_state(state: Target) -> str:
+    """A state as the summary prints it: ``autotrack``, ``park@120``."""
     mode, angle = state
     return MODE_NAME[mode] if angle is None else f"{MODE_NAME[mode]}@{angle}"
 
@@ -73,13 +74,17 @@ class ModeKeys:
 
     @classmethod
     def from_layout(cls, keys: np.ndarray, n: int) -> ModeKeys:
+        """The keys of one joint from the optimizer's flat layout (autotrack, then n parks, then
+        n locks)."""
         return cls(autotrack=int(keys[0]), park=keys[1:n + 1].copy(),
                    lock=keys[n + 1:].copy())
 
     def get(self, mode: int) -> int | np.ndarray:
+        """The key (or keys per angle) of one mode."""
         return (self.autotrack, self.park, self.lock)[mode]
 
     def best(self) -> int:
+        """The least key over every mode and angle."""
         return int(min(self.autotrack, self.park.min(), self.lock.min()))
 
 
@@ -96,6 +101,7 @@ class SideChoice:
     distance: int  # angular distance (in table steps) from the current angles: the tie-break
 
     def describe(self, names: Sequence[str] | None = None) -> str:
+        """The choice in words, for summaries and messages."""
         names = names or [f"array{i + 1}" for i in range(len(self.bgas))]
         bgas = ", ".join(f"{nm} {format_state(b)}" for nm, b in zip(names, self.bgas,
                                                                     strict=True))
@@ -169,6 +175,7 @@ class SideOptimum:
     # --- the optimum -------------------------------------------------------------------
     @property
     def feasible(self) -> bool:
+        """Has the side a legal state at all?"""
         return self.infeasible is None
 
     @property
@@ -180,10 +187,12 @@ class SideOptimum:
 
     @property
     def score(self) -> tuple[int, ...]:
+        """The score of the optimum."""
         return self.best.score
 
     @property
     def levels(self) -> dict[str, int]:
+        """The preference levels of the optimum."""
         return self.best.levels
 
     # --- keys for a solver -------------------------------------------------------------

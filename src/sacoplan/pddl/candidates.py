@@ -37,6 +37,7 @@ class CandidateObject:
 
 
 def merge_spans(spans: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Sorted, overlapping or touching spans joined: what the timed literals are written from."""
     out: list[tuple[int, int]] = []
     for lo, hi in sorted(spans):
         if out and lo <= out[-1][1]:
@@ -121,12 +122,15 @@ class PlanningModel:
                                MappingProxyType(dict(levels)), MappingProxyType(required))
 
     def find(self, side: str, ci: int, tg: tuple[Target, ...]) -> CandidateObject | None:
+        """The candidate object of a side's states in configuration ``ci``, if the model offers
+        it."""
         for c in self.cands.get((side, ci), []):
             if c.targets == tg:
                 return c
         return None
 
     def rate(self, j: str) -> int:
+        """Degrees per minute of joint ``j``."""
         return timing.rate(j, self.sarj_rate)
 
     def joint_targets(self, j: str, ci: int, top: int | None = None) -> set[Target]:
@@ -140,6 +144,7 @@ class PlanningModel:
         return {c.targets[idx] for c in cands}
 
     def turn_ok(self, s: int, d: int) -> bool:
+        """May a turn run from ``s`` for ``d`` seconds (it meets no no-turn event)?"""
         return all(not (s < w1 and s + d > w0) for w0, w1 in self.no_turn)
 
 

@@ -47,6 +47,7 @@ class ProblemBuilder:
         self.autotrack_spans: dict[tuple[str, str, str], dict[int, str]] = {}
 
     def obj(self, typ: str, name: str) -> str:
+        """The problem object ``name`` of type ``typ``, added on first use."""
         if name not in self.objects:
             o = up_model.Object(name, self.domain.types[typ])
             self.problem.add_object(o)
@@ -55,6 +56,7 @@ class ProblemBuilder:
         return name
 
     def angle(self, a: int) -> str:
+        """The problem object of an angle, added on first use."""
         return self.obj("angle", angle_name(a))
 
     def count(self, typ: str) -> int:
@@ -65,20 +67,25 @@ class ProblemBuilder:
         return self.domain.fluents[name](*(self.objects[a] for a in args))
 
     def fact(self, name: str, *args: str) -> None:
+        """An initially true fact."""
         self.problem.set_initial_value(self._exp(name, args), True)
 
     def value(self, name: str, *args: str, v: int) -> None:
+        """An initial value of a numeric fluent."""
         self.problem.set_initial_value(self._exp(name, args), int(v))
 
     def til(self, t: Time, name: str, *args: str, value: bool = True) -> None:
+        """A timed initial literal at plan time ``t``."""
         self.problem.add_timed_effect(GlobalStartTiming(Fraction(t)), self._exp(name, args),
                                       value)
 
     def goal(self, name: str, *args: str) -> None:
+        """A goal fact."""
         self.problem.add_goal(self._exp(name, args))
 
 
 def write_costs(b: ProblemBuilder, sc: Scalarisation) -> None:
+    """The cost fluents' initial values: what the metric weighs each level by."""
     c = sc.coefficients
     b.value("plan-cost", v=0)
     b.value("park-cost", v=c["mode"])
@@ -89,12 +96,14 @@ def write_costs(b: ProblemBuilder, sc: Scalarisation) -> None:
 
 
 def write_statics(b: ProblemBuilder) -> None:
+    """The facts that say which joints are SARJs and which BGAs."""
     for kind, js in JOINT_CONSTANTS.items():
         for j in js:
             b.fact(f"is-{kind}", j)
 
 
 def write_options(b: ProblemBuilder, opts: Options, sc: Scalarisation) -> None:
+    """The turns, autotracks, locks and tracks the options offer, as facts and durations."""
     td = sc.coefficients["turn-distance"]
     for (sign, j, a, c), d in sorted(opts.turn.items()):
         fa, fc = b.angle(a), b.angle(c)

@@ -64,6 +64,7 @@ def track_start(problem: CompiledProblem, start: Fraction | float | int) -> int:
 
 
 def timed_items(plan: object) -> list[Item]:
+    """An engine's plan (UP plan object) as ``(start, name, args, duration)`` items."""
     items: list[Item] = []
     if hasattr(plan, "timed_actions"):
         for start, ai, dur in plan.timed_actions:  # type: ignore[attr-defined]

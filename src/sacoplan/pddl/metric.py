@@ -19,6 +19,7 @@ __all__ = ["problem_scalarisation", "TURNS_PER_TRANSITION"]
 
 def problem_scalarisation(model: PlanningModel, configs: Sequence[int], transitions: int
                           ) -> Scalarisation:
+    """The metric's weights for a problem over ``configs``, tiers kept strictly apart."""
     ranges = dict.fromkeys(LEVELS, 0)
     maxima = dict.fromkeys(LEVELS, 0)
     for ci in configs:

@@ -48,6 +48,7 @@ class Options:
     lock: set[tuple[str, int]] = field(default_factory=set)
 
     def add_turn(self, sign: str, j: str, a: int, b: int, d: int) -> None:
+        """Offer one turn; the first duration given for a grounding stands."""
         self.turn.setdefault((sign, j, a, b), d)
 
     def add_autotrack(self, j: str, a: int, b: int, d: int) -> None:
@@ -70,6 +71,8 @@ class Options:
 
 def fixed_to_fixed(model: PlanningModel, opts: Options, j: str, rests: Iterable[Target],
                    targets: Iterable[Target], span: int) -> None:
+    """Offer the turns from the fixed states ``rests`` to the fixed ``targets`` of the next
+    configuration, within ``span`` seconds."""
     rate = model.rate(j)
     targets = [t for t in targets if t[0] != A]
     for m1, a in rests:
@@ -136,6 +139,8 @@ def _plan_actions(opts: Options, plan: list[Action], lo: int, hi: int,
 
 
 def horizon_options(model: PlanningModel) -> Options:
+    """Everything the whole-horizon problem offers: the embedded plans' actions and the
+    transitions into each configuration's candidates."""
     opts = Options()
     carried = initially_tracking(model)
     for p in model.plans:

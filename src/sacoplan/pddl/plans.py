@@ -29,6 +29,7 @@ class StateAt:
 
     @property
     def target(self) -> Target | None:
+        """The state as a target, None while the joint turns or locks."""
         if self.mode is None:
             return None
         return (A, None) if self.mode == A else (self.mode, self.angle)
@@ -82,6 +83,7 @@ class JointHistory:
 
 
 def histories(actions: list[Action], initial: dict) -> dict[str, JointHistory]:
+    """Each joint's history under ``actions`` from the initial state."""
     from sacoplan.model.joints import MODE_CODE
 
     return {j: JointHistory(j, actions, MODE_CODE[initial[j].mode], initial[j].angle)

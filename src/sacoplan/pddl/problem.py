@@ -38,6 +38,9 @@ def _empty() -> Mapping:
 
 @dataclass(frozen=True)
 class CompiledProblem:
+    """One compiled PDDL problem (the horizon or one window) with what reading its plans back
+    needs."""
+
     name: str
     up_problem: up_model.Problem
     header: tuple[str, ...]
@@ -63,18 +66,23 @@ class CompiledProblem:
 
     @property
     def is_window(self) -> bool:
+        """Is this one window's problem (else the whole horizon)?"""
         return self.window is not None
 
     @property
     def domain_text(self) -> str:
+        """The domain text every problem shares."""
         return domain_text()
 
     @cached_property
     def problem_text(self) -> str:
+        """The problem's PDDL text, written once on first use."""
         return _problem_text(self.up_problem, build_domain(), list(self.header))
 
 
 def header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> tuple[str, ...]:
+    """The comment lines at the top of a problem file: what it is, of which instance, its time
+    offset and its metric."""
     from sacoplan.timefmt import format_seconds
 
     return (f"sacoplan compile: {inst.name}, {what}",

@@ -24,15 +24,20 @@ FLOAT_EXACT = 2**53
 
 @dataclass(frozen=True)
 class Scalarisation:
+    """The metric: a weight per level that keeps the tiers apart, and the bounds it was built
+    from."""
+
     tier_weights: tuple[int, ...]
     coefficients: dict[str, int]  # per level unit
     ranges: dict[str, int]  # per level: bound on its difference between two plans
     exact_below_2_53: bool
 
     def cost(self, levels: dict[str, int]) -> int:
+        """The metric's value for ``levels``."""
         return sum(self.coefficients[n] * levels.get(n, 0) for n in LEVELS)
 
     def describe(self) -> list[str]:
+        """The metric in words, for the problem file's header."""
         lines = ["metric = sum over levels of coefficient x level:"]
         for n in LEVELS:
             if self.coefficients[n]:

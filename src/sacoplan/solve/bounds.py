@@ -53,9 +53,11 @@ class TierBound:
 
     @property
     def gap(self) -> int | None:
+        """Value minus bound: how far the plan may be from optimal on this tier."""
         return None if self.bound is None else self.value - self.bound
 
     def as_dict(self) -> dict:
+        """The JSON form plan.json writes."""
         return {"tier": self.tier, "value": self.value, "bound": self.bound, "gap": self.gap,
                 "optimal": self.optimal}
 
@@ -112,6 +114,7 @@ class PlanCodec:
         return cls(tuple(tiers), tuple(radices), tuple(places), coef)
 
     def decode(self, key: int) -> list[int]:
+        """The tier values a key stands for."""
         return [(int(key) // p) % r for p, r in zip(self.places, self.radices, strict=True)]
 
 

@@ -22,6 +22,8 @@ from sacoplan.solve.solver import Solution, solve
 
 @dataclass
 class ExactRun:
+    """An exact search's result and its rounds (k, states, time, score), for the summary."""
+
     solution: Solution
     rounds: list[tuple[int, int, float, tuple[int, ...]]] = field(default_factory=list)
     # (k, max_states, seconds, score) per round
@@ -29,6 +31,7 @@ class ExactRun:
     proven: bool = False  # every tier meets its bound
 
     def proven_tiers(self) -> list[str]:
+        """The tiers proved optimal."""
         return [b.tier for b in self.solution.bounds if b.optimal]
 
 

@@ -32,12 +32,16 @@ from sacoplan.timefmt import format_seconds
 
 @dataclass(frozen=True)
 class Candidate:
+    """A side's planned states in one configuration, offered to the search with their levels."""
+
     targets: tuple[Target, ...]  # SARJ first, then its four BGAs
     levels: tuple[tuple[str, int], ...]  # configuration-level preference levels
 
 
 @dataclass
 class Node:
+    """A search node: a candidate reached, the joints' labels there, the levels and score so far."""
+
     cand: Candidate
     labels: list[JointLabel]
     levels: dict[str, int]
@@ -52,6 +56,8 @@ CandidateFn = Callable[[Configuration, str, list[JointLabel] | None], list[Candi
 
 @dataclass
 class SideSolution:
+    """One side's best plan over the horizon."""
+
     side: str
     actions: list[Action]
     levels: dict[str, int]
@@ -67,6 +73,7 @@ def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> 
 
 
 def no_turn_windows(configs: list[Configuration]) -> list[tuple[int, int]]:
+    """The spans of no-turn events, in plan seconds."""
     return [(c.start_s, c.end_s) for c in configs if c.event.no_turn]
 
 

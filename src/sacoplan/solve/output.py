@@ -20,6 +20,7 @@ from sacoplan.timefmt import format_seconds
 
 def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
                 tiers: list[str]) -> list[str]:
+    """The comment lines at the top of plan.pddl."""
     return [f"sacoplan plan for {inst.name} ({planner})",
             f"horizon {format_seconds(inst.horizon_start * 60)} = time 0, "
             f"{(inst.horizon_end - inst.horizon_start) * 60} s",
@@ -28,6 +29,7 @@ def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
 
 def summary_text(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
                  states: list[list], bounds: list | None = None) -> str:
+    """The text of summary.txt: the plan, its score and bounds, and the planned states."""
     h0 = inst.horizon_start * 60
     n_seg = sum(a.name == "segment" for a in actions)
     lines = [f"instance   {inst.name}", f"planner    {planner}",

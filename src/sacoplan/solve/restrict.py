@@ -27,6 +27,7 @@ Stuck = tuple[tuple[int, int], ...]  # (position on the side: 0 SARJ, 1..4 BGAs;
 
 
 def stuck_on(inst: Instance, cfg: Configuration, side: str) -> Stuck:
+    """Where failed joints of ``side`` are stuck in ``cfg``."""
     return stuck_positions(inst.restrictions, side, cfg.start_s, cfg.end_s)
 
 

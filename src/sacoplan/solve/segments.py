@@ -13,6 +13,7 @@ def nominal_event_starts(inst: Instance) -> list[int]:
 
 
 def segment_actions(inst: Instance, starts: list[int]) -> list[Action]:
+    """The ``segment`` actions that place the events at ``starts``."""
     end = (inst.horizon_end - inst.horizon_start) * 60
     bounds = list(starts) + [end]
     return [Action(bounds[i], "segment", (e.id,), bounds[i + 1] - bounds[i])

@@ -21,6 +21,8 @@ from sacoplan.solve.segments import segment_actions
 
 @dataclass
 class Solution:
+    """The built-in solver's result: the plan, each side's part and the validator's report."""
+
     actions: list[Action]
     sides: list[SideSolution]
     report: object  # sacoplan.validate ValidationReport
@@ -31,6 +33,7 @@ class Solution:
 
     @property
     def score(self) -> tuple[int, ...]:
+        """The plan's score, as the validator computed it."""
         return self.report.score  # type: ignore[attr-defined]
 
 

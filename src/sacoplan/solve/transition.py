@@ -36,6 +36,7 @@ class JointLabel:
     last_dir: int = 0  # +1 / -1: direction of the joint's last motion (autotrack is +1)
 
     def angle_at(self, t: int, rate: int) -> int:
+        """The joint's angle at ``t`` (autotrack moves at ``rate``)."""
         if self.mode == A:
             return autotrack_end_angle(self.angle, t - self.since, rate)
         return self.angle
@@ -43,6 +44,8 @@ class JointLabel:
 
 @dataclass
 class JointPlan:
+    """One joint's actions into its target, and what they cost."""
+
     actions: list[Action]
     label: JointLabel
     turn: tuple[int, int] | None  # (start, end) of its turn, if any
@@ -252,6 +255,8 @@ def _ride_to(label: JointLabel, b: int, rate: int, s_min: int, end_max: int) -> 
 
 @dataclass
 class SidePlan:
+    """One side's actions into its targets, and what they cost."""
+
     actions: list[Action]
     labels: list[JointLabel]
     distance: int

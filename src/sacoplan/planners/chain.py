@@ -27,6 +27,7 @@ OpenTracks = dict[str, tuple[int, int]]  # joint -> (absolute start s, FROM angl
 
 
 def horizon_seconds(inst: Instance) -> int:
+    """The horizon's length in plan seconds."""
     return (inst.horizon_end - inst.horizon_start) * 60
 
 

@@ -29,15 +29,18 @@ UNTRACK_ACTION = "sc-untrack"
 
 
 def build_model(inst: Any, prefs: Any, k: int, plans: Any = None) -> Any:
+    """``pddl.build_model``, imported on first use."""
     return _pddl().build_model(inst, prefs, k, plans=plans)
 
 
 def compile_window(inst: Any, index: int, start: dict, prefs: Any, k: int, *, model: Any
                    ) -> Any:
+    """``pddl.compile_window``, imported on first use."""
     return _pddl().compile_window(inst, index, start, prefs, k, model=model)
 
 
 def compile_horizon(inst: Any, prefs: Any, k: int, plans: Any = None) -> Any:
+    """``pddl.compile_horizon``, imported on first use."""
     return _pddl().compile_horizon(inst, prefs, k=k, plans=plans)
 
 
@@ -62,6 +65,7 @@ def track_start(problem: Any, start: Any) -> int:
 
 
 def to_up_problem(problem: Any, *, integer: bool, metric: bool) -> Any:
+    """``pddl.up.to_up_problem``, imported on first use."""
     from sacoplan.pddl.up import to_up_problem
 
     return to_up_problem(problem, integer=integer, metric=metric)
@@ -76,6 +80,7 @@ def engine_env(problem: Any) -> dict[str, str]:
 
 
 def ground_costs(pb: Any) -> tuple[Any, Any]:
+    """``pddl.ground.ground_costs``, imported on first use."""
     from sacoplan.pddl.ground import ground_costs
 
     return ground_costs(pb)
@@ -94,12 +99,14 @@ def histories(actions: list, initial_state: Any) -> dict:
 
 
 def lock_runs(states: list[dict], required: list[dict], hist: dict, starts: list[int]) -> Any:
+    """``pddl.plans.lock_runs``, imported on first use."""
     from sacoplan.pddl.plans import lock_runs
 
     return lock_runs(states, required, hist, starts)
 
 
 def joint_starts_at(hist: dict, runs: Any, required: list[dict], ci: int, t: int) -> dict:
+    """``pddl.plans.joint_starts_at``, imported on first use."""
     from sacoplan.pddl.plans import joint_starts_at
 
     return joint_starts_at(hist, runs, required, ci, t)

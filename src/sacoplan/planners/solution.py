@@ -44,11 +44,14 @@ class WindowOutcome:
 
     @property
     def solved(self) -> bool:
+        """Did this window get a plan?"""
         return not self.error
 
 
 @dataclass
 class ExternalSolution:
+    """An external planner's result: the stitched plan, its windows and the validator's report."""
+
     engine: str
     mode: str  # horizon | windows
     actions: list[Action]
@@ -59,10 +62,12 @@ class ExternalSolution:
 
     @property
     def score(self) -> tuple[int, ...]:
+        """The plan's score, as the validator computed it."""
         return tuple(self.report.score)  # type: ignore[attr-defined]
 
     @property
     def windows_solved(self) -> int:
+        """How many windows the engine itself solved (fallbacks not counted)."""
         return sum(1 for w in self.windows if w.solved and not w.fallback)
 
     @property
@@ -75,6 +80,7 @@ class ExternalSolution:
         return out
 
     def label(self) -> str:
+        """Which engine(s) made the plan, for summaries."""
         text = f"{self.engine} ({self.mode})"
         for eng, ws in self.seconded.items():
             text += f", {eng} for window(s) {', '.join(map(str, ws))}"

@@ -26,6 +26,9 @@ PROBLEM_FILE = "problem.pddl"
 
 
 class EngineAdapter(ABC):
+    """How one kind of engine is run in the worker: what it needs installed, its inputs, its
+    solve call."""
+
     def unavailable(self, spec: EngineSpec) -> str | None:
         """Why ``spec``'s engine cannot run here, None when it can."""
         if spec.module and importlib.util.find_spec(spec.module) is None:

@@ -95,12 +95,14 @@ class CommandLineAdapter(EngineAdapter):
     """A planner binary on PATH, on the PDDL text read by UP's ``PDDLReader``."""
 
     def unavailable(self, spec: EngineSpec) -> str | None:
+        """A command-line planner also needs its executable on PATH."""
         if find_executable(spec) is None:
             return f"none of {', '.join(spec.executables)} is on PATH"
         return super().unavailable(spec)
 
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
+        """Run the planner on the written PDDL files through UP's command-line planner support."""
         from unified_planning.engines import PlanGenerationResultStatus as UpStatus
         from unified_planning.io import PDDLReader
 

@@ -140,6 +140,7 @@ class LpgAdapter(EngineAdapter):
     """LPG on the PDDL text files. Options: ``quality`` (``-n 3``), ``seed``."""
 
     def unavailable(self, spec: EngineSpec) -> str | None:
+        """LPG also needs the binary the up-lpg package ships."""
         why = super().unavailable(spec)
         if why is None and lpg_binary() is None:
             why = "the up-lpg package has no LPG binary"
@@ -155,5 +156,6 @@ class LpgAdapter(EngineAdapter):
 
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
+        """Run LPG on the written PDDL files."""
         return run_lpg(workdir / DOMAIN_FILE, workdir / PROBLEM_FILE, workdir, seconds,
                        quality=bool(options.get("quality")), seed=options.get("seed"))

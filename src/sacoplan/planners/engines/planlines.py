@@ -58,6 +58,7 @@ class PlanLine:
     duration: Fraction = Fraction(0)
 
     def text(self) -> str:
+        """The line as a plan file writes it."""
         body = " ".join((self.name, *self.args))
         return f"{number(self.start)}: ({body}) [{number(self.duration)}]"
 

@@ -12,13 +12,19 @@ class EngineProblem(Protocol):
     and the plan time the problem ends at (which sizes Aries' planning horizon)."""
 
     @property
-    def domain_text(self) -> str: ...
+    def domain_text(self) -> str:
+        """The PDDL domain the engine is given."""
+        ...
 
     @property
-    def problem_text(self) -> str: ...
+    def problem_text(self) -> str:
+        """The PDDL problem the engine is given."""
+        ...
 
     @property
-    def end_s(self) -> int: ...
+    def end_s(self) -> int:
+        """Plan time at which the problem ends (a window's end)."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -20,16 +20,20 @@ RESULT_FILE = "result.json"
 
 @dataclass(frozen=True)
 class EngineOutcome:
+    """What the worker reports back: the status, the plan lines as given, a message."""
+
     status: EngineStatus
     plan_lines: tuple[str, ...] = ()  # ``START: (ACTION ARGS) [DUR]``, times as the engine gave
     message: str = ""
 
     def to_json(self) -> dict:
+        """The JSON form the worker writes for its parent."""
         return {"status": self.status.value, "plan_lines": list(self.plan_lines),
                 "message": self.message}
 
     @classmethod
     def from_json(cls, data: dict) -> EngineOutcome:
+        """The outcome the worker wrote."""
         return cls(EngineStatus(data["status"]), tuple(data.get("plan_lines", ())),
                    data.get("message", ""))
 
@@ -53,6 +57,8 @@ def read_result(workdir: Path) -> EngineOutcome | None:
 
 @dataclass(frozen=True)
 class EngineResult:
+    """One engine run as its caller sees it: status, plan lines, wall time and the child's pid."""
+
     engine: str
     status: EngineStatus
     plan_lines: tuple[str, ...] = ()
@@ -62,8 +68,10 @@ class EngineResult:
 
     @property
     def solved(self) -> bool:
+        """Did the engine return a plan?"""
         return self.status == EngineStatus.SOLVED
 
     def describe(self) -> str:
+        """The run in one line, for progress and error messages."""
         text = f"{self.engine}: {self.status} after {self.seconds:.1f} s"
         return f"{text} ({self.message})" if self.message else text

@@ -10,6 +10,8 @@ from enum import StrEnum
 
 
 class EngineStatus(StrEnum):
+    """How an engine run ended: one word each, as messages and JSON say it."""
+
     SOLVED = "solved"
     UNSOLVABLE = "unsolvable"
     TIMEOUT = "timeout"

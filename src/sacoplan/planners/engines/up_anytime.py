@@ -23,8 +23,11 @@ QUIET_S = 5.0  # an anytime engine that has not improved its plan for this long 
 
 
 class UpAnytimeAdapter(UpAdapter):
+    """A UP engine run in anytime mode, improving its plan until the time is up."""
+
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
+        """Run the engine in anytime mode until the deadline."""
         t_end = time.monotonic() + seconds
         pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
         state: dict = {"best": None, "last": None, "at": time.monotonic()}

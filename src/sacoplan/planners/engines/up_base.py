@@ -134,6 +134,7 @@ class UpAdapter(EngineAdapter):
 
     def write_inputs(self, spec: EngineSpec, problem: EngineProblem, workdir: Path
                      ) -> dict[str, str]:
+        """Pickle the UP problem for the worker, so that the worker need not build it."""
         pb, env = build_up_problem(spec, problem)
         dump_up_problem(pb, workdir / PICKLE_FILE)
         reading = spec.reading

@@ -14,8 +14,11 @@ RESULT_MARGIN_S = 0.3
 
 
 class UpOneshotAdapter(UpAdapter):
+    """A UP engine asked for one plan."""
+
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
+        """Run the one-shot engine within the time left."""
         pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
         factory = pb.environment.factory  # type: ignore[attr-defined]
         with factory.OneshotPlanner(name=spec.up_name, params=options or None) as planner:

@@ -28,6 +28,7 @@ _T0 = time.monotonic()
 
 
 def run_job(workdir: Path) -> EngineOutcome:
+    """Run the job in ``workdir`` with the time its parent left it."""
     job = json.loads((workdir / JOB_FILE).read_text(encoding="utf-8"))
     spec = ENGINES[job["engine"]]
     seconds = float(job["deadline_in"]) - (time.monotonic() - _T0)
@@ -49,6 +50,7 @@ def _die_with_parent() -> None:
 
 
 def main(argv: list[str]) -> int:
+    """The worker process: run one job, write its outcome, exit; killed with its parent."""
     _die_with_parent()
     workdir = Path(argv[1])
     warnings.simplefilter("ignore")

@@ -93,3 +93,18 @@ def test_the_check_sees_an_upward_import(tmp_path: Path):
     found = [t for _, t in _imports(probe, tmp_path / "sacoplan")]
     assert found == ["sacoplan.solve", "sacoplan.report.page"]
     assert LAYER[_unit(found[0])] > LAYER["model"]
+
+
+def test_public_names_say_why_they_exist():
+    """Every public function, class and method of ``src/sacoplan`` has a docstring (the
+    project's standard: docstrings say why)."""
+    missing = []
+    for path in _modules():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in tree.body:
+            public_class = isinstance(node, ast.ClassDef) and not node.name.startswith("_")
+            for n in [node, *(node.body if public_class else [])]:
+                if (isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef)
+                        and not n.name.startswith("_") and ast.get_docstring(n) is None):
+                    missing.append(f"{path.relative_to(SRC)}:{n.lineno} {n.name}")
+    assert missing == []

@@ -40,7 +40,7 @@ def test_configurations_tile_the_horizon_and_every_table_resolves(name: str) -> 
     assert cfgs[-1].end_s == (inst.horizon_end - inst.horizon_start) * 60
     for a, b in zip(cfgs, cfgs[1:], strict=False):
         assert a.end_s == b.start_s and a.start_s < a.end_s
-    assert inst.unresolved == []
+    assert inst.unresolved == ()
     for cfg in cfgs:
         for array in ARRAYS:
             for t in TABLE_TYPES:

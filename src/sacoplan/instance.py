@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path, PurePosixPath
 
 from sacoplan.errors import InputError, excerpt
@@ -47,15 +47,19 @@ class Instance:
 
     path: Path
     timeline: Timeline
-    headers: list[HeaderRow]
-    configurations: list[Configuration]
+    headers: tuple[HeaderRow, ...]
+    configurations: tuple[Configuration, ...]
     tables: dict[str, ReducedTable]  # by file name as the header file gives it
     initial_state: dict[str, JointState]
-    unresolved: list[Unresolved] = field(default_factory=list)
+    unresolved: tuple[Unresolved, ...] = ()
     restrictions: tuple[FailedJoint, ...] = ()  # failed joints (what-if, re-plan)
     load_seconds: float = 0.0
     cache_hits: int = 0
     cache_misses: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("headers", "configurations", "unresolved"):  # read-only, whatever passed
+            object.__setattr__(self, name, tuple(getattr(self, name)))
 
     @property
     def name(self) -> str:

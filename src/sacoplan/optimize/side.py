@@ -25,15 +25,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sacoplan.errors import PlanningError
+from sacoplan.model.joints import MODE_NAME, Target
+from sacoplan.model.joints import A as AUTO
+from sacoplan.model.joints import K as LOCK
+from sacoplan.model.joints import P as PARK
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
-from sacoplan.rules.colours import MODE_NAME, ArrayTables, array_options, colours
-from sacoplan.rules.colours import A as AUTO
-from sacoplan.rules.colours import K as LOCK
-from sacoplan.rules.colours import P as PARK
+from sacoplan.rules.colours import ArrayTables, array_options, colours
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 
-JointState = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
 Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
 
 
@@ -46,7 +46,7 @@ def state_index(mode: int, angle: int | None, n: int) -> int:
     return 1 + angle if mode == PARK else 1 + n + angle
 
 
-def state_of(index: int, n: int) -> JointState:
+def state_of(index: int, n: int) -> Target:
     """Inverse of ``state_index``."""
     if index == 0:
         return (AUTO, None)
@@ -55,7 +55,8 @@ def state_of(index: int, n: int) -> JointState:
     return (LOCK, index - 1 - n)
 
 
-def format_state(state: JointState) -> str:
+def format_state(state: Target) -> str:
+    """A state as the summary prints it: ``autotrack``, ``park@120``."""
     mode, angle = state
     return MODE_NAME[mode] if angle is None else f"{MODE_NAME[mode]}@{angle}"
 
@@ -73,13 +74,17 @@ class ModeKeys:
 
     @classmethod
     def from_layout(cls, keys: np.ndarray, n: int) -> ModeKeys:
+        """The keys of one joint from the optimizer's flat layout (autotrack, then n parks, then
+        n locks)."""
         return cls(autotrack=int(keys[0]), park=keys[1:n + 1].copy(),
                    lock=keys[n + 1:].copy())
 
     def get(self, mode: int) -> int | np.ndarray:
+        """The key (or keys per angle) of one mode."""
         return (self.autotrack, self.park, self.lock)[mode]
 
     def best(self) -> int:
+        """The least key over every mode and angle."""
         return int(min(self.autotrack, self.park.min(), self.lock.min()))
 
 
@@ -87,8 +92,8 @@ class ModeKeys:
 class SideChoice:
     """A concrete side state: the SARJ's and each BGA's (mode, angle), with its score."""
 
-    sarj: JointState
-    bgas: tuple[JointState, ...]  # the four arrays in side order
+    sarj: Target
+    bgas: tuple[Target, ...]  # the four arrays in side order
     colours: tuple[tuple[int, int, int, int], ...]  # (P, L, S, E) read for each array
     levels: dict[str, int]
     score: tuple[int, ...]
@@ -96,6 +101,7 @@ class SideChoice:
     distance: int  # angular distance (in table steps) from the current angles: the tie-break
 
     def describe(self, names: Sequence[str] | None = None) -> str:
+        """The choice in words, for summaries and messages."""
         names = names or [f"array{i + 1}" for i in range(len(self.bgas))]
         bgas = ", ".join(f"{nm} {format_state(b)}" for nm, b in zip(names, self.bgas,
                                                                     strict=True))
@@ -169,6 +175,7 @@ class SideOptimum:
     # --- the optimum -------------------------------------------------------------------
     @property
     def feasible(self) -> bool:
+        """Has the side a legal state at all?"""
         return self.infeasible is None
 
     @property
@@ -180,10 +187,12 @@ class SideOptimum:
 
     @property
     def score(self) -> tuple[int, ...]:
+        """The score of the optimum."""
         return self.best.score
 
     @property
     def levels(self) -> dict[str, int]:
+        """The preference levels of the optimum."""
         return self.best.levels
 
     # --- keys for a solver -------------------------------------------------------------
@@ -309,7 +318,7 @@ class SideOptimum:
                           score=self.prefs.score(levels), key=self.codec.encode(levels),
                           distance=int(distance))
 
-    def choose(self, current: Current | None = None, sarj: JointState | None = None
+    def choose(self, current: Current | None = None, sarj: Target | None = None
                ) -> SideChoice:
         """An optimal side state; among ties, the one nearest the current angles.
 

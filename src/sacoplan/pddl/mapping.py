@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-from sacoplan.pddl.domain import BOOKKEEPING_PREFIX
+from sacoplan.model.joints import BOOKKEEPING_PREFIX
 from sacoplan.pddl.problem import CompiledProblem
 from sacoplan.plan.actions import Action, angle_name
 
@@ -64,6 +64,7 @@ def track_start(problem: CompiledProblem, start: Fraction | float | int) -> int:
 
 
 def timed_items(plan: object) -> list[Item]:
+    """An engine's plan (UP plan object) as ``(start, name, args, duration)`` items."""
     items: list[Item] = []
     if hasattr(plan, "timed_actions"):
         for start, ai, dur in plan.timed_actions:  # type: ignore[attr-defined]

@@ -12,16 +12,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, MOVE_ACTIONS, TURN_ACTIONS, TURN_POS, A, K, P, Target
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import A, K, P
 from sacoplan.rules.timing import distance
-
-Target = tuple[int, int | None]  # (mode A/P/K, angle or None when autotracking)
 
 
 @dataclass(frozen=True)
-class Rest:
+class StateAt:
     """A joint's state at an instant: mode, angle (fixed angle; for autotrack the FROM angle),
     and for autotrack the action's start. ``mode`` is None while the joint turns or locks."""
 
@@ -32,6 +29,7 @@ class Rest:
 
     @property
     def target(self) -> Target | None:
+        """The state as a target, None while the joint turns or locks."""
         if self.mode is None:
             return None
         return (A, None) if self.mode == A else (self.mode, self.angle)
@@ -47,7 +45,7 @@ class JointHistory:
         self.init_mode = init_mode
         self.init_angle = init_angle
 
-    def rest_at(self, t: int) -> Rest:
+    def state_at(self, t: int) -> StateAt:
         """State after every happening at ``t`` (actions starting at t have started)."""
         mode, angle = (P if self.init_mode == A else self.init_mode), self.init_angle
         for a in self.actions:
@@ -55,16 +53,16 @@ class JointHistory:
                 break
             if a.end > t or (a.start == t and a.duration == 0):
                 if a.name == "autotrack":
-                    return Rest(A, a.from_angle, a.start, a)
-                return Rest(None, None, a.start, a)
+                    return StateAt(A, a.from_angle, a.start, a)
+                return StateAt(None, None, a.start, a)
             mode = K if a.name in ("lock", "latch") else P
-            if a.name in ("turn-pos", "turn-neg", "autotrack"):
+            if a.name in MOVE_ACTIONS:
                 angle = a.to_angle
             else:
                 angle = a.to_angle
         if self.init_mode == A and not self.actions:
-            return Rest(A, self.init_angle, 0)
-        return Rest(mode, angle)
+            return StateAt(A, self.init_angle, 0)
+        return StateAt(mode, angle)
 
     def direction_before(self, t: int) -> int:
         """+1/-1: the direction of the last motion that started before ``t``; 0 for none (a
@@ -76,8 +74,8 @@ class JointHistory:
                 break
             if a.name == "autotrack":
                 last, cur = 1, a.to_angle
-            elif a.name in ("turn-pos", "turn-neg"):
-                positive = a.name == "turn-pos"
+            elif a.name in TURN_ACTIONS:
+                positive = a.name == TURN_POS
                 if distance(cur, a.to_angle, positive):
                     last = 1 if positive else -1
                 cur = a.to_angle
@@ -85,7 +83,8 @@ class JointHistory:
 
 
 def histories(actions: list[Action], initial: dict) -> dict[str, JointHistory]:
-    from sacoplan.rules.colours import MODE_CODE
+    """Each joint's history under ``actions`` from the initial state."""
+    from sacoplan.model.joints import MODE_CODE
 
     return {j: JointHistory(j, actions, MODE_CODE[initial[j].mode], initial[j].angle)
             for j in JOINTS}
@@ -141,7 +140,7 @@ def joint_starts_at(hist: dict, runs: list[dict[str, str]], req: list[dict[str, 
     one place that reads the lock-run state, for embedded plans and engine plans alike."""
     out = {}
     for j in JOINTS:
-        r = hist[j].rest_at(t)
+        r = hist[j].state_at(t)
         run = None
         if r.mode == K:
             before = runs[ci][j]

@@ -13,16 +13,16 @@ from types import MappingProxyType
 import unified_planning.model as up_model
 
 from sacoplan.atomic import write_output_set
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
+from sacoplan.model.joints import K
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.candidates import Candidate
+from sacoplan.pddl.candidates import CandidateObject
 from sacoplan.pddl.domain import LOCK_RUNS, build_domain
 from sacoplan.pddl.facts import ProblemBuilder
 from sacoplan.pddl.options import Options
 from sacoplan.pddl.weights import Scalarisation
 from sacoplan.pddl.writer import domain_text as _domain_text
 from sacoplan.pddl.writer import problem_text as _problem_text
-from sacoplan.rules.colours import K
 
 __all__ = ["CompiledProblem", "domain_text", "write_compiled", "header", "problem_stats"]
 
@@ -38,6 +38,9 @@ def _empty() -> Mapping:
 
 @dataclass(frozen=True)
 class CompiledProblem:
+    """One compiled PDDL problem (the horizon or one window) with what reading its plans back
+    needs."""
+
     name: str
     up_problem: up_model.Problem
     header: tuple[str, ...]
@@ -47,7 +50,7 @@ class CompiledProblem:
     end_s: int  # plan time of the horizon end / of the window's configuration start
     scalarisation: Scalarisation
     stats: Mapping[str, int | float]
-    candidates: Mapping[tuple[str, int], Sequence[Candidate]]
+    candidates: Mapping[tuple[str, int], Sequence[CandidateObject]]
     config_starts: Mapping[int, int]  # configuration index -> plan time of its start
     # joint -> (absolute start, FROM angle) of the autotrack running at the problem's start
     # (a window's, or the horizon's for joints that start in Autotrack); ``sc-untrack``
@@ -63,18 +66,23 @@ class CompiledProblem:
 
     @property
     def is_window(self) -> bool:
+        """Is this one window's problem (else the whole horizon)?"""
         return self.window is not None
 
     @property
     def domain_text(self) -> str:
+        """The domain text every problem shares."""
         return domain_text()
 
     @cached_property
     def problem_text(self) -> str:
+        """The problem's PDDL text, written once on first use."""
         return _problem_text(self.up_problem, build_domain(), list(self.header))
 
 
 def header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> tuple[str, ...]:
+    """The comment lines at the top of a problem file: what it is, of which instance, its time
+    offset and its metric."""
     from sacoplan.timefmt import format_seconds
 
     return (f"sacoplan compile: {inst.name}, {what}",
@@ -87,7 +95,7 @@ def header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> tuple[s
 
 
 def problem_stats(b: ProblemBuilder, opts: Options, cands: Mapping[tuple[str, int],
-                  Sequence[Candidate]]) -> dict[str, int]:
+                  Sequence[CandidateObject]]) -> dict[str, int]:
     """Sizes, and the number of ground actions the static facts allow (each §8 option, a
     choose per candidate, a check per candidate and joint — three lock-run variants for a
     locked one — the direction and phase bookkeeping)."""

@@ -11,16 +11,16 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from sacoplan.atomic import write_output_set
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import JOINTS
+from sacoplan.instance import Instance
+from sacoplan.model.joints import JOINTS, MODE_NAME
 from sacoplan.plan.actions import Action, format_plan
-from sacoplan.rules.colours import MODE_NAME
 from sacoplan.solve.bounds import bounds_text
 from sacoplan.timefmt import format_seconds
 
 
 def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
                 tiers: list[str]) -> list[str]:
+    """The comment lines at the top of plan.pddl."""
     return [f"sacoplan plan for {inst.name} ({planner})",
             f"horizon {format_seconds(inst.horizon_start * 60)} = time 0, "
             f"{(inst.horizon_end - inst.horizon_start) * 60} s",
@@ -29,6 +29,7 @@ def plan_header(inst: Instance, planner: str, score: tuple[int, ...],
 
 def summary_text(inst: Instance, planner: str, actions: list[Action], report, seconds: float,
                  states: list[list], bounds: list | None = None) -> str:
+    """The text of summary.txt: the plan, its score and bounds, and the planned states."""
     h0 = inst.horizon_start * 60
     n_seg = sum(a.name == "segment" for a in actions)
     lines = [f"instance   {inst.name}", f"planner    {planner}",
@@ -68,7 +69,7 @@ def solution_data(inst: Instance, planner: str, actions: list[Action], report, s
 def judged_states(inst: Instance, report) -> list[list[tuple[int, int]]]:
     """Planned (mode, angle) of every joint (JOINTS order) at each configuration start, as the
     validator judged them: the ``states`` of ``write_solution``."""
-    from sacoplan.rules.colours import MODE_CODE
+    from sacoplan.model.joints import MODE_CODE
 
     rows = []
     for cfg in report.configurations:

@@ -12,8 +12,8 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, replace
 
+from sacoplan.model.joints import TURN_NEG, TURN_POS, A, K, P, Target
 from sacoplan.plan.actions import Action, angle_name
-from sacoplan.rules.colours import A, K, P
 from sacoplan.rules.timing import (
     AUTOTRACK_MIN_SECONDS,
     LOCK_SECONDS,
@@ -36,19 +36,16 @@ class JointLabel:
     last_dir: int = 0  # +1 / -1: direction of the joint's last motion (autotrack is +1)
 
     def angle_at(self, t: int, rate: int) -> int:
+        """The joint's angle at ``t`` (autotrack moves at ``rate``)."""
         if self.mode == A:
             return autotrack_end_angle(self.angle, t - self.since, rate)
         return self.angle
 
 
-@dataclass(frozen=True)
-class Target:
-    mode: int
-    angle: int | None  # None when autotracking
-
-
 @dataclass
 class JointPlan:
+    """One joint's actions into its target, and what they cost."""
+
     actions: list[Action]
     label: JointLabel
     turn: tuple[int, int] | None  # (start, end) of its turn, if any
@@ -145,7 +142,7 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     last = label.last_dir if label.mode != A else +1
     if dist:
         direction = +1 if positive else -1
-        acts.append(Action(s, "turn-pos" if positive else "turn-neg",
+        acts.append(Action(s, TURN_POS if positive else TURN_NEG,
                            (joint, angle_name(a), angle_name(b)), d))
         change = int(last != 0 and direction != last)
     end = s + d
@@ -258,6 +255,8 @@ def _ride_to(label: JointLabel, b: int, rate: int, s_min: int, end_max: int) -> 
 
 @dataclass
 class SidePlan:
+    """One side's actions into its targets, and what they cost."""
+
     actions: list[Action]
     labels: list[JointLabel]
     distance: int

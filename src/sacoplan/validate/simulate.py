@@ -13,16 +13,26 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
-from sacoplan.model.joints import JOINTS, is_sarj, lock_word
-from sacoplan.parse.initial_state import JointState
-from sacoplan.plan.actions import JOINT_ACTIONS, Action, angle_name
+from sacoplan.model.joints import (
+    JOINT_ACTIONS,
+    JOINTS,
+    MODE_CODE,
+    MOVE_ACTIONS,
+    TURN_ACTIONS,
+    TURN_POS,
+    A,
+    JointState,
+    K,
+    P,
+    is_sarj,
+    lock_word,
+)
+from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules import timing
-from sacoplan.rules.colours import MODE_CODE, MODE_NAME, A, K, P
 from sacoplan.validate.report import PlanViolation
 
 FOREVER = 2**62  # end of the last rest: a joint holds its last state past the horizon
 
-TURNS = ("turn-pos", "turn-neg")
 LOCKS = ("lock", "latch")
 UNLOCKS = ("unlock", "unlatch")
 
@@ -38,6 +48,7 @@ class Rest:
     rate: int = 0  # deg/min while autotracking
 
     def angle_at(self, t: int) -> int:
+        """The joint's angle at ``t`` within this rest (autotrack moves with the sun)."""
         if self.mode != A:
             return self.angle
         return timing.autotrack_end_angle(self.angle, max(0, t - self.start), self.rate)
@@ -47,6 +58,7 @@ class Rest:
         return (self.mode, -1 if self.mode == A else self.angle)
 
     def describe(self, joint: str) -> str:
+        """The rest in words, for violation messages."""
         if self.mode == A:
             return "autotracking"
         word = "parked" if self.mode == P else lock_word(joint) + "ed"
@@ -64,6 +76,8 @@ class Move:
 
 @dataclass
 class JointTimeline:
+    """One joint's rests and moves through the horizon, as the simulation found them."""
+
     joint: str
     rests: list[Rest] = field(default_factory=list)
     moves: list[Move] = field(default_factory=list)
@@ -76,6 +90,7 @@ class JointTimeline:
         self._move_starts: list[int] = []
 
     def freeze(self) -> None:
+        """Index the rests and moves by start, once they are complete, for lookups by time."""
         self._rest_starts = [r.start for r in self.rests]
         self._move_starts = [m.start for m in self.moves]
 
@@ -120,7 +135,7 @@ def well_formed(a: Action) -> str | None:
         return None if len(a.args) == 1 else "segment takes one event id"
     if a.name not in JOINT_ACTIONS:
         return f"unknown action {a.name!r}"
-    want = 3 if a.name in TURNS + ("autotrack",) else 2
+    want = 3 if a.name in MOVE_ACTIONS else 2
     if len(a.args) != want or a.args[0] not in JOINTS:
         return f"{a.name} takes a joint and {want - 1} angle(s)"
     for x in a.args[1:]:
@@ -176,8 +191,8 @@ def simulate_joint(joint: str, actions: list[Action], initial: JointState, sarj_
             need = Rest(start, start, want_mode, stated).describe(joint)
             out.append(PlanViolation("FROM-ANGLE", joint, a.start,
                                      f"{a.name} needs the joint {need}, it is {now}", a.line))
-        if a.name in TURNS:
-            positive = a.name == "turn-pos"
+        if a.name in TURN_ACTIONS:
+            positive = a.name == TURN_POS
             deg = timing.distance(angle, a.to_angle, positive)
             need_s = timing.turn_seconds(deg, rate)
             if a.duration < need_s:
@@ -222,6 +237,8 @@ def simulate_joint(joint: str, actions: list[Action], initial: JointState, sarj_
 
 def simulate(actions: list[Action], initial: dict[str, JointState], sarj_rate: int,
              out: list[PlanViolation]) -> dict[str, JointTimeline]:
+    """Every joint's timeline under ``actions``, from ``initial``, with the timing rules checked
+    on the way."""
     by_joint: dict[str, list[Action]] = {j: [] for j in JOINTS}
     for a in actions:
         if a.joint is not None:
@@ -230,6 +247,3 @@ def simulate(actions: list[Action], initial: dict[str, JointState], sarj_rate: i
                               sarj_rate, out)
             for j, acts in by_joint.items()}
 
-
-def mode_name(mode: int) -> str:
-    return MODE_NAME[mode]

@@ -1,14 +1,16 @@
 """An instance folder read into one model: timeline, configurations, headers and tables.
 
 This is the one entry point later stages use (optimizer, compiler, solver, validator), so the
-checks on input happen here, once, in the data-flow order parse → model → reduce.
+checks on input happen here, once, in the data-flow order parse → model → reduce. It sits
+above the layers it assembles (``parse``, ``reduce``, ``rules``), so that ``model`` below them
+imports none of them (docs/architecture.md).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from pathlib import Path, PurePosixPath
 
 from sacoplan.errors import InputError, excerpt
@@ -19,11 +21,13 @@ from sacoplan.model.configurations import (
     resolve_tables,
 )
 from sacoplan.model.headers import HeaderRow
+from sacoplan.model.joints import JointState
 from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Timeline
-from sacoplan.model.windows import schedule_windows
+from sacoplan.model.vocabulary import TABLE_TYPES
+from sacoplan.model.windows import scheduled
 from sacoplan.parse.headers_xlsx import read_headers
-from sacoplan.parse.initial_state import JointState, read_initial_state
+from sacoplan.parse.initial_state import read_initial_state
 from sacoplan.parse.timeline_pdf import read_timeline
 from sacoplan.reduce.cache import TableCache
 from sacoplan.reduce.loader import load_tables
@@ -36,38 +40,49 @@ TABLES_DIR = "tables"
 INITIAL_STATE_FILE = "initial-state.toml"
 
 
-@dataclass
+@dataclass(frozen=True)
 class Instance:
+    """Everything later stages read of one instance folder; a changed instance (what-if,
+    re-plan) is a new one (``dataclasses.replace``)."""
+
     path: Path
     timeline: Timeline
-    headers: list[HeaderRow]
-    configurations: list[Configuration]
+    headers: tuple[HeaderRow, ...]
+    configurations: tuple[Configuration, ...]
     tables: dict[str, ReducedTable]  # by file name as the header file gives it
     initial_state: dict[str, JointState]
-    unresolved: list[Unresolved] = field(default_factory=list)
+    unresolved: tuple[Unresolved, ...] = ()
     restrictions: tuple[FailedJoint, ...] = ()  # failed joints (what-if, re-plan)
     load_seconds: float = 0.0
     cache_hits: int = 0
     cache_misses: int = 0
 
+    def __post_init__(self) -> None:
+        for name in ("headers", "configurations", "unresolved"):  # read-only, whatever passed
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+
     @property
     def name(self) -> str:
+        """The instance folder's name, as messages and reports title it."""
         return self.path.name
 
     @property
     def horizon_start(self) -> int:
+        """Absolute minute of the horizon start (the first event's start)."""
         return self.timeline.horizon_start
 
     @property
     def horizon_end(self) -> int:
+        """Absolute minute of the horizon end, the command line's override if any."""
         return self.timeline.horizon_end
 
     def table(self, cfg: Configuration, array: str, ttype: str) -> ReducedTable:
+        """The reduced table of one type that applies to ``array`` in ``cfg``."""
         return self.tables[cfg.table(array, ttype).file]
 
     def array_tables(self, cfg: Configuration, array: str) -> ArrayTables:
         """The P, L, S, E tables that apply to ``array`` in ``cfg``."""
-        return ArrayTables(*(self.table(cfg, array, t) for t in ("P", "L", "S", "E")))
+        return ArrayTables(*(self.table(cfg, array, t) for t in TABLE_TYPES))
 
 
 def table_path(instance: Path, h: HeaderRow) -> Path:
@@ -94,19 +109,21 @@ def table_path(instance: Path, h: HeaderRow) -> Path:
 
 
 def configure(timeline: Timeline, headers: list[HeaderRow], headers_file: str, *,
-              strict: bool = True) -> tuple[list[Configuration], list[Unresolved]]:
+              strict: bool = True
+              ) -> tuple[Timeline, list[Configuration], list[Unresolved]]:
     """Check the timeline, cut it into configurations and attach their tables: what loading
     derives from the events, and what a changed timeline (``sacoplan whatif``) derives again.
 
-    Fills ``timeline.windows``. ``strict``: an unresolved applicability is an error.
+    Returns the timeline complete with its windows. ``strict``: an unresolved applicability
+    is an error.
     """
-    schedule_windows(timeline)
+    timeline = scheduled(timeline)
     configs = build_configurations(timeline)
-    unresolved = resolve_tables(configs, headers)
+    configs, unresolved = resolve_tables(configs, headers)
     if strict and unresolved:
         raise InputError(unresolved[0].message(headers_file)
                          + (f" (and {len(unresolved) - 1} more)" if len(unresolved) > 1 else ""))
-    return configs, unresolved
+    return timeline, configs, unresolved
 
 
 def load_instance(
@@ -127,11 +144,11 @@ def load_instance(
     path = Path(path)
     if not path.is_dir():
         raise InputError("instance folder not found", file=str(path))
-    timeline = read_timeline(path / TIMELINE_FILE)
-    timeline.horizon_end_override = horizon_end
+    timeline = replace(read_timeline(path / TIMELINE_FILE), horizon_end_override=horizon_end)
     headers = read_headers(path / HEADERS_FILE)
     initial = read_initial_state(path / INITIAL_STATE_FILE)
-    configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE), strict=strict)
+    timeline, configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE),
+                                              strict=strict)
     cache = cache or TableCache()
     files: dict[str, tuple[str, Path, str]] = {}
     for h in headers:

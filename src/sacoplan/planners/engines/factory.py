@@ -43,7 +43,7 @@ ENGINES: dict[str, EngineSpec] = {
         # with 4 — a satisficing engine gains nothing from more goal states); grounded, each
         # window too: lifted, its search deepens per action template (ten checks of one
         # template), and medium-2 window 4 from its own chained state timed out at 90 and
-        # 120 s, grounded 5.2 s (docs/planners.md, open issue 8)
+        # 120 s, grounded 5.2 s (docs/planners.md, "Issue 9, engines session")
         EngineSpec("aries", "up-oneshot", "Aries (up-aries): constraint-based temporal planner",
                    module="up_aries", up_name="aries",
                    reading=UpReading(integer=True, metric=False, ground=True),

@@ -311,6 +311,7 @@ class HorizonBounds:
     _single: dict[int, int | None]
     _optimum: OptimumFn
     _inst: Instance
+    config_extra: tuple[int, ...] | None = None  # raise of the configuration bound (tighten)
 
     def evaluate(self, score: tuple[int, ...] | list[int]) -> list[TierBound]:
         """Each tier of a plan's score against its bound, in preference order."""
@@ -318,6 +319,8 @@ class HorizonBounds:
         names = prefs.tier_names()
         cfg_part = prefs.score({k: v for k, v in self.config_levels.items()
                                 if k in CONFIG_LEVELS})
+        if self.config_extra:
+            cfg_part = tuple(a + b for a, b in zip(cfg_part, self.config_extra, strict=True))
         out: list[TierBound] = []
         tight = True
         config_tight = True

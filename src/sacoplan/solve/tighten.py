@@ -1,0 +1,174 @@
+"""A tighter configuration bound: side states coupled across a no-turn event.
+
+Why: the bound of ``solve.bounds`` sums per-configuration optima, as if every configuration
+could have its own best state. No joint turns during a Docking, Undocking, Reboost or
+Maneuver (RULINGS §5), and an autotrack may start only at 0, at a configuration's start or
+inside an Attitude Hold (AUTOTRACK-START). So a joint fixed when a no-turn configuration i
+starts is at the same angle when configuration i + 1 starts (its judged state there, Attitude
+Hold or not: whatever starts before i + 1's start and within i is a lock or unlock), unless
+it is autotracking in one of the two. Where the best states of i and i + 1 disagree on such a
+joint's angle, no plan reaches both optima: medium-1 (docking e09 then the Attitude Hold e10,
+and twice more) and hard-1 lose ``mode`` that way. The argument and its limits are in
+docs/optimizer.md ("No-turn coupling").
+
+The coupled optimum of a pair (i, i + 1) is exact: with the two SARJ states fixed (either
+autotracking, or both fixed at one angle), the four BGAs are independent again, each choosing
+its two options (either autotracking, or both fixed at one angle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sacoplan.model.configurations import Configuration
+from sacoplan.model.joints import sarj_of, side_bgas
+from sacoplan.model.vocabulary import SIDES
+from sacoplan.optimize.keys import INF, KeyCodec
+from sacoplan.optimize.side import SideOptimum, optimize_side, state_of
+from sacoplan.rules.preferences import Preferences
+from sacoplan.solve.bounds import (
+    HorizonBounds,
+    OptimumFn,
+    PlanCodec,
+    State,
+    _with_locks,
+    joint_path,
+)
+
+
+@dataclass(frozen=True)
+class PairOptimum:
+    """The best score of a side over two configurations with angles coupled, and the joint
+    states (SARJ first) of configuration i and i + 1 in some coupled optimum."""
+
+    score: tuple[int, ...]
+    separate: tuple[int, ...]  # the two per-configuration optima added
+    first: list[list[State]]
+    second: list[list[State]]
+
+    @property
+    def tighter(self) -> bool:
+        return self.score != self.separate
+
+
+def pair_blocks(configs: list[Configuration]) -> list[int]:
+    """Disjoint pairs (i, i + 1) with configuration i a no-turn event, i ≥ 1 (configuration 0
+    holds the initial state, bounded apart)."""
+    out, i = [], 1
+    while i + 1 < len(configs):
+        if configs[i].event.no_turn:
+            out.append(i)
+            i += 2
+        else:
+            i += 1
+    return out
+
+
+def _clip(x: np.ndarray) -> np.ndarray:
+    return np.minimum(x, INF)
+
+
+def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
+                 ) -> PairOptimum | None:
+    """Coupled optimum of one side over configurations i (``opt1``, a no-turn event) and
+    i + 1 (``opt2``); None when no coupled pair of states is legal."""
+    codec = KeyCodec.build(prefs, capacity=2)  # two sides' keys added stay exact
+    o1 = optimize_side(opt1.tables, opt1.contingency, prefs, codec=codec, names=opt1.names,
+                       side=opt1.side)
+    o2 = optimize_side(opt2.tables, opt2.contingency, prefs, codec=codec, names=opt2.names,
+                       side=opt2.side)
+    if not (o1.feasible and o2.feasible):
+        return None
+    n = o1.n
+    every = np.arange(2 * n + 1)
+    fixed = np.arange(n)
+    # SARJ pairs allowed: one autotracking (any other), or both fixed at one angle
+    p1 = np.concatenate([np.zeros(2 * n + 1, int), every[1:],
+                         1 + fixed, 1 + fixed, 1 + n + fixed, 1 + n + fixed])
+    p2 = np.concatenate([every, np.zeros(2 * n, int),
+                         1 + fixed, 1 + n + fixed, 1 + fixed, 1 + n + fixed])
+    total = _clip(o1._sarj_cost()[p1] + o2._sarj_cost()[p2])
+    per_bga = []
+    for k in range(len(o1.tables)):
+        k1, k2 = o1._option_keys(k, every), o2._option_keys(k, every)
+        f1 = np.minimum(k1[:, 1:n + 1], k1[:, n + 1:])  # best fixed mode per angle
+        f2 = np.minimum(k2[:, 1:n + 1], k2[:, n + 1:])
+        a1, m1, a2, m2 = k1[:, 0], k1.min(axis=1), k2[:, 0], k2.min(axis=1)
+        f = np.minimum(np.minimum(_clip(a1[p1] + m2[p2]), _clip(m1[p1] + a2[p2])),
+                       _clip(f1[p1] + f2[p2]).min(axis=1))
+        per_bga.append((k1, k2, f))
+        total = _clip(total + f)
+    best = int(total.min())
+    if best >= INF:
+        return None
+    separate = tuple(a + b for a, b in zip(codec.decode(o1.key), codec.decode(o2.key),
+                                           strict=True))
+    first: list[set[State]] = [set() for _ in range(5)]
+    second: list[set[State]] = [set() for _ in range(5)]
+    for idx in np.flatnonzero(total == best):
+        s1, s2 = int(p1[idx]), int(p2[idx])
+        first[0].add(state_of(s1, n))
+        second[0].add(state_of(s2, n))
+        for k, (k1, k2, f) in enumerate(per_bga):
+            target = int(f[idx])
+            for row, other, out in ((k1[s1], k2[s2], first[1 + k]),
+                                    (k2[s2], k1[s1], second[1 + k])):
+                # best partner of each option: any if autotracking, else same angle
+                at = np.minimum(other[0], np.minimum(other[1:n + 1], other[n + 1:]))
+                partner = np.concatenate([[other.min()], at, at])
+                for b in np.flatnonzero(_clip(row + partner) == target):
+                    out.add(state_of(int(b), n))
+    return PairOptimum(score=codec.decode(best), separate=separate,
+                       first=[_with_locks(sorted(s, key=_order)) for s in first],
+                       second=[_with_locks(sorted(s, key=_order)) for s in second])
+
+
+def _order(s: State) -> tuple[int, int]:
+    return (s[0], -1 if s[1] is None else s[1])
+
+
+def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
+            ) -> tuple[HorizonBounds, list[tuple[int, str, tuple[int, ...]]]]:
+    """``hb`` with the no-turn coupling: the configuration bound raised by what each coupled
+    pair costs over its two optima, the plan-tier paths recomputed on the coupled optimal
+    states there. Also the pairs that raised it: (configuration i, side, the raise)."""
+    prefs = hb.prefs
+    extra = [0] * len(prefs.tiers)
+    stages = {j: list(s) for j, s in hb._stages.items()}
+    raised = []
+    memo: dict[tuple[int, int], PairOptimum | None] = {}
+    for i in pair_blocks(configs):
+        for side in SIDES:
+            opt1, opt2 = optimum(configs[i], side), optimum(configs[i + 1], side)
+            key = (id(opt1), id(opt2))
+            if key not in memo:
+                memo[key] = pair_optimum(opt1, opt2, prefs)
+            po = memo[key]
+            if po is None or not po.tighter:
+                continue
+            d = tuple(a - b for a, b in zip(po.score, po.separate, strict=True))
+            assert d > (0,) * len(d), "a coupled optimum below the separate ones"
+            extra = [a + b for a, b in zip(extra, d, strict=True)]
+            raised.append((i, side, d))
+            for j, f, s in zip([sarj_of(side), *side_bgas(side)], po.first, po.second,
+                               strict=True):
+                stages[j][i - 1] = f  # stages start at configuration 1
+                stages[j][i] = s
+    if not raised:
+        return hb, []
+    plan_bound = hb.plan_bound
+    guides = hb.guides  # the solver's candidates stay as they were
+    if hb.plan_tiers:
+        codec = PlanCodec.build(prefs, hb.plan_tiers, len(configs))
+        if codec is not None:
+            plan_bound = [0] * len(hb.plan_tiers)
+            for j, st in stages.items():
+                k, _ = joint_path(hb._initial[j], st, hb._rides, codec, path=False)
+                if k >= INF:
+                    plan_bound = None
+                    break
+                plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
+    return replace(hb, plan_bound=plan_bound, guides=guides, _stages=stages, _single={},
+                   config_extra=tuple(extra)), raised

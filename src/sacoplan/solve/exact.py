@@ -1,50 +1,100 @@
-"""``solve --exact``: widen the whole-horizon search until every tier meets its bound or the
-time limit comes, keeping the best valid plan found so far (anytime).
+"""``solve --exact``: search the whole horizon until every tier is proven or the limit comes,
+keeping the best valid plan found so far (anytime), and say per tier what is proven.
 
-Why widening and not a new search: the horizon DP is exact over the states it is given; what
-it can miss are states outside its candidate lists (k per configuration and side) and labels
-it merges (nodes whose joints' last directions differ). Each round doubles the lists and
-keeps those labels apart, and every round's plan is validated like any other
-(``solve``). It is not a complete search: a gap that remains at the limit is reported, not
-proven irreducible (docs/optimizer.md, "--exact").
+Three parts, each with what it can claim (docs/optimizer.md, "--exact"):
+
+1. Widening rounds of the horizon DP (``solve``; k candidates per configuration and side,
+   states carried over: (6, 10), (12, 20), …), at most a third of the time: a good plan
+   fast. No claim.
+2. The bounds of ``solve.bounds`` tightened by the no-turn coupling (``solve.tighten``).
+   Where a tier's value meets its bound (and every tier above does), it is **proven
+   optimal over every legal plan**; elsewhere the gap is an upper limit on how much any
+   legal plan can gain on that tier (given the tiers above).
+3. Branch and bound per side (``solve.search``) over a declared space: the optimizer's
+   ``list_k`` best states per configuration and side, the per-SARJ best ones, the guide,
+   the best plan's own states and "stay where you are", at the best plan's configuration
+   starts, transitions by ``plan_side``. When it covers the space it proves the plan
+   optimal *within that space* only (``space_complete``), which is said as such; it never
+   turns into "proven optimal" without the bound.
+
+Every plan kept is validated like every plan (``validate_plan``): the combined plan of the
+search replaces the best one only if the validator scores it better.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
 from sacoplan.model.instance import Instance
+from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.preferences import Preferences
-from sacoplan.solve.solver import Solution, solve
+from sacoplan.solve.bounds import TierBound
+from sacoplan.solve.candidates import make_candidate_fn
+from sacoplan.solve.evaluate import side_levels
+from sacoplan.solve.horizon import Candidate
+from sacoplan.solve.search import SearchResult, search_side
+from sacoplan.solve.segments import segment_actions
+from sacoplan.solve.solver import Solution, event_starts, solve
+from sacoplan.solve.tighten import tighten
+from sacoplan.solve.transition import Target
 
 
 @dataclass
 class ExactRun:
-    solution: Solution
+    solution: Solution  # the best valid plan; its ``bounds`` are the tightened ones
     rounds: list[tuple[int, int, float, tuple[int, ...]]] = field(default_factory=list)
-    # (k, max_states, seconds, score) per round
+    # (k, max_states, seconds, score) per DP round
     seconds: float = 0.0
-    proven: bool = False  # every tier meets its bound
+    proven: bool = False  # every tier meets its bound: optimal over every legal plan
+    searches: list[SearchResult] = field(default_factory=list)
+    all_states: bool = False  # the search's lists held every legal state of every side
+    raised: list = field(default_factory=list)  # no-turn pairs that raised the bound
+    improved: bool = False  # the search found a better valid plan than the DP rounds
 
     def proven_tiers(self) -> list[str]:
         return [b.tier for b in self.solution.bounds if b.optimal]
 
+    @property
+    def space_complete(self) -> bool:
+        """The search covered its whole space on both sides (see ``solve.search``)."""
+        return bool(self.searches) and all(s.complete for s in self.searches)
 
-def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0, k: int = 6,
-                max_rounds: int = 6) -> ExactRun:
-    """Rounds of ``solve`` with k, max_states = (k, 10), (2k, 20), (4k, 40), ..., from the
-    second round on keeping nodes apart by the joints' last directions; a round is started
-    only if, at the pace of the last one (times three: each round is wider), it
-    should end within ``time_limit`` seconds of the start."""
+    def tier_lines(self) -> list[str]:
+        """Per tier: proven optimal (every legal plan), or the gap that remains."""
+        return [tier_status(b) for b in self.solution.bounds]
+
+    def space_line(self) -> str:
+        nodes = sum(s.nodes for s in self.searches)
+        if not self.searches:
+            return "search: not run (every tier proven, or no time left)"
+        what = ("every legal state of each configuration" if self.all_states
+                else "the listed states of each configuration")
+        if self.space_complete:
+            return (f"search: complete after {nodes} transitions: optimal among plans over "
+                    f"{what}, at these configuration starts, transitions as plan_side "
+                    "places them (not a proof over every legal plan)")
+        return f"search: stopped by the limit after {nodes} transitions (space not covered)"
+
+
+def tier_status(b: TierBound) -> str:
+    if b.optimal:
+        return f"{b.tier}: {b.value} proven optimal"
+    if b.bound is None:
+        return f"{b.tier}: {b.value} (no bound)"
+    return f"{b.tier}: {b.value}, gap <= {b.gap} (bound {b.bound})"
+
+
+def _rounds(inst: Instance, prefs: Preferences, run: ExactRun, budget: float, k: int,
+            max_rounds: int) -> Solution:
     t0 = time.perf_counter()
     best: Solution | None = None
-    run = ExactRun(solution=None)  # type: ignore[arg-type]
     width, states, last = k, 10, 0.0
     for _ in range(max_rounds):
         elapsed = time.perf_counter() - t0
-        if best is not None and elapsed + 3 * last > time_limit:
+        if best is not None and elapsed + 3 * last > budget:
             break
         t1 = time.perf_counter()
         try:
@@ -59,11 +109,107 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
         if best is None or sol.score < best.score:
             best = sol
         if all(b.optimal for b in best.bounds):
-            run.proven = True
             break
         width, states = 2 * width, 2 * states
     assert best is not None
+    return best
+
+
+def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0, k: int = 6,
+                max_rounds: int = 6, list_k: int = 24, node_limit: int | None = None,
+                rounds: int | None = None) -> ExactRun:
+    """``time_limit``: seconds in all; ``node_limit``: transitions the search may schedule
+    per side (a stop that does not depend on the machine's speed); ``list_k``: states per
+    configuration and side in the search's space; ``rounds``: DP rounds (default: as many as
+    a third of the time allows, at most ``max_rounds``)."""
+    from sacoplan.validate import validate_plan
+
+    t0 = time.perf_counter()
+    deadline = t0 + time_limit
+    run = ExactRun(solution=None)  # type: ignore[arg-type]
+    best = _rounds(inst, prefs, run, time_limit / 3, k, rounds or max_rounds)
+    hb = best.horizon
+    pairs: dict = {}
+    if hb is not None:
+        tight = tighten(hb, inst.configurations, hb._optimum)
+        hb, run.raised, pairs = tight.bounds, tight.raised, tight.pairs
+        best.horizon, best.bounds = hb, hb.evaluate(best.score)
+    if not all(b.optimal for b in best.bounds):
+        found = _search(inst, prefs, best, run, deadline, list_k, node_limit, pairs)
+        if found is not None:
+            actions, sides = found
+            report = validate_plan(inst, actions, prefs)
+            if not report.violations and report.score < best.score:
+                best = Solution(actions=actions, sides=sides, report=report,
+                                seconds=0.0, greedy=False, horizon=hb,
+                                bounds=hb.evaluate(report.score) if hb else [])
+                run.improved = True
+            elif report.violations:  # a bug in the search: say so, keep the valid plan
+                print(f"exact: the search's plan breaks {len(report.violations)} rule(s) "
+                      f"({report.violations[0]}); kept the previous plan", file=sys.stderr)
+    run.proven = bool(best.bounds) and all(b.optimal for b in best.bounds)
     best.seconds = time.perf_counter() - t0
     run.solution = best
     run.seconds = best.seconds
     return run
+
+
+def _search(inst: Instance, prefs: Preferences, best: Solution, run: ExactRun,
+            deadline: float, list_k: int, node_limit: int | None, pairs: dict):
+    """Branch and bound on each side at the best plan's starts; the combined actions and
+    sides if either side improved, else None. ``pairs``: the coupled optima across no-turn
+    events (``tighten``), whose states join the lists: the optimizer's own lists rarely hold
+    a state of a no-turn configuration that keeps the angles the next one wants."""
+    configs = inst.configurations
+    cand_fn = make_candidate_fn(inst, prefs, list_k)
+    if best.horizon is not None:
+        cand_fn.guides = best.horizon.guides  # type: ignore[attr-defined]
+    starts = best.sides[0].starts
+    sides = list(best.sides)
+    changed = False
+    run.all_states = True
+    for si, side in enumerate(SIDES):
+        incumbent = best.sides[si]
+        lists, optima = [], []
+        for ci, cfg in enumerate(configs):
+            opt = cand_fn.optimum(cfg, side)  # type: ignore[attr-defined]
+            lst = list(cand_fn(cfg, side, None))
+            extra = [incumbent.states[ci]]
+            for (i, sd), po in pairs.items():
+                if sd == side and ci in (i, i + 1):
+                    extra += [_candidate(inst, cfg, side, ex[ci - i]) for ex in po.examples]
+            for c in extra:
+                if c is not None and all(c.targets != d.targets for d in lst):
+                    lst.append(c)
+            lists.append(lst)
+            optima.append(opt.score)
+            if run.all_states and len(opt.k_best(list_k)) >= list_k:
+                run.all_states = False
+        for i, sd, d in run.raised:  # a coupled pair costs more than its two optima:
+            if sd == side:  # a node before the pair must still pay it (``search_side``)
+                optima[i] = tuple(a + b for a, b in zip(optima[i], d, strict=True))
+        share = (deadline - time.perf_counter()) / (len(SIDES) - si)
+        side_deadline = time.perf_counter() + share
+        res = search_side(inst, side, configs, prefs, lists, starts, optima,
+                          prefs.score(incumbent.levels), node_limit=node_limit,
+                          stop=lambda d=side_deadline: time.perf_counter() > d)
+        run.searches.append(res)
+        if res.solution is not None:
+            sides[si] = res.solution
+            changed = True
+    if not changed:
+        return None
+    actions = segment_actions(inst, event_starts(inst, configs, starts))
+    for s in sides:
+        actions.extend(s.actions)
+    actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
+    return actions, sides
+
+
+def _candidate(inst: Instance, cfg, side: str, states) -> Candidate | None:
+    targets = tuple(Target(m, a) for m, a in states)
+    levels = side_levels(inst, cfg, side, list(targets))
+    return None if levels is None else Candidate(targets, tuple(levels.items()))
+
+
+__all__ = ["ExactRun", "solve_exact", "tier_status"]

@@ -47,6 +47,8 @@ class PairOptimum:
     separate: tuple[int, ...]  # the two per-configuration optima added
     first: list[list[State]]
     second: list[list[State]]
+    examples: list[tuple[tuple[State, ...], tuple[State, ...]]]  # a few coupled optima
+
 
     @property
     def tighter(self) -> bool:
@@ -107,7 +109,11 @@ def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
                                            strict=True))
     first: list[set[State]] = [set() for _ in range(5)]
     second: list[set[State]] = [set() for _ in range(5)]
-    for idx in np.flatnonzero(total == best):
+    where = np.flatnonzero(total == best)
+    examples = [_example(int(p1[i]), int(p2[i]), per_bga, n)
+                for i in where[np.linspace(0, len(where) - 1, min(EXAMPLES, len(where)))
+                               .astype(int)]]
+    for idx in where:
         s1, s2 = int(p1[idx]), int(p2[idx])
         first[0].add(state_of(s1, n))
         second[0].add(state_of(s2, n))
@@ -122,23 +128,58 @@ def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
                     out.add(state_of(int(b), n))
     return PairOptimum(score=codec.decode(best), separate=separate,
                        first=[_with_locks(sorted(s, key=_order)) for s in first],
-                       second=[_with_locks(sorted(s, key=_order)) for s in second])
+                       second=[_with_locks(sorted(s, key=_order)) for s in second],
+                       examples=examples)
+
+
+EXAMPLES = 6  # coupled optimal pairs materialised per pair of configurations
+
+
+def _example(s1: int, s2: int, per_bga: list, n: int
+             ) -> tuple[tuple[State, ...], tuple[State, ...]]:
+    """One coupled optimum with SARJ states s1, s2: per BGA, the first best option of
+    configuration i with its best partner in i + 1 (fixed at the same angle where it can)."""
+    x, y = [state_of(s1, n)], [state_of(s2, n)]
+    for k1, k2, _ in per_bga:
+        row, other = k1[s1], k2[s2]
+        at = np.minimum(other[0], np.minimum(other[1:n + 1], other[n + 1:]))
+        partner = np.concatenate([[other.min()], at, at])
+        ok = np.flatnonzero(_clip(row + partner) == _clip(row + partner).min())
+        fixed = ok[ok > 0]
+        b1 = int(fixed[0] if len(fixed) else ok[0])
+        if b1 == 0:
+            allowed = np.arange(2 * n + 1)
+        else:
+            a = (b1 - 1) % n
+            allowed = np.array([1 + a, 1 + n + a, 0])  # same angle first
+        b2 = int(allowed[np.argmin(other[allowed])])
+        x.append(state_of(b1, n))
+        y.append(state_of(b2, n))
+    return tuple(x), tuple(y)
 
 
 def _order(s: State) -> tuple[int, int]:
     return (s[0], -1 if s[1] is None else s[1])
 
 
+@dataclass
+class Tightened:
+    bounds: HorizonBounds
+    raised: list[tuple[int, str, tuple[int, ...]]]  # (configuration i, side, the raise)
+    pairs: dict[tuple[int, str], PairOptimum]  # every coupled pair computed
+
+
 def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
-            ) -> tuple[HorizonBounds, list[tuple[int, str, tuple[int, ...]]]]:
+            ) -> Tightened:
     """``hb`` with the no-turn coupling: the configuration bound raised by what each coupled
     pair costs over its two optima, the plan-tier paths recomputed on the coupled optimal
-    states there. Also the pairs that raised it: (configuration i, side, the raise)."""
+    states there; the pairs that raised it; every pair's coupled optimum."""
     prefs = hb.prefs
     extra = [0] * len(prefs.tiers)
     stages = {j: list(s) for j, s in hb._stages.items()}
     raised = []
     memo: dict[tuple[int, int], PairOptimum | None] = {}
+    pairs: dict[tuple[int, str], PairOptimum] = {}
     for i in pair_blocks(configs):
         for side in SIDES:
             opt1, opt2 = optimum(configs[i], side), optimum(configs[i + 1], side)
@@ -146,6 +187,8 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
             if key not in memo:
                 memo[key] = pair_optimum(opt1, opt2, prefs)
             po = memo[key]
+            if po is not None:
+                pairs[(i, side)] = po
             if po is None or not po.tighter:
                 continue
             d = tuple(a - b for a, b in zip(po.score, po.separate, strict=True))
@@ -157,7 +200,7 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
                 stages[j][i - 1] = f  # stages start at configuration 1
                 stages[j][i] = s
     if not raised:
-        return hb, []
+        return Tightened(hb, [], pairs)
     plan_bound = hb.plan_bound
     guides = hb.guides  # the solver's candidates stay as they were
     if hb.plan_tiers:
@@ -170,5 +213,5 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
                     plan_bound = None
                     break
                 plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
-    return replace(hb, plan_bound=plan_bound, guides=guides, _stages=stages, _single={},
-                   config_extra=tuple(extra)), raised
+    return Tightened(replace(hb, plan_bound=plan_bound, guides=guides, _stages=stages,
+                             _single={}, config_extra=tuple(extra)), raised, pairs)

@@ -55,8 +55,8 @@ PORT = ["sarj-port", "bga-p1", "bga-p2", "bga-p3", "bga-p4"]
 
 # ---------------------------------------------------------------------- tiny instances
 
-def _event(i: int) -> Event:
-    kind, params = KINDS[i]
+def _event(i: int, kinds: list = KINDS) -> Event:
+    kind, params = kinds[i]
     return Event(number=i + 1, name=EventName(kind, params), start=H0 + i * EVENT_MIN,
                  stop=H0 + (i + 1) * EVENT_MIN, latest_start=None, solar_beta=0, yaw=0.0,
                  pitch=0.0, roll=0.0, attitude="XVV", frame="LVLH", contingency=False,
@@ -83,9 +83,9 @@ def _random_tables(rng: random.Random, n: int, first: bool) -> dict[str, np.ndar
             "E": pick((0.5, 0.3, 0.2))}
 
 
-def tiny_instance(seed: int, n: int = 3, configs: int = 3) -> Instance:
+def tiny_instance(seed: int, n: int = 3, configs: int = 3, kinds: list = KINDS) -> Instance:
     rng = random.Random(seed)
-    events = [_event(i) for i in range(configs)]
+    events = [_event(i, kinds) for i in range(configs)]
     timeline = Timeline(events=events, thrusters=[ThrusterRow(i + 1, ax, H0, None, "ISS-SM")
                                                   for i, ax in enumerate("RPY")])
     schedule_windows(timeline)
@@ -172,9 +172,10 @@ def _joint_motion(seq: list[tuple[int, int]], prefs: Preferences):
     return best
 
 
-def brute_force(inst: Instance, prefs: Preferences, n: int):
+def brute_force(inst: Instance, prefs: Preferences, n: int, keep=None):
     """The best score over every whole-horizon plan of the port side (starboard: all
-    autotrack), its levels and one best plan (states per configuration, turn directions)."""
+    autotrack), its levels and one best plan (states per configuration, turn directions).
+    ``keep(seq)``: only state sequences it accepts (a no-turn event's constraint)."""
     m = len(inst.configurations)
     init = tuple((P, 0) for _ in PORT)
     stages = [_legal_side_states(inst, ci, n) for ci in range(1, m)]
@@ -187,6 +188,8 @@ def brute_force(inst: Instance, prefs: Preferences, n: int):
     stbd.update(_stbd_levels(inst))
     for combo in itertools.product(first, *stages):
         seq = [c[1] for c in combo]
+        if keep is not None and not keep(seq):
+            continue
         levels = dict(stbd)
         for ci, (lv, st) in enumerate(combo):
             for k, v in lv.items():

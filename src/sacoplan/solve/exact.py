@@ -31,7 +31,7 @@ from sacoplan.errors import PlanningError
 from sacoplan.model.instance import Instance
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.preferences import Preferences
-from sacoplan.solve.bounds import TierBound
+from sacoplan.solve.bounds import TierBound, horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
 from sacoplan.solve.evaluate import side_levels
 from sacoplan.solve.horizon import Candidate
@@ -50,7 +50,7 @@ class ExactRun:
     seconds: float = 0.0
     proven: bool = False  # every tier meets its bound: optimal over every legal plan
     searches: list[SearchResult] = field(default_factory=list)
-    all_states: bool = False  # the search's lists held every legal state of every side
+    all_states: bool = False  # the lists of every side searched held every legal state
     raised: list = field(default_factory=list)  # no-turn pairs that raised the bound
     improved: bool = False  # the search found a better valid plan than the DP rounds
 
@@ -121,25 +121,43 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
     """``time_limit``: seconds in all; ``node_limit``: transitions the search may schedule
     per side (a stop that does not depend on the machine's speed); ``list_k``: states per
     configuration and side in the search's space; ``rounds``: DP rounds (default: as many as
-    a third of the time allows, at most ``max_rounds``)."""
+    a third of the time allows, at most ``max_rounds``). Where the DP finds no plan (a
+    no-turn event whose state it cannot carry into the next configuration), the search
+    starts without one at the nominal starts; if it finds none either, the DP's error."""
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     run = ExactRun(solution=None)  # type: ignore[arg-type]
-    best = _rounds(inst, prefs, run, time_limit / 3, k, rounds or max_rounds)
-    hb = best.horizon
+    failure: PlanningError | None = None
+    best: Solution | None = None
+    try:
+        best = _rounds(inst, prefs, run, time_limit / 3, k, rounds or max_rounds)
+    except PlanningError as exc:
+        failure = exc
+    cand_fn = make_candidate_fn(inst, prefs, list_k)
+    hb = best.horizon if best is not None else None
+    if hb is None:
+        try:
+            hb = horizon_bounds(inst, prefs, cand_fn.optimum)  # type: ignore[attr-defined]
+        except PlanningError:
+            if best is None:
+                raise failure from None  # type: ignore[misc]
     pairs: dict = {}
     if hb is not None:
         tight = tighten(hb, inst.configurations, hb._optimum)
         hb, run.raised, pairs = tight.bounds, tight.raised, tight.pairs
-        best.horizon, best.bounds = hb, hb.evaluate(best.score)
-    if not all(b.optimal for b in best.bounds):
-        found = _search(inst, prefs, best, run, deadline, list_k, node_limit, pairs)
+        cand_fn.guides = hb.guides  # type: ignore[attr-defined]
+        if best is not None:
+            best.horizon, best.bounds = hb, hb.evaluate(best.score)
+    if best is None or not all(b.optimal for b in best.bounds):
+        starts = best.sides[0].starts if best else [c.start_s for c in inst.configurations]
+        found = _search(inst, prefs, cand_fn, best.sides if best else [None, None], starts,
+                        run, deadline, node_limit, pairs, list_k)
         if found is not None:
             actions, sides = found
             report = validate_plan(inst, actions, prefs)
-            if not report.violations and report.score < best.score:
+            if not report.violations and (best is None or report.score < best.score):
                 best = Solution(actions=actions, sides=sides, report=report,
                                 seconds=0.0, greedy=False, horizon=hb,
                                 bounds=hb.evaluate(report.score) if hb else [])
@@ -147,6 +165,8 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
             elif report.violations:  # a bug in the search: say so, keep the valid plan
                 print(f"exact: the search's plan breaks {len(report.violations)} rule(s) "
                       f"({report.violations[0]}); kept the previous plan", file=sys.stderr)
+    if best is None:
+        raise failure  # type: ignore[misc]
     run.proven = bool(best.bounds) and all(b.optimal for b in best.bounds)
     best.seconds = time.perf_counter() - t0
     run.solution = best
@@ -154,27 +174,34 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
     return run
 
 
-def _search(inst: Instance, prefs: Preferences, best: Solution, run: ExactRun,
-            deadline: float, list_k: int, node_limit: int | None, pairs: dict):
-    """Branch and bound on each side at the best plan's starts; the combined actions and
-    sides if either side improved, else None. ``pairs``: the coupled optima across no-turn
-    events (``tighten``), whose states join the lists: the optimizer's own lists rarely hold
-    a state of a no-turn configuration that keeps the angles the next one wants."""
+def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, starts: list[int],
+            run: ExactRun, deadline: float, node_limit: int | None, pairs: dict,
+            list_k: int):
+    """Branch and bound on each side at the given starts; the combined actions and sides if
+    every side has a plan and one improved on its incumbent (``incumbents``: the best plan's
+    sides, or None), else None. ``pairs``: the coupled optima across no-turn events
+    (``tighten``), whose states join the lists: the optimizer's own lists rarely hold a
+    state of a no-turn configuration that keeps the angles the next one wants."""
     configs = inst.configurations
-    cand_fn = make_candidate_fn(inst, prefs, list_k)
-    if best.horizon is not None:
-        cand_fn.guides = best.horizon.guides  # type: ignore[attr-defined]
-    starts = best.sides[0].starts
-    sides = list(best.sides)
+    sides = list(incumbents)
     changed = False
     run.all_states = True
     for si, side in enumerate(SIDES):
-        incumbent = best.sides[si]
-        lists, optima = [], []
+        incumbent = incumbents[si]
+        optima = [cand_fn.optimum(cfg, side).score for cfg in configs]
+        for i, sd, d in run.raised:  # a coupled pair costs more than its two optima:
+            if sd == side:  # a node before the pair must still pay it (``search_side``)
+                optima[i] = tuple(a + b for a, b in zip(optima[i], d, strict=True))
+        floor = tuple(map(sum, zip(*optima, strict=True)))
+        if incumbent is not None and prefs.score(incumbent.levels) == floor:
+            # the side meets its own bound on every tier: nothing to search
+            run.searches.append(SearchResult(side, None, None, True, 0))
+            continue
+        lists = []
         for ci, cfg in enumerate(configs):
-            opt = cand_fn.optimum(cfg, side)  # type: ignore[attr-defined]
+            opt = cand_fn.optimum(cfg, side)
             lst = list(cand_fn(cfg, side, None))
-            extra = [incumbent.states[ci]]
+            extra = [incumbent.states[ci]] if incumbent is not None else []
             for (i, sd), po in pairs.items():
                 if sd == side and ci in (i, i + 1):
                     extra += [_candidate(inst, cfg, side, ex[ci - i]) for ex in po.examples]
@@ -182,22 +209,20 @@ def _search(inst: Instance, prefs: Preferences, best: Solution, run: ExactRun,
                 if c is not None and all(c.targets != d.targets for d in lst):
                     lst.append(c)
             lists.append(lst)
-            optima.append(opt.score)
-            if run.all_states and len(opt.k_best(list_k)) >= list_k:
+            if run.all_states and ci and len(opt.k_best(list_k)) >= list_k:
+                # (configuration 0 holds the initial state in every plan)
                 run.all_states = False
-        for i, sd, d in run.raised:  # a coupled pair costs more than its two optima:
-            if sd == side:  # a node before the pair must still pay it (``search_side``)
-                optima[i] = tuple(a + b for a, b in zip(optima[i], d, strict=True))
         share = (deadline - time.perf_counter()) / (len(SIDES) - si)
         side_deadline = time.perf_counter() + share
         res = search_side(inst, side, configs, prefs, lists, starts, optima,
-                          prefs.score(incumbent.levels), node_limit=node_limit,
+                          prefs.score(incumbent.levels) if incumbent else None,
+                          node_limit=node_limit,
                           stop=lambda d=side_deadline: time.perf_counter() > d)
         run.searches.append(res)
         if res.solution is not None:
             sides[si] = res.solution
             changed = True
-    if not changed:
+    if not changed or any(s is None for s in sides):
         return None
     actions = segment_actions(inst, event_starts(inst, configs, starts))
     for s in sides:

@@ -3,7 +3,9 @@
     python bench/quality.py [--instances easy-1,medium-2] [--time-limit S]
                             [--engines aries-anytime,lpg --timeout S] [--markdown]
 
-Per instance × planner — the built-in solver, built-in ``--exact`` (``--time-limit`` S),
+Per instance × planner — the built-in solver, built-in ``--exact`` (``--time-limit`` S: DP
+rounds, the bounds tightened across no-turn events, a branch and bound; its note says whether
+the search covered its space, how many transitions it scheduled, and the CPU seconds),
 the greedy baseline, and with ``--engines`` each named engine on chained windows (slow; the
 runner of bench/planners.py) — prints the score vector, the lower bound per tier
 (``solve.bounds``: each tier's bound given the tiers above it), the gap, the tiers proven
@@ -77,10 +79,16 @@ def main(argv: list[str]) -> int:
         rows = []
         builtin = solve(inst, DEFAULT)
         rows.append(row(name, "built-in", builtin.score, builtin.bounds, builtin.seconds))
+        c0 = time.process_time()
         run = solve_exact(inst, DEFAULT, time_limit=args.time_limit)
+        cpu = time.process_time() - c0
+        nodes = sum(s.nodes for s in run.searches)
+        search = ("no search" if not run.searches else
+                  f"search {'complete' if run.space_complete else 'stopped'}, {nodes} transitions")
+        raised = f"; no-turn coupling +{len(run.raised)}" if run.raised else ""
         rows.append(row(name, "built-in --exact", run.solution.score, run.solution.bounds,
-                        run.seconds, f"{len(run.rounds)} round(s)"
-                        + ("; every tier proven" if run.proven else "")))
+                        run.seconds, f"{len(run.rounds)} round(s); {search}{raised}; "
+                        f"CPU {cpu:.0f} s" + ("; every tier proven" if run.proven else "")))
         greedy = solve(inst, DEFAULT, greedy=True)
         rows.append(row(name, "greedy", greedy.score, builtin.horizon.evaluate(greedy.score),
                         greedy.seconds))

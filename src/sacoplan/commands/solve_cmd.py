@@ -60,6 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "is kept (docs/optimizer.md)")
     p.add_argument("--time-limit", type=float, default=None, metavar="S",
                    help="--exact: seconds for the search (default: 60)")
+    p.add_argument("--node-limit", type=int, default=None, metavar="N",
+                   help="--exact: transitions the branch and bound may schedule per side (a "
+                   "stop that does not depend on the machine's speed)")
     p.add_argument("--json", action="store_true",
                    help="print plan.json's content (score, bounds per tier, actions) instead "
                    "of the summary")
@@ -86,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
                          "(without --greedy)")
     if args.time_limit is not None and not args.exact:
         raise InputError("--time-limit goes with --exact")
+    if args.node_limit is not None and (not args.exact or args.node_limit < 0):
+        raise InputError("--node-limit goes with --exact and is a count of 0 or more")
     if args.time_limit is not None and args.time_limit <= 0:
         raise InputError(f"--time-limit must be positive, got {args.time_limit:g}")
     with table_progress("reading tables") as prog:
@@ -99,13 +104,21 @@ def run(args: argparse.Namespace) -> int:
         from sacoplan.solve.exact import solve_exact
 
         limit = args.time_limit if args.time_limit is not None else 60.0
-        run = solve_exact(inst, prefs, time_limit=limit, k=args.k)
+        run = solve_exact(inst, prefs, time_limit=limit, k=args.k, node_limit=args.node_limit)
         sol = run.solution
         for width, states, secs, score in run.rounds:
             print(f"  round k={width} states={states}: {secs:.2f} s, score {list(score)}",
                   file=sys.stderr)
+        for i, side, d in run.raised:
+            print(f"  bound: {inst.configurations[i].event.id}-"
+                  f"{inst.configurations[i + 1].event.id} {side} coupled across the no-turn "
+                  f"event, +{list(d)}", file=sys.stderr)
+        print(f"  {run.space_line()}", file=sys.stderr)
+        for line in run.tier_lines():
+            print(f"  {line}", file=sys.stderr)
         print(f"exact: {'every tier proven optimal' if run.proven else 'gap remains'} "
-              f"after {run.seconds:.2f} s", file=sys.stderr)
+              f"after {run.seconds:.2f} s (proven: over every legal plan, by the bounds)",
+              file=sys.stderr)
     else:
         sol = solve(inst, prefs, greedy=args.greedy, k=args.k)
     planner = ("builtin-greedy" if args.greedy else "builtin-exact" if args.exact

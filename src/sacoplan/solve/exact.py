@@ -64,7 +64,11 @@ class ExactRun:
 
     def tier_lines(self) -> list[str]:
         """Per tier: proven optimal (every legal plan), or the gap that remains."""
-        return [tier_status(b) for b in self.solution.bounds]
+        out, above = [], True
+        for b in self.solution.bounds:
+            out.append(tier_status(b, above))
+            above = b.optimal
+        return out
 
     def space_line(self) -> str:
         nodes = sum(s.nodes for s in self.searches)
@@ -79,12 +83,16 @@ class ExactRun:
         return f"search: stopped by the limit after {nodes} transitions (space not covered)"
 
 
-def tier_status(b: TierBound) -> str:
+def tier_status(b: TierBound, above: bool = True) -> str:
+    """``above``: every tier above is proven optimal, so the bound holds for the plans that
+    compete on this tier and the gap is how much any legal plan could gain on it."""
     if b.optimal:
         return f"{b.tier}: {b.value} proven optimal"
     if b.bound is None:
         return f"{b.tier}: {b.value} (no bound)"
-    return f"{b.tier}: {b.value}, gap <= {b.gap} (bound {b.bound})"
+    if above:
+        return f"{b.tier}: {b.value}, gap <= {b.gap} (bound {b.bound})"
+    return f"{b.tier}: {b.value} (bound {b.bound} on this tier alone; a tier above has a gap)"
 
 
 def _rounds(inst: Instance, prefs: Preferences, run: ExactRun, budget: float, k: int,

@@ -8,7 +8,8 @@ rounds, the bounds tightened across no-turn events, a branch and bound; its note
 the search covered its space, how many transitions it scheduled, and the CPU seconds),
 the greedy baseline, and with ``--engines`` each named engine on chained windows (slow; the
 runner of bench/planners.py) — prints the score vector, the lower bound per tier
-(``solve.bounds``: each tier's bound given the tiers above it), the gap, the tiers proven
+(``solve.bounds`` tightened by ``solve.tighten``, as ``--exact`` computes them, for every row:
+each tier's bound given the tiers above it), the gap, the tiers proven
 optimal (value = bound on that tier and every tier above) and the seconds. Every plan is
 validated before it is scored.
 """
@@ -41,7 +42,8 @@ def row(name: str, planner: str, score, bounds, seconds: float, note: str = "") 
             "proven": f"{proven}/{len(bounds)}", "note": note}
 
 
-def engine_rows(name: str, inst, builtin, engines: list[str], timeout: float) -> list[dict]:
+def engine_rows(name: str, inst, builtin, tight, engines: list[str], timeout: float
+                ) -> list[dict]:
     from sacoplan.planners import ExternalPlanningError, plan_external
 
     out = []
@@ -57,7 +59,7 @@ def engine_rows(name: str, inst, builtin, engines: list[str], timeout: float) ->
                         "note": str(exc).splitlines()[0][:80]})
             continue
         out.append(row(name, f"{engine} (windows)", sol.score,
-                       builtin.horizon.evaluate(sol.score), sol.seconds,
+                       tight.evaluate(sol.score), sol.seconds,
                        "better than built-in" if sol.score < builtin.score else ""))
     return out
 
@@ -78,7 +80,6 @@ def main(argv: list[str]) -> int:
         inst = load_instance(ROOT / "instances" / name)
         rows = []
         builtin = solve(inst, DEFAULT)
-        rows.append(row(name, "built-in", builtin.score, builtin.bounds, builtin.seconds))
         c0 = time.process_time()
         run = solve_exact(inst, DEFAULT, time_limit=args.time_limit)
         cpu = time.process_time() - c0
@@ -89,12 +90,16 @@ def main(argv: list[str]) -> int:
         rows.append(row(name, "built-in --exact", run.solution.score, run.solution.bounds,
                         run.seconds, f"{len(run.rounds)} round(s); {search}{raised}; "
                         f"CPU {cpu:.0f} s" + ("; every tier proven" if run.proven else "")))
+        # every row against the instance's tightest bounds (those of --exact)
+        tight = run.solution.horizon or builtin.horizon
+        rows.insert(0, row(name, "built-in", builtin.score, tight.evaluate(builtin.score),
+                           builtin.seconds))
         greedy = solve(inst, DEFAULT, greedy=True)
-        rows.append(row(name, "greedy", greedy.score, builtin.horizon.evaluate(greedy.score),
+        rows.append(row(name, "greedy", greedy.score, tight.evaluate(greedy.score),
                         greedy.seconds))
         engines = [e for e in args.engines.split(",") if e]
         if engines:
-            rows += engine_rows(name, inst, builtin, engines, args.timeout)
+            rows += engine_rows(name, inst, builtin, tight, engines, args.timeout)
         for r in rows:
             if args.markdown:
                 print("| " + " | ".join(f"{r[c]:.1f}" if c == "seconds" else str(r[c])

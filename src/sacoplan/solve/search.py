@@ -19,6 +19,7 @@ from the bounds (``solve.bounds``, ``solve.tighten``).
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 from sacoplan.model.configurations import Configuration
@@ -145,6 +146,7 @@ def search_side(inst: Instance, side: str, configs: list[Configuration], prefs: 
             if stopped[0]:
                 return
 
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * m + 200))  # one frame per stage
     dive(0, labels0, 0, zero, [])
     sol = None
     if best[1] is not None:

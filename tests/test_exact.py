@@ -140,3 +140,14 @@ def test_search_side_covers_every_legal_state_and_reaches_the_brute_force(seed, 
     actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
     report = validate_plan(inst, actions, DEFAULT)
     assert not report.violations and report.score == score
+
+
+def test_node_limit_goes_with_exact(tmp_path) -> None:
+    from support import INSTANCES
+
+    from sacoplan.cli import main
+
+    easy = str(INSTANCES / "easy-1")
+    assert main(["solve", easy, "-o", str(tmp_path / "a"), "--node-limit", "5"]) == 2
+    assert main(["solve", easy, "-o", str(tmp_path / "b"), "--exact", "--node-limit",
+                 "-1"]) == 2

@@ -53,6 +53,7 @@ class ExactRun:
     all_states: bool = False  # the lists of every side searched held every legal state
     raised: list = field(default_factory=list)  # no-turn pairs that raised the bound
     improved: bool = False  # the search found a better valid plan than the DP rounds
+    plans: list = field(default_factory=list, repr=False)  # each DP round's sides
 
     def proven_tiers(self) -> list[str]:
         return [b.tier for b in self.solution.bounds if b.optimal]
@@ -114,6 +115,7 @@ def _rounds(inst: Instance, prefs: Preferences, run: ExactRun, budget: float, k:
             break
         last = time.perf_counter() - t1
         run.rounds.append((width, states, last, sol.score))
+        run.plans.append(sol.sides)
         if best is None or sol.score < best.score:
             best = sol
         if all(b.optimal for b in best.bounds):
@@ -158,7 +160,8 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
         cand_fn.guides = hb.guides  # type: ignore[attr-defined]
         if best is not None:
             best.horizon, best.bounds = hb, hb.evaluate(best.score)
-    if best is None or not all(b.optimal for b in best.bounds):
+    if (best is None or not all(b.optimal for b in best.bounds)) and (
+            time.perf_counter() < deadline or node_limit is not None):
         starts = best.sides[0].starts if best else [c.start_s for c in inst.configurations]
         found = _search(inst, prefs, cand_fn, best.sides if best else [None, None], starts,
                         run, deadline, node_limit, pairs, list_k)
@@ -207,12 +210,18 @@ def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, start
             continue
         lists = []
         for ci, cfg in enumerate(configs):
+            if node_limit is None and time.perf_counter() > deadline:
+                return None  # no time left to search (the lists are not even built)
             opt = cand_fn.optimum(cfg, side)
             lst = list(cand_fn(cfg, side, None))
-            extra = [incumbent.states[ci]] if incumbent is not None else []
+            # the states of every DP round's plan (the best one's included)
+            extra = [p[si].states[ci] for p in run.plans]
             for (i, sd), po in pairs.items():
                 if sd == side and ci in (i, i + 1):
                     extra += [_candidate(inst, cfg, side, ex[ci - i]) for ex in po.examples]
+                if sd == side and ci == i - 1:  # into a no-turn pair: meet its optima
+                    extra += [_nearest(opt, [Target(*x) for x in ex[0]])
+                              for ex in po.examples]
             for c in extra:
                 if c is not None and all(c.targets != d.targets for d in lst):
                     lst.append(c)
@@ -237,6 +246,13 @@ def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, start
         actions.extend(s.actions)
     actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
     return actions, sides
+
+
+def _nearest(opt, targets) -> Candidate:
+    """The optimal side state nearest the given one's angles (equal where one is optimal)."""
+    ch = opt.choose([t.angle for t in targets])
+    return Candidate((Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas),
+                     tuple(ch.levels.items()))
 
 
 def _candidate(inst: Instance, cfg, side: str, states) -> Candidate | None:

@@ -84,6 +84,7 @@ def search_side(inst: Instance, side: str, configs: list[Configuration], prefs: 
     best: list = [incumbent, None]  # score, (path of (cand, t, actions), tail)
     count = [0]
     stopped = [False]
+    done = [False]  # a plan at the side's bound was found
 
     def hold(ci: int, labels: list[JointLabel]) -> Candidate | None:
         targets = tuple(Target(lab.mode, None if lab.mode == A else lab.angle)
@@ -121,12 +122,14 @@ def search_side(inst: Instance, side: str, configs: list[Configuration], prefs: 
 
     def dive(ci: int, labels: list[JointLabel], t_prev: int, acc: tuple[int, ...], path: list
              ) -> None:
-        if stopped[0]:
+        if stopped[0] or done[0]:
             return
         if ci == m:
             tail = close_autotracks(joints, labels, end, rates)
             if tail is not None and (best[0] is None or acc < best[0]):
                 best[0], best[1] = acc, (list(path), tail)
+                if acc == suffix[0]:
+                    done[0] = True  # at the side's own bound: nothing can be better
             return
         if (node_limit is not None and count[0] >= node_limit) or (stop and stop()):
             stopped[0] = True
@@ -143,7 +146,7 @@ def search_side(inst: Instance, side: str, configs: list[Configuration], prefs: 
             path.append((cand, starts[ci], plan.actions))
             dive(ci + 1, plan.labels, starts[ci], total, path)
             path.pop()
-            if stopped[0]:
+            if stopped[0] or done[0]:
                 return
 
     sys.setrecursionlimit(max(sys.getrecursionlimit(), 4 * m + 200))  # one frame per stage

@@ -173,7 +173,8 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
             ) -> Tightened:
     """``hb`` with the no-turn coupling: the configuration bound raised by what each coupled
     pair costs over its two optima, the plan-tier paths recomputed on the coupled optimal
-    states there; the pairs that raised it; every pair's coupled optimum."""
+    states of every pair; the pairs that raised the configuration bound; every pair's
+    coupled optimum."""
     prefs = hb.prefs
     extra = [0] * len(prefs.tiers)
     stages = {j: list(s) for j, s in hb._stages.items()}
@@ -187,19 +188,21 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
             if key not in memo:
                 memo[key] = pair_optimum(opt1, opt2, prefs)
             po = memo[key]
-            if po is not None:
-                pairs[(i, side)] = po
-            if po is None or not po.tighter:
+            if po is None:
                 continue
-            d = tuple(a - b for a, b in zip(po.score, po.separate, strict=True))
-            assert d > (0,) * len(d), "a coupled optimum below the separate ones"
-            extra = [a + b for a, b in zip(extra, d, strict=True)]
-            raised.append((i, side, d))
+            pairs[(i, side)] = po
+            # a plan at the bound holds a coupled optimum here, raised or not: a subset of
+            # the two configurations' optimal states
             for j, f, s in zip([sarj_of(side), *side_bgas(side)], po.first, po.second,
                                strict=True):
                 stages[j][i - 1] = f  # stages start at configuration 1
                 stages[j][i] = s
-    if not raised:
+            if po.tighter:
+                d = tuple(a - b for a, b in zip(po.score, po.separate, strict=True))
+                assert d > (0,) * len(d), "a coupled optimum below the separate ones"
+                extra = [a + b for a, b in zip(extra, d, strict=True)]
+                raised.append((i, side, d))
+    if not pairs:
         return Tightened(hb, [], pairs)
     plan_bound = hb.plan_bound
     guides = hb.guides  # the solver's candidates stay as they were
@@ -214,4 +217,6 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
                     break
                 plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
     return Tightened(replace(hb, plan_bound=plan_bound, guides=guides, _stages=stages,
-                             _single={}, config_extra=tuple(extra)), raised, pairs)
+                             _single={},
+                             config_extra=tuple(extra) if raised else hb.config_extra),
+                     raised, pairs)

@@ -12,8 +12,9 @@ Three parts, each with what it can claim (docs/optimizer.md, "--exact"):
    legal plan can gain on that tier (given the tiers above).
 3. Branch and bound per side (``solve.search``) over a declared space: the optimizer's
    ``list_k`` best states per configuration and side, the per-SARJ best ones, the guide,
-   the best plan's own states and "stay where you are", at the best plan's configuration
-   starts, transitions by ``plan_side``. When it covers the space it proves the plan
+   every DP round's states, the no-turn pairs' coupled optima (and the states nearest them
+   just before) and "stay where you are", at the best plan's configuration starts,
+   transitions by ``plan_side``. When it covers the space it proves the plan
    optimal *within that space* only (``space_complete``), which is said as such; it never
    turns into "proven optimal" without the bound.
 

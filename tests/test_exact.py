@@ -14,7 +14,7 @@ import pytest
 from test_bounds import KINDS, _check_bounds, _legal_side_states, brute_force, tiny_instance
 
 from sacoplan.errors import PlanningError
-from sacoplan.rules.colours import A
+from sacoplan.model.joints import A, Target
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.solve.bounds import horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
@@ -24,7 +24,6 @@ from sacoplan.solve.search import search_side
 from sacoplan.solve.segments import segment_actions
 from sacoplan.solve.solver import event_starts, solve
 from sacoplan.solve.tighten import pair_optimum
-from sacoplan.solve.transition import Target
 from sacoplan.validate import validate_plan
 
 DOCKING = [KINDS[0], ("Docking", ("Soyuz", "SM")), KINDS[1], KINDS[3]]

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables
 from sacoplan.model.headers import HeaderRow
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import BGAS, JOINTS, SARJS, is_sarj
+from sacoplan.model.joints import BGAS, JOINTS, SARJS, JointState, is_sarj
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ARRAYS, RED, TABLE_TYPES, YELLOW, EventName
-from sacoplan.model.windows import schedule_windows
-from sacoplan.parse.initial_state import JointState, default_initial_state
+from sacoplan.model.windows import scheduled
+from sacoplan.parse.initial_state import default_initial_state
 from sacoplan.plan.actions import Action, angle_name, format_plan
 from sacoplan.reduce.tables import ReducedTable
 from sacoplan.rules import timing
@@ -58,7 +58,7 @@ def make_instance(events: list[Event], overrides: dict | None = None,
     (all green, wildcard) table, an event kind adds a more specific header row."""
     timeline = Timeline(events=events, thrusters=[ThrusterRow(i + 1, ax, H0, None, "ISS-SM")
                                                   for i, ax in enumerate("RPY")])
-    schedule_windows(timeline)
+    timeline = scheduled(timeline)
     tables = {"green.png": ReducedTable.from_cells(cells())}
     default = {(a, t): "green.png" for a in ARRAYS for t in TABLE_TYPES}
     extra = []
@@ -72,8 +72,8 @@ def make_instance(events: list[Event], overrides: dict | None = None,
     headers = [HeaderRow(i + 2, a, t, f) for i, ((a, t), f) in enumerate(default.items())]
     headers += [HeaderRow(len(headers) + i + 2, a, t, f, event=e)
                 for i, (a, t, f, e) in enumerate(extra)]
-    configs = build_configurations(timeline)
-    assert not resolve_tables(configs, headers)
+    configs, unresolved = resolve_tables(build_configurations(timeline), headers)
+    assert not unresolved
     state = default_initial_state()
     state.update(initial or {})
     return Instance(path=Path("memory"), timeline=timeline, headers=headers,
@@ -558,7 +558,7 @@ EASY1 = Path(__file__).resolve().parents[1] / "instances" / "easy-1"
 
 @pytest.mark.skipif(not (EASY1 / "timeline.pdf").exists(), reason="instances not generated")
 def test_easy1_all_autotrack_is_valid():
-    from sacoplan.model.instance import load_instance
+    from sacoplan.instance import load_instance
     inst = load_instance(EASY1)
     rep = validate_plan(inst, all_autotrack(inst))
     assert rep.valid, rep.text()
@@ -595,10 +595,12 @@ def test_moved_events_reuse_the_instances_tables_as_matching_would_choose():
         starts.append(t)
         last = t
     assert starts != nominal
-    fresh = build_configurations(inst.timeline, event_starts_s=starts)
-    reused = build_configurations(inst.timeline, event_starts_s=starts)
-    assert resolve_tables(fresh, inst.headers) == resolve_tables(
-        reused, inst.headers, resolved=inst.configurations[::2]) == []
+    fresh, missing = resolve_tables(build_configurations(inst.timeline, event_starts_s=starts),
+                                    inst.headers)
+    reused, missing_reused = resolve_tables(
+        build_configurations(inst.timeline, event_starts_s=starts), inst.headers,
+        resolved=inst.configurations[::2])
+    assert missing == missing_reused == []
     assert [c.context for c in fresh] == [c.context for c in reused]
     assert [c.tables for c in fresh] == [c.tables for c in reused]
 

@@ -9,7 +9,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from sacoplan.errors import InputError
 from sacoplan.model.headers import Context, HeaderRow
@@ -18,8 +18,11 @@ from sacoplan.model.vocabulary import ARRAYS, AXES, TABLE_TYPES
 from sacoplan.timefmt import format_minutes
 
 
-@dataclass
+@dataclass(frozen=True)
 class Configuration:
+    """One interval of constant event, attitude, thrusters and contingency, and the table of
+    each (array, type) that applies in it (attached by ``resolve_tables``)."""
+
     index: int
     event: Event
     start: int  # absolute minutes (nominal, or as the plan placed the event, rounded down)
@@ -31,15 +34,21 @@ class Configuration:
 
     @property
     def thrusters(self) -> tuple[str, str, str]:
+        """Roll, pitch and yaw thruster values, in the order header rows match them."""
         c = self.context
         return (c.roll_thruster, c.pitch_thruster, c.yaw_thruster)
 
     def table(self, array: str, ttype: str) -> HeaderRow:
+        """The header row that applies to ``array`` for ``ttype`` (attached by
+        ``resolve_tables``)."""
         return self.tables[(array, ttype)]
 
 
 @dataclass(frozen=True)
 class Unresolved:
+    """An (array, table type) of a configuration that no header row, or several equally specific
+    ones, cover: an input error, or a finding of ``inspect``."""
+
     configuration: int
     array: str
     type: str
@@ -48,6 +57,8 @@ class Unresolved:
     candidates: tuple[int, ...]  # header-file rows
 
     def message(self, headers_file: str) -> str:
+        """The one-line error naming the array, type, time and candidate header rows (RULINGS
+        §2)."""
         rows = ", ".join(str(r) for r in self.candidates) or "none"
         what = ("no table applies" if self.reason == "no table"
                 else "two or more equally specific tables apply")
@@ -55,6 +66,7 @@ class Unresolved:
                 f"(candidate rows: {rows})")
 
     def as_dict(self) -> dict:
+        """The JSON form ``inspect --json`` writes."""
         return {"configuration": self.configuration, "array": self.array, "type": self.type,
                 "time": self.time, "reason": self.reason, "candidate_rows": list(self.candidates)}
 
@@ -100,8 +112,8 @@ def build_configurations(timeline: Timeline,
                           roll_thruster=th["R"], pitch_thruster=th["P"], yaw_thruster=th["Y"],
                           contingency=ev.contingency)
             if configs and configs[-1].event is ev and configs[-1].context == ctx:
-                configs[-1].end_s = b  # a thruster row that changes nothing
-                configs[-1].end = (h0 + b) // 60
+                # a thruster row that changes nothing
+                configs[-1] = replace(configs[-1], end=(h0 + b) // 60, end_s=b)
                 continue
             configs.append(Configuration(index=len(configs), event=ev, start=(h0 + a) // 60,
                                          end=(h0 + b) // 60, context=ctx, start_s=a, end_s=b))
@@ -109,8 +121,10 @@ def build_configurations(timeline: Timeline,
 
 
 def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
-                   resolved: Iterable[Configuration] = ()) -> list[Unresolved]:
-    """Attach the applicable table of each (array, type); return what could not be resolved.
+                   resolved: Iterable[Configuration] = ()
+                   ) -> tuple[list[Configuration], list[Unresolved]]:
+    """The configurations with the applicable table of each (array, type) attached, and what
+    could not be resolved.
 
     ``resolved``: configurations already resolved against the same ``headers`` (the
     instance's, when a plan moves its events): their choices are reused rather than matched
@@ -124,7 +138,9 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     for cfg in resolved:
         memo.setdefault(cfg.context, {}).update(cfg.tables)
     unresolved: list[Unresolved] = []
+    out: list[Configuration] = []
     for cfg in configs:
+        tables = dict(cfg.tables)
         choices = memo.setdefault(cfg.context, {})
         for array in ARRAYS:
             for ttype in TABLE_TYPES:
@@ -133,12 +149,13 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
                     choice = choices[(array, ttype)] = _choose(by_key.get((array, ttype), []),
                                                                cfg.context)
                 if isinstance(choice, HeaderRow):
-                    cfg.tables[(array, ttype)] = choice
+                    tables[(array, ttype)] = choice
                 else:
                     reason, rows = choice
                     unresolved.append(Unresolved(cfg.index, array, ttype,
                                                  format_minutes(cfg.start), reason, rows))
-    return unresolved
+        out.append(replace(cfg, tables=tables))
+    return out, unresolved
 
 
 def _choose(rows: list[HeaderRow], ctx: Context) -> HeaderRow | tuple[str, tuple[int, ...]]:

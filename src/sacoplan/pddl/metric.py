@@ -6,11 +6,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, K
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import PlanningModel
 from sacoplan.pddl.weights import Scalarisation, scalarise
-from sacoplan.rules.colours import K
 from sacoplan.rules.preferences import COLOUR_LEVELS, LEVELS
 
 TURNS_PER_TRANSITION = 2  # plan-level bound used for the metric weights (docs/pddl.md)
@@ -20,6 +19,7 @@ __all__ = ["problem_scalarisation", "TURNS_PER_TRANSITION"]
 
 def problem_scalarisation(model: PlanningModel, configs: Sequence[int], transitions: int
                           ) -> Scalarisation:
+    """The metric's weights for a problem over ``configs``, tiers kept strictly apart."""
     ranges = dict.fromkeys(LEVELS, 0)
     maxima = dict.fromkeys(LEVELS, 0)
     for ci in configs:

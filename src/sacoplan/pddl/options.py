@@ -14,12 +14,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, LOCK_ACTIONS, MODE_CODE, TURN_ACTIONS, A, K, Target
 from sacoplan.pddl.candidates import PlanningModel
-from sacoplan.pddl.domain import LOCK_ACTIONS, TURN_ACTIONS
-from sacoplan.pddl.plans import JointStart, Target
+from sacoplan.pddl.plans import JointStart
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import MODE_CODE, A, K
 from sacoplan.rules.timing import (
     AUTOTRACK_MIN_SECONDS,
     LOCK_SECONDS,
@@ -27,8 +25,8 @@ from sacoplan.rules.timing import (
     distance,
     turn_seconds,
 )
+from sacoplan.solve.transition import SCAN_STEP  # SCAN_STEP: the solver's stops
 
-SCAN_STEP = 30  # seconds between tried stop times of an autotrack alternative
 MAX_RUN = 3  # an autotrack alternative spans at most this many configurations
 
 __all__ = ["Options", "horizon_options", "window_options", "initially_tracking", "SCAN_STEP"]
@@ -50,6 +48,7 @@ class Options:
     lock: set[tuple[str, int]] = field(default_factory=set)
 
     def add_turn(self, sign: str, j: str, a: int, b: int, d: int) -> None:
+        """Offer one turn; the first duration given for a grounding stands."""
         self.turn.setdefault((sign, j, a, b), d)
 
     def add_autotrack(self, j: str, a: int, b: int, d: int) -> None:
@@ -72,6 +71,8 @@ class Options:
 
 def fixed_to_fixed(model: PlanningModel, opts: Options, j: str, rests: Iterable[Target],
                    targets: Iterable[Target], span: int) -> None:
+    """Offer the turns from the fixed states ``rests`` to the fixed ``targets`` of the next
+    configuration, within ``span`` seconds."""
     rate = model.rate(j)
     targets = [t for t in targets if t[0] != A]
     for m1, a in rests:
@@ -138,6 +139,8 @@ def _plan_actions(opts: Options, plan: list[Action], lo: int, hi: int,
 
 
 def horizon_options(model: PlanningModel) -> Options:
+    """Everything the whole-horizon problem offers: the embedded plans' actions and the
+    transitions into each configuration's candidates."""
     opts = Options()
     carried = initially_tracking(model)
     for p in model.plans:

@@ -16,10 +16,9 @@ import math
 from dataclasses import dataclass, replace
 
 from sacoplan.errors import InputError
-from sacoplan.model.instance import HEADERS_FILE, Instance, configure
-from sacoplan.model.joints import AUTOTRACK, JOINTS, PARK
+from sacoplan.instance import HEADERS_FILE, Instance, configure
+from sacoplan.model.joints import AUTOTRACK, JOINTS, PARK, TURN, JointState, LiveJoint
 from sacoplan.model.timeline import Timeline
-from sacoplan.parse.initial_state import TURN, JointState, LiveJoint
 from sacoplan.plan.actions import Action, angle_name
 from sacoplan.rules import timing
 from sacoplan.timefmt import format_minutes
@@ -39,6 +38,7 @@ class RunningTurn:
 
 
 def running_turns(live: dict[str, LiveJoint], at_s: int, sarj_rate: int) -> list[RunningTurn]:
+    """The live state's turns under way at the cut, as records the re-plan starts from."""
     out = []
     for j in JOINTS:
         s = live[j]
@@ -93,7 +93,8 @@ def cut_instance(inst: Instance, t0_s: int, initial: dict[str, JointState],
     timeline = Timeline(events=[first, *events[k + 1:]], thrusters=list(inst.timeline.thrusters),
                         source=inst.timeline.source, horizon_end_override=inst.horizon_end)
     try:
-        configs, unresolved = configure(timeline, inst.headers, str(inst.path / HEADERS_FILE))
+        timeline, configs, unresolved = configure(timeline, inst.headers,
+                                                  str(inst.path / HEADERS_FILE))
     except InputError as exc:
         raise InputError(f"the horizon cut at {format_minutes(t0)} does not hold: {exc}") \
             from None

@@ -11,7 +11,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
+from sacoplan.model.joints import TURN_POS
 from sacoplan.plan.actions import Action
 from sacoplan.rules import timing
 from sacoplan.validate.segments import Placement, place_events
@@ -20,6 +21,9 @@ from sacoplan.validate.simulate import JointTimeline, Move, simulate, well_forme
 
 @dataclass(frozen=True)
 class PlanView:
+    """The plan as the validator sees it (event placement, joint timelines), shared by every
+    panel."""
+
     placement: Placement
     timelines: Mapping[str, JointTimeline]
     horizon_s: int  # plan seconds from the horizon start to its end
@@ -27,6 +31,8 @@ class PlanView:
 
 
 def plan_view(instance: Instance, actions: list[Action]) -> PlanView:
+    """The placement and simulation of a plan's well-formed actions, for drawing even an invalid
+    plan."""
     kept = [a for a in actions if well_formed(a) is None]
     scratch: list = []  # the violations: the ValidationReport has them
     placement = place_events(instance, kept, scratch)
@@ -44,4 +50,4 @@ def turns(tl: JointTimeline) -> Iterator[tuple[Move, int, int]]:
         a = m.action
         if a.name.startswith("turn"):
             frm = next(turn_from)
-            yield m, frm, timing.distance(frm, a.to_angle, a.name == "turn-pos")
+            yield m, frm, timing.distance(frm, a.to_angle, a.name == TURN_POS)

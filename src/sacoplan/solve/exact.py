@@ -29,7 +29,8 @@ import time
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
+from sacoplan.model.joints import Target
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import TierBound, horizon_bounds
@@ -40,11 +41,13 @@ from sacoplan.solve.search import SearchResult, search_side
 from sacoplan.solve.segments import segment_actions
 from sacoplan.solve.solver import Solution, event_starts, solve
 from sacoplan.solve.tighten import tighten
-from sacoplan.solve.transition import Target
 
 
 @dataclass
 class ExactRun:
+    """What ``--exact`` found and what it can claim: the plan, the DP rounds, the tightened
+    bounds' raises and the search's coverage, for the summary and the bench."""
+
     solution: Solution  # the best valid plan; its ``bounds`` are the tightened ones
     rounds: list[tuple[int, int, float, tuple[int, ...]]] = field(default_factory=list)
     # (k, max_states, seconds, score) per DP round
@@ -57,6 +60,7 @@ class ExactRun:
     plans: list = field(default_factory=list, repr=False)  # each DP round's sides
 
     def proven_tiers(self) -> list[str]:
+        """The tiers proven optimal over every legal plan (by the bounds)."""
         return [b.tier for b in self.solution.bounds if b.optimal]
 
     @property
@@ -73,6 +77,7 @@ class ExactRun:
         return out
 
     def space_line(self) -> str:
+        """What the search covered, worded so that it is not read as a proof."""
         nodes = sum(s.nodes for s in self.searches)
         if not self.searches:
             return "search: not run (every tier proven, or no time left)"

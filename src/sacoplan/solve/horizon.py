@@ -19,25 +19,29 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
+from sacoplan.model.joints import BGA_RATE, A, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.transition import JointLabel, close_autotracks, plan_side
 from sacoplan.timefmt import format_seconds
 
 
 @dataclass(frozen=True)
 class Candidate:
+    """A side's planned states in one configuration, offered to the search with their levels."""
+
     targets: tuple[Target, ...]  # SARJ first, then its four BGAs
     levels: tuple[tuple[str, int], ...]  # configuration-level preference levels
 
 
 @dataclass
 class Node:
+    """A search node: a candidate reached, the joints' labels there, the levels and score so far."""
+
     cand: Candidate
     labels: list[JointLabel]
     levels: dict[str, int]
@@ -52,6 +56,8 @@ CandidateFn = Callable[[Configuration, str, list[JointLabel] | None], list[Candi
 
 @dataclass
 class SideSolution:
+    """One side's best plan over the horizon."""
+
     side: str
     actions: list[Action]
     levels: dict[str, int]
@@ -67,6 +73,7 @@ def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> 
 
 
 def no_turn_windows(configs: list[Configuration]) -> list[tuple[int, int]]:
+    """The spans of no-turn events, in plan seconds."""
     return [(c.start_s, c.end_s) for c in configs if c.event.no_turn]
 
 
@@ -113,7 +120,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     windows = no_turn_windows(configs)
     end = configs[-1].end_s
     init = [inst.initial_state[j] for j in joints]
-    from sacoplan.rules.colours import MODE_CODE
+    from sacoplan.model.joints import MODE_CODE
 
     start_labels = [JointLabel(MODE_CODE[s.mode], s.angle, 0, 0,
                                +1 if MODE_CODE[s.mode] == A else 0) for s in init]

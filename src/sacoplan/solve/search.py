@@ -22,20 +22,22 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
+from sacoplan.model.joints import BGA_RATE, MODE_CODE, A, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import MODE_CODE
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
 from sacoplan.solve.horizon import Candidate, SideSolution, _first_directions, no_turn_windows
-from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.transition import JointLabel, close_autotracks, plan_side
 
 
 @dataclass
 class SearchResult:
+    """One side's search: its best plan (if better than the incumbent) and whether the
+    space was covered, which is what the output may claim."""
+
     side: str
     solution: SideSolution | None  # best plan of the side found (None: none found)
     score: tuple[int, ...] | None  # its score as the search counts it

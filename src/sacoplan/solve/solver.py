@@ -10,7 +10,7 @@ import time
 from dataclasses import dataclass, field
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.instance import Instance
+from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds
@@ -21,6 +21,8 @@ from sacoplan.solve.segments import segment_actions
 
 @dataclass
 class Solution:
+    """The built-in solver's result: the plan, each side's part and the validator's report."""
+
     actions: list[Action]
     sides: list[SideSolution]
     report: object  # sacoplan.validate ValidationReport
@@ -31,6 +33,7 @@ class Solution:
 
     @property
     def score(self) -> tuple[int, ...]:
+        """The plan's score, as the validator computed it."""
         return self.report.score  # type: ignore[attr-defined]
 
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import sarj_of, side_bgas
+from sacoplan.model.joints import Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.side import SideOptimum, optimize_side, state_of
@@ -32,7 +32,6 @@ from sacoplan.solve.bounds import (
     HorizonBounds,
     OptimumFn,
     PlanCodec,
-    State,
     _with_locks,
     joint_path,
 )
@@ -45,13 +44,14 @@ class PairOptimum:
 
     score: tuple[int, ...]
     separate: tuple[int, ...]  # the two per-configuration optima added
-    first: list[list[State]]
-    second: list[list[State]]
-    examples: list[tuple[tuple[State, ...], tuple[State, ...]]]  # a few coupled optima
+    first: list[list[Target]]
+    second: list[list[Target]]
+    examples: list[tuple[tuple[Target, ...], tuple[Target, ...]]]  # a few coupled optima
 
 
     @property
     def tighter(self) -> bool:
+        """Whether the coupling costs something over the two optima (it raises the bound)."""
         return self.score != self.separate
 
 
@@ -107,8 +107,8 @@ def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
         return None
     separate = tuple(a + b for a, b in zip(codec.decode(o1.key), codec.decode(o2.key),
                                            strict=True))
-    first: list[set[State]] = [set() for _ in range(5)]
-    second: list[set[State]] = [set() for _ in range(5)]
+    first: list[set[Target]] = [set() for _ in range(5)]
+    second: list[set[Target]] = [set() for _ in range(5)]
     where = np.flatnonzero(total == best)
     examples = [_example(int(p1[i]), int(p2[i]), per_bga, n)
                 for i in where[np.linspace(0, len(where) - 1, min(EXAMPLES, len(where)))
@@ -136,7 +136,7 @@ EXAMPLES = 6  # coupled optimal pairs materialised per pair of configurations
 
 
 def _example(s1: int, s2: int, per_bga: list, n: int
-             ) -> tuple[tuple[State, ...], tuple[State, ...]]:
+             ) -> tuple[tuple[Target, ...], tuple[Target, ...]]:
     """One coupled optimum with SARJ states s1, s2: per BGA, the first best option of
     configuration i with its best partner in i + 1 (fixed at the same angle where it can)."""
     x, y = [state_of(s1, n)], [state_of(s2, n)]
@@ -158,12 +158,14 @@ def _example(s1: int, s2: int, per_bga: list, n: int
     return tuple(x), tuple(y)
 
 
-def _order(s: State) -> tuple[int, int]:
+def _order(s: Target) -> tuple[int, int]:
     return (s[0], -1 if s[1] is None else s[1])
 
 
 @dataclass
 class Tightened:
+    """The tightened bounds and where they came from, for ``--exact``'s output and search."""
+
     bounds: HorizonBounds
     raised: list[tuple[int, str, tuple[int, ...]]]  # (configuration i, side, the raise)
     pairs: dict[tuple[int, str], PairOptimum]  # every coupled pair computed

@@ -26,7 +26,8 @@ from sacoplan.model.vocabulary import ATTITUDE_HOLD
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks, plan_side
+from sacoplan.solve.stage import ScoreKey, StagePlans
+from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks
 from sacoplan.timefmt import format_seconds
 
 
@@ -134,44 +135,52 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     zero = dict.fromkeys(LEVELS, 0)
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
-    cache: dict = {}  # joint plans, per stage (plan_side)
+    score_key = ScoreKey(len(prefs.tiers))
+    plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
     for ci, cfg in enumerate(configs):
-        cache.clear()
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states, keep_directions)
         # one best node per planned state, start time and the joints' last directions (a
-        # later turn's direction change depends on them, so they are kept apart)
-        best: dict[tuple, Node] = {}
+        # later turn's direction change depends on them, so they are kept apart); keyed by
+        # the candidate's position (their states are distinct), valued (score key, node)
+        best: dict[tuple, tuple[int, Node]] = {}
         sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
         ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
-        for cand in cands:
+        stage = StagePlans(joints, rates, windows, ride, distance_first,
+                           [(n.labels, n.t) for n in sources], [c.targets for c in cands])
+        node_keys = [score_key.key(n.score) for n in sources]
+        moved = [greedy or all(lab.last_dir for lab in n.labels) for n in sources]
+        wd, wt, wl = plan_k
+        for c_i, cand in enumerate(cands):
+            c_score = cand_score(cand)
+            c_key = score_key.key(c_score)
             for t in starts[ci]:
-                for node in sources:
+                for n_i, node in enumerate(sources):
                     lo = node.t
                     if ci and t < lo + 60:
                         continue
-                    for first in _first_directions(node.labels, cand.targets, greedy):
-                        plan = plan_side(joints, node.labels, list(cand.targets), rates, lo,
-                                         t, windows, t, lo + 1 if ride else None, first,
-                                         cache, distance_first)
-                        if plan is None:
+                    firsts = ([None] if moved[n_i]
+                              else _first_directions(node.labels, cand.targets, greedy))
+                    for first in firsts:
+                        edge = stage.edge(n_i, c_i, t, first)
+                        if edge is None:
                             continue
+                        dc, dist, locks, plans = edge
                         # scores are linear in the levels: add the parts' scores
-                        score = tuple(a + b + plan.direction_changes * wd
-                                      + plan.distance * wt + plan.locks * wl
-                                      for a, b, wd, wt, wl in zip(
-                                          node.score, cand_score(cand), *plan_w,
-                                          strict=True))
-                        key = (cand.targets, t, tuple(lab.last_dir for lab in plan.labels)
+                        k = node_keys[n_i] + c_key + dc * wd + dist * wt + locks * wl
+                        key = (c_i, t, tuple(p.label.last_dir for p in plans)
                                if keep_directions else None)
                         old = best.get(key)
-                        if old is None or score < old.score:
+                        if old is None or k < old[0]:
+                            plan = stage.side_plan(dc, dist, locks, plans)
+                            score = tuple(a + b + dc * pd + dist * pt + locks * pl
+                                          for a, b, pd, pt, pl in zip(
+                                              node.score, c_score, *plan_w, strict=True))
                             levels = _add(_add(node.levels, cand.levels),
-                                          {"direction-changes": plan.direction_changes,
-                                           "turn-distance": plan.distance,
-                                           "lock-cycles": plan.locks})
-                            best[key] = Node(cand, plan.labels, levels, score, node,
-                                             plan.actions, t)
+                                          {"direction-changes": dc, "turn-distance": dist,
+                                           "lock-cycles": locks})
+                            best[key] = (k, Node(cand, plan.labels, levels, score, node,
+                                                 plan.actions, t))
             if greedy and best:
                 break  # the first feasible state in score order, as SACE does
         if not best:
@@ -179,7 +188,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                 f"no reachable legal state for the {side} side at {cfg.event.id} "
                 f"({cfg.event.name}, {format_seconds(inst.horizon_start * 60 + cfg.start_s)}): "
                 f"{len(cands)} candidate states, none can be reached in the time available")
-        frontier = sorted(best.values(), key=lambda n: n.score)
+        frontier = [n for _, n in sorted(best.values(), key=lambda kn: kn[0])]
         if keep_directions:
             # at most two direction variants of one state and start (the search stays the
             # size it has without them, give or take)

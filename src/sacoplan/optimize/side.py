@@ -102,27 +102,74 @@ class SideChoice:
         return f"SARJ {format_state(self.sarj)}; {bgas}; score {self.score}"
 
 
+# ``_ArrayData.ff_code``: the rank of the cell's colour key among the codec's distinct colour
+# keys (so that the least code of a row is its least key), ILLEGAL where power, loads or
+# shadowing is red, plus NEEDS_LOCK where the loads rules want the SARJ locked
+ILLEGAL = 127
+NEEDS_LOCK = 128
+
+
 @dataclass(frozen=True)
 class _ArrayData:
-    """What the optimizer keeps of one array: keys with illegal states at INF."""
+    """What the optimizer keeps of one array: keys with illegal states at INF.
 
-    ff: np.ndarray  # (n, n) colour key of both joints fixed at (α, β); INF if P/L/S red
-    sarj_lock: np.ndarray  # (n, n) bool: with both fixed, the SARJ must be locked
+    The (n, n) part is one byte a cell (``ff_code``, read through ``ff_keys``): a side
+    optimum is kept for every distinct context of the horizon, and as int64 keys and a bool
+    mask it was 4.7 MB a side, 6 GB for a year (docs/scale.md)."""
+
+    ff_code: np.ndarray  # (n, n) uint8: both joints fixed at (α, β), see ILLEGAL, NEEDS_LOCK
+    ff_table: np.ndarray  # (256,) int64: key of each code (INF for ILLEGAL)
     bga_latch: np.ndarray  # (n,) bool: with both fixed, the BGA must be latched (row α)
     af: np.ndarray  # (n,) SARJ autotracking, BGA fixed at β
     fa: np.ndarray  # (n,) SARJ fixed at α, BGA autotracking
     aa: int  # both autotracking
 
+    def ff_keys(self, alpha: np.ndarray | slice = slice(None)) -> tuple[np.ndarray, np.ndarray]:
+        """Rows ``alpha`` of the fixed-fixed keys (INF if P/L/S red), and where the SARJ
+        must be locked."""
+        code = self.ff_code[alpha]
+        return self.ff_table[code], code >= NEEDS_LOCK
 
-def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec) -> _ArrayData:
+    def ff_row_minima(self) -> tuple[np.ndarray, np.ndarray]:
+        """Least fixed-fixed key of each row: with the SARJ parked (cells that need it locked
+        excluded) and with it locked; INF where none is legal."""
+        code = self.ff_code
+        parked = np.minimum(code.min(axis=1), ILLEGAL)
+        locked = (code & ILLEGAL).min(axis=1)
+        return self.ff_table[parked], self.ff_table[locked]
+
+
+def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
+    """The rank of each of the 81 colour combinations' keys (uint8), and the key of each
+    ``ff_code`` (256 entries)."""
+    keys = codec.colour_table
+    distinct = np.unique(keys)
+    rank = np.searchsorted(distinct, keys).astype(np.uint8)
+    table = np.full(256, INF, dtype=np.int64)
+    table[:len(distinct)] = distinct
+    table[NEEDS_LOCK:NEEDS_LOCK + len(distinct)] = distinct
+    return rank, table
+
+
+def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
+                codes: tuple[np.ndarray, np.ndarray] | None = None) -> _ArrayData:
     o = array_options(t, contingency)
+    rank, table = codes or _ff_codes(codec)
 
     def masked(legal: np.ndarray, c: np.ndarray) -> np.ndarray:
         return np.where(legal, codec.colour_keys(c), INF).astype(np.int64)
 
+    c = o.ff_colours  # (4, n, n) uint8, colours 0 .. 2: combination as in colour_keys
+    combo = c[0] * np.uint8(27)
+    combo += c[1] * np.uint8(9)
+    combo += c[2] * np.uint8(3)
+    combo += c[3]
+    code = rank[combo]
+    code[~o.ff_legal] = ILLEGAL
+    code[np.asarray(o.ff_need_sarj) == LOCK] |= NEEDS_LOCK
     return _ArrayData(
-        ff=masked(o.ff_legal, o.ff_colours),
-        sarj_lock=np.asarray(o.ff_need_sarj) == LOCK,
+        ff_code=code,
+        ff_table=table,
         bga_latch=np.asarray(o.ff_need_bga)[:, 0] == LOCK,
         af=masked(o.af_legal, o.af_colours),
         fa=masked(o.fa_legal, o.fa_colours),
@@ -216,8 +263,8 @@ class SideOptimum:
             alpha = np.where(s <= n, s - 1, s - 1 - n)
             locked = (s > n)[:, None]
             out[fixed, 0] = a.fa[alpha]  # BGA autotracking: the fixed SARJ only needs Park
-            sarj_ok = locked | ~a.sarj_lock[alpha]
-            ff = a.ff[alpha]
+            ff, needs_lock = a.ff_keys(alpha)
+            sarj_ok = locked | ~needs_lock
             out[fixed, 1:n + 1] = np.where(sarj_ok & ~a.bga_latch[alpha][:, None],
                                            ff + c_park, INF)
             out[fixed, n + 1:] = np.where(sarj_ok, ff + c_lock, INF)
@@ -232,8 +279,9 @@ class SideOptimum:
         out = np.empty(2 * n + 1, dtype=np.int64)
         out[0] = min(a.aa, int(a.af.min()) + c_park)
         fixed_mode = np.where(a.bga_latch, c_lock, c_park)
-        under_park = np.where(a.sarj_lock, INF, a.ff).min(axis=1) + fixed_mode
-        under_lock = a.ff.min(axis=1) + fixed_mode
+        park_min, lock_min = a.ff_row_minima()
+        under_park = park_min + fixed_mode
+        under_lock = lock_min + fixed_mode
         out[1:n + 1] = np.minimum(a.fa, under_park)
         out[n + 1:] = np.minimum(a.fa, under_lock)
         np.minimum(out, INF, out=out)
@@ -322,6 +370,8 @@ class SideOptimum:
         cur = self._currents(current)
         if sarj is None:
             states = np.flatnonzero(self.side_keys == self.key)
+            if all(c is None for c in cur):
+                states = states[:1]  # no distances: the first optimal state in layout order
         else:
             s = state_index(sarj[0], sarj[1], self.n)
             if self.side_keys[s] >= INF:
@@ -411,7 +461,8 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
                                  f"{x.cells.shape}")
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
-    arrays = [_array_data(t, contingency, codec) for t in tables]
+    codes = _ff_codes(codec)
+    arrays = [_array_data(t, contingency, codec, codes) for t in tables]
     opt = SideOptimum(n=n, contingency=contingency, prefs=prefs, codec=codec, tables=tables,
                       names=names, side=side, best_bga=np.empty((4, 2 * n + 1), np.int64),
                       side_keys=np.empty(2 * n + 1, np.int64), key=INF, infeasible=None,

@@ -141,54 +141,64 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states, keep_directions)
         # one best node per planned state, start time and the joints' last directions (a
-        # later turn's direction change depends on them, so they are kept apart); keyed by
-        # the candidate's position (their states are distinct), valued (score key, node)
-        best: dict[tuple, tuple[int, Node]] = {}
+        # later turn's direction change depends on them, so they are kept apart). Keyed by
+        # the candidate's position (their states are distinct); valued [score key, order,
+        # node], order = (candidate, start, node, first directions) of the edge that reached
+        # the slot first: the search visits nodes outermost (each node's joint plans are then
+        # looked up once for all candidates), the order keeps its result that of visiting
+        # candidates outermost (ties go to the earliest edge, and to the earliest slot)
+        best: dict[tuple, list] = {}
         sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
         ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
         stage = StagePlans(joints, rates, windows, ride, distance_first,
                            [(n.labels, n.t) for n in sources], [c.targets for c in cands])
-        node_keys = [score_key.key(n.score) for n in sources]
-        moved = [greedy or all(lab.last_dir for lab in n.labels) for n in sources]
+        c_scores = [cand_score(c) for c in cands]
+        c_keys = [score_key.key(sc) for sc in c_scores]
         wd, wt, wl = plan_k
-        for c_i, cand in enumerate(cands):
-            c_score = cand_score(cand)
-            c_key = score_key.key(c_score)
-            for t in starts[ci]:
-                for n_i, node in enumerate(sources):
-                    lo = node.t
-                    if ci and t < lo + 60:
-                        continue
-                    firsts = ([None] if moved[n_i]
-                              else _first_directions(node.labels, cand.targets, greedy))
-                    for first in firsts:
-                        edge = stage.edge(n_i, c_i, t, first)
-                        if edge is None:
-                            continue
-                        dc, dist, locks, plans = edge
-                        # scores are linear in the levels: add the parts' scores
-                        k = node_keys[n_i] + c_key + dc * wd + dist * wt + locks * wl
-                        key = (c_i, t, tuple(p.label.last_dir for p in plans)
-                               if keep_directions else None)
-                        old = best.get(key)
-                        if old is None or k < old[0]:
-                            plan = stage.side_plan(dc, dist, locks, plans)
-                            score = tuple(a + b + dc * pd + dist * pt + locks * pl
-                                          for a, b, pd, pt, pl in zip(
-                                              node.score, c_score, *plan_w, strict=True))
-                            levels = _add(_add(node.levels, cand.levels),
-                                          {"direction-changes": dc, "turn-distance": dist,
-                                           "lock-cycles": locks})
-                            best[key] = (k, Node(cand, plan.labels, levels, score, node,
-                                                 plan.actions, t))
-            if greedy and best:
-                break  # the first feasible state in score order, as SACE does
+        for n_i, node in enumerate(sources):
+            n_key = score_key.key(node.score)
+            moved = greedy or all(lab.last_dir for lab in node.labels)
+            for t_i, t in enumerate(starts[ci]):
+                if ci and t < node.t + 60:
+                    continue
+                if moved:
+                    edges = [(c_i, 0, *e) for c_i, *e in stage.edges_from(n_i, t)]
+                else:
+                    edges = []
+                    for c_i, cand in enumerate(cands):
+                        for f_i, first in enumerate(_first_directions(node.labels,
+                                                                      cand.targets, greedy)):
+                            e = stage.edge(n_i, c_i, t, first)
+                            if e is not None:
+                                edges.append((c_i, f_i, *e))
+                for c_i, f_i, dc, dist, locks, plans in edges:
+                    # scores are linear in the levels: add the parts' scores
+                    k = n_key + c_keys[c_i] + dc * wd + dist * wt + locks * wl
+                    key = (c_i, t, tuple(p.label.last_dir for p in plans)
+                           if keep_directions else None)
+                    old = best.get(key)
+                    if old is None or k < old[0]:
+                        cand = cands[c_i]
+                        plan = stage.side_plan(dc, dist, locks, plans)
+                        score = tuple(a + b + dc * pd + dist * pt + locks * pl
+                                      for a, b, pd, pt, pl in zip(
+                                          node.score, c_scores[c_i], *plan_w, strict=True))
+                        levels = _add(_add(node.levels, cand.levels),
+                                      {"direction-changes": dc, "turn-distance": dist,
+                                       "lock-cycles": locks})
+                        best[key] = [k, (c_i, t_i, n_i, f_i) if old is None else old[1],
+                                     Node(cand, plan.labels, levels, score, node,
+                                          plan.actions, t)]
+        if greedy and best:
+            # the first feasible state in score order, as SACE does
+            first_cand = min(order[0] for _, order, _ in best.values())
+            best = {key: v for key, v in best.items() if v[1][0] == first_cand}
         if not best:
             raise PlanningError(
                 f"no reachable legal state for the {side} side at {cfg.event.id} "
                 f"({cfg.event.name}, {format_seconds(inst.horizon_start * 60 + cfg.start_s)}): "
                 f"{len(cands)} candidate states, none can be reached in the time available")
-        frontier = [n for _, n in sorted(best.values(), key=lambda kn: kn[0])]
+        frontier = [n for _, _, n in sorted(best.values(), key=lambda v: (v[0], v[1]))]
         if keep_directions:
             # at most two direction variants of one state and start (the search stays the
             # size it has without them, give or take)

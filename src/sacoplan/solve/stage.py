@@ -69,43 +69,73 @@ class StagePlans:
         self._labels = [list(d) for d in label_no]  # index -> (label, node start)
         self._targets = [list(d) for d in target_no]  # index -> target
         self._sarj_mode = [t.mode for t in self._targets[0]]
-        self._memo: list[dict] = [{} for _ in range(m)]
+        self._sarj_lock = [LOCK_SECONDS if t.mode == K else 0 for t in self._targets[0]]
+        # BGA plans: per joint, a row per (label, start t, first direction), indexed by
+        # target; SARJ plans: per (label, t, first direction), keyed (target, deadline)
+        self._rows: list[dict] = [{} for _ in range(m)]
 
-    def _joint(self, j: int, li: int, ti: int, deadline: int, t: int, f: int
-               ) -> JointPlan | None:
-        memo = self._memo[j]
-        key = (li, ti, deadline, t, f)
-        p = memo.get(key, _MISSING)
-        if p is _MISSING:
-            lab, lo = self._labels[j][li]
-            p = memo[key] = plan_joint(self.joints[j], lab, self._targets[j][ti],
-                                       self.rates[j], lo, deadline, lo, self.no_turn, t,
-                                       lo + 1 if self.ride else None, f,
-                                       self.distance_first)
-        return p  # type: ignore[return-value]
+    def _plan(self, j: int, li: int, ti: int, deadline: int, t: int, f: int
+              ) -> JointPlan | None:
+        lab, lo = self._labels[j][li]
+        return plan_joint(self.joints[j], lab, self._targets[j][ti], self.rates[j], lo,
+                          deadline, lo, self.no_turn, t, lo + 1 if self.ride else None, f,
+                          self.distance_first)
+
+    def _row(self, j: int, li: int, t: int, f: int) -> list | dict:
+        rows = self._rows[j]
+        row = rows.get((li, t, f))
+        if row is None:
+            row = rows[li, t, f] = {} if j == 0 else [_MISSING] * len(self._targets[j])
+        return row
 
     def edge(self, node: int, cand: int, t: int, first: tuple[int, ...] | None
              ) -> tuple[int, int, int, list[JointPlan]] | None:
         """(direction changes, distance, locks, joint plans SARJ first) of the transition
         from node ``node`` to candidate ``cand`` by ``t`` (``plan_side``'s deadline and
         mode start); None when it cannot be scheduled."""
-        li, ti = self.node_ix[node], self.cand_ix[cand]
+        li = self.node_ix[node]
+        f = first or (0,) * len(li)
+        rows = [self._row(j, li[j], t, f[j]) for j in range(len(li))]
+        return self._edge(li, f, rows, self.cand_ix[cand], t)
+
+    def edges_from(self, node: int, t: int
+                   ) -> list[tuple[int, int, int, int, list[JointPlan]]]:
+        """Every schedulable edge from ``node`` by ``t`` with the default first directions:
+        (candidate, direction changes, distance, locks, joint plans), in candidate order."""
+        li = self.node_ix[node]
+        f = (0,) * len(li)
+        rows = [self._row(j, li[j], t, f[j]) for j in range(len(li))]
+        out = []
+        for c, ti in enumerate(self.cand_ix):
+            e = self._edge(li, f, rows, ti, t)
+            if e is not None:
+                out.append((c, *e))
+        return out
+
+    def _edge(self, li: tuple[int, ...], f: tuple[int, ...], rows: list, ti: tuple[int, ...],
+              t: int) -> tuple[int, int, int, list[JointPlan]] | None:
         m = len(li)
         plans: list[JointPlan] = [None] * m  # type: ignore[list-item]
         turn_min = None
         for j in range(1, m):
-            p = self._joint(j, li[j], ti[j], t, t, first[j] if first else 0)
+            row = rows[j]
+            p = row[ti[j]]
+            if p is _MISSING:
+                p = row[ti[j]] = self._plan(j, li[j], ti[j], t, t, f[j])
             if p is None:
                 return None
             plans[j] = p
             if p.turn and (turn_min is None or p.turn[0] < turn_min):
                 turn_min = p.turn[0]
-        mode = self._sarj_mode[ti[0]]
+        s = ti[0]
         deadline = t
-        if mode != A and turn_min is not None:
+        if turn_min is not None and self._sarj_mode[s] != A:
             # SARJ turn must end before the first BGA turn starts; its lock may follow later
-            deadline = min(t, turn_min + (LOCK_SECONDS if mode == K else 0))
-        sp = self._joint(0, li[0], ti[0], deadline, t, first[0] if first else 0)
+            deadline = min(t, turn_min + self._sarj_lock[s])
+        row = rows[0]
+        sp = row.get((s, deadline), _MISSING)
+        if sp is _MISSING:
+            sp = row[s, deadline] = self._plan(0, li[0], s, deadline, t, f[0])
         if sp is None:
             return None
         if sp.turn and turn_min is not None and sp.turn[1] > turn_min:

@@ -326,17 +326,69 @@ class SideOptimum:
 
     def _tie_distances_uncached(self, states: np.ndarray, cur: list[int | None]
                                 ) -> tuple[np.ndarray, list[np.ndarray]]:
-        total = _circular(self.n, cur[0])[states].copy()
+        """Per array, the least distance among the options keyed ``best_bga`` and the first
+        such option in layout order (``argmin`` over the option row). Rows with a fixed SARJ
+        are read off the byte codes (n × n, not the (2n+1)-wide int64 rows of
+        ``_option_keys``): a hard-1 solve asks this for a few hundred states at a time, a
+        thousand times."""
+        n = self.n
+        total = _circular(n, cur[0])[states].copy()
+        auto = states == 0
+        s_f = states[~auto]
+        alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
+        locked = (s_f > n)[:, None]
+        c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
         picks = []
-        for i in range(len(self._arrays)):
-            keys = self._option_keys(i, states)
-            d = _circular(self.n, cur[1 + i])
-            best = keys.min(axis=1, keepdims=True)
-            dist = np.where(keys == best, d[None, :], np.iinfo(np.int64).max)
-            pick = dist.argmin(axis=1)
+        for i, a in enumerate(self._arrays):
+            pick = np.zeros(len(states), dtype=np.intp)
+            if auto.any():
+                keys = self._option_keys(i, states[auto])
+                d = _circular(n, cur[1 + i])
+                best = keys.min(axis=1, keepdims=True)
+                dist = np.where(keys == best, d[None, :], np.iinfo(np.int64).max)
+                pick[auto] = dist.argmin(axis=1)
+                total[auto] += dist[np.arange(len(keys)), pick[auto]]
+            if len(s_f):
+                p, d = self._fixed_ties(a, self.best_bga[i, s_f], alpha, locked, c_park,
+                                        c_lock, cur[1 + i])
+                pick[~auto] = p
+                total[~auto] += d
             picks.append(pick)
-            total += dist[np.arange(len(states)), pick]
         return total, picks
+
+    def _fixed_ties(self, a: _ArrayData, best: np.ndarray, alpha: np.ndarray,
+                    locked: np.ndarray, c_park: int, c_lock: int, current: int | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """For SARJ rows ``alpha`` (``locked``: the SARJ locked there), each row's first
+        option (layout index) among those keyed ``best`` at the least distance from
+        ``current``, and that distance. The options' legality is ``_option_keys``'s."""
+        n = self.n
+        code = a.ff_code[alpha]
+        rank = code & ILLEGAL
+        sarj_ok = locked | (code < NEEDS_LOCK)
+        sorted_keys = a.ff_table[:ILLEGAL]  # distinct colour keys ascending, then INF
+
+        def rank_of(want: np.ndarray) -> np.ndarray:
+            r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
+            return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[:, None]
+
+        tie_park = sarj_ok & ~a.bga_latch[alpha][:, None] & (rank == rank_of(best - c_park))
+        tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+        far = np.int16(32767)
+        if current is None:
+            ring = np.zeros(n, dtype=np.int16)
+        else:
+            diff = np.abs(np.arange(n) - (current % n))
+            ring = np.minimum(diff, n - diff).astype(np.int16)
+        d_park = np.where(tie_park, ring, far).min(axis=1)
+        d_lock = np.where(tie_lock, ring, far).min(axis=1)
+        tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0, distance 0
+        park_first = d_park <= d_lock
+        p_park = 1 + (tie_park & (ring == d_park[:, None])).argmax(axis=1)
+        p_lock = 1 + n + (tie_lock & (ring == d_lock[:, None])).argmax(axis=1)
+        pick = np.where(tie_auto, 0, np.where(park_first, p_park, p_lock))
+        dist = np.where(tie_auto, 0, np.minimum(d_park, d_lock)).astype(np.int64)
+        return pick, dist
 
     def _materialise(self, s: int, options: Sequence[int], distance: int) -> SideChoice:
         n = self.n

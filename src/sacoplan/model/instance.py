@@ -24,6 +24,7 @@ from sacoplan.model.timeline import Timeline
 from sacoplan.model.windows import schedule_windows
 from sacoplan.parse.headers_xlsx import read_headers
 from sacoplan.parse.initial_state import JointState, read_initial_state
+from sacoplan.parse.timeline_cache import timeline_rows
 from sacoplan.parse.timeline_pdf import read_timeline
 from sacoplan.reduce.cache import TableCache
 from sacoplan.reduce.loader import load_tables
@@ -127,12 +128,13 @@ def load_instance(
     path = Path(path)
     if not path.is_dir():
         raise InputError("instance folder not found", file=str(path))
-    timeline = read_timeline(path / TIMELINE_FILE)
+    cache = cache or TableCache()
+    pdf = path / TIMELINE_FILE  # its rows come from the cache when the PDF is unchanged
+    timeline = read_timeline(pdf, timeline_rows(pdf, cache.directory if cache.enabled else None))
     timeline.horizon_end_override = horizon_end
     headers = read_headers(path / HEADERS_FILE)
     initial = read_initial_state(path / INITIAL_STATE_FILE)
     configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE), strict=strict)
-    cache = cache or TableCache()
     files: dict[str, tuple[str, Path, str]] = {}
     for h in headers:
         if h.file not in files:

@@ -37,8 +37,12 @@ _EVENT_KEY = tuple(_header_key(c) for c in EVENT_HEADER)
 _THRUSTER_KEY = tuple(_header_key(c) for c in THRUSTER_HEADER)
 
 
-def _extract_rows(path: Path) -> dict[str, list[tuple[int, list[str]]]]:
-    """Rows of each table (page number kept for messages), joined across pages."""
+Rows = dict[str, list[tuple[int, list[str]]]]  # "events"/"thrusters": (page, cells) each
+
+
+def extract_rows(path: Path) -> Rows:
+    """Rows of each table (page number kept for messages), joined across pages: what
+    pdfplumber gives, before any check (``parse.timeline_cache`` keeps them)."""
     found: dict[str, list[tuple[int, list[str]]]] = {"events": [], "thrusters": []}
     current: str | None = None
     src = str(path)
@@ -186,10 +190,12 @@ def _thruster(row: list[str], page: int, src: str) -> ThrusterRow:
                        stop=t[1] if len(t) == 2 else None, value=value)
 
 
-def read_timeline(path: str | Path) -> Timeline:
+def read_timeline(path: str | Path, rows: Rows | None = None) -> Timeline:
+    """``rows``: the PDF's ``extract_rows``, when they are at hand (a cache); every check
+    runs on them all the same."""
     path = Path(path)
     src = str(path)
-    tables = _extract_rows(path)
+    tables = extract_rows(path) if rows is None else rows
     if not tables["events"]:
         raise InputError("no event table found (expected a table whose header row is "
                          f"{' | '.join(EVENT_HEADER)})", file=src)

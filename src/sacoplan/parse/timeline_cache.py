@@ -1,0 +1,99 @@
+"""The timeline PDF's table rows, cached by the PDF's digest beside the table cache.
+
+Why: pdfplumber reads about a page a second; on a warm load of ``hard-1`` the timeline was more
+than half of the time, and a year's timeline 27 s (docs/scale.md). What is kept is the rows as
+extracted (strings, page numbers), before any check: every check of ``read_timeline`` runs on
+them as on fresh ones, so the messages for a bad cell are the same, and only a PDF that read
+without error is stored.
+
+An entry cannot lie, as in the table cache (``reduce.cache``): it carries the digest of the PDF
+it came from and a CRC-32 of its content, both checked, and its rows' shape is checked; an
+entry that fails is ignored and replaced with what the PDF gives. A cache that cannot be
+written only costs speed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import zlib
+from pathlib import Path
+
+from sacoplan.atomic import write_bytes
+from sacoplan.parse.timeline_pdf import MAX_PDF_BYTES, Rows, extract_rows
+
+_MAGIC = b"SCPTIME1"
+_DIGEST = 16
+_CHECK = 4
+log = logging.getLogger("sacoplan.cache")
+
+
+def _digest(data: bytes) -> bytes:
+    return hashlib.blake2b(data, digest_size=_DIGEST).digest()
+
+
+def entry_path(directory: Path, digest: bytes) -> Path:
+    return directory / f"timeline-{digest.hex()}.rows"
+
+
+def encode(rows: Rows, digest: bytes) -> bytes:
+    content = json.dumps(rows, separators=(",", ":"), ensure_ascii=False).encode()
+    return _MAGIC + digest + zlib.crc32(content).to_bytes(_CHECK, "little") + content
+
+
+def decode(blob: bytes, digest: bytes) -> Rows | None:
+    """The rows of an entry, or None unless it verifies (magic, digest, checksum, shape)."""
+    head = len(_MAGIC) + _DIGEST + _CHECK
+    if len(blob) < head or not blob.startswith(_MAGIC):
+        return None
+    if blob[len(_MAGIC):len(_MAGIC) + _DIGEST] != digest:
+        return None
+    content = blob[head:]
+    if blob[head - _CHECK:head] != zlib.crc32(content).to_bytes(_CHECK, "little"):
+        return None
+    try:
+        data = json.loads(content)
+    except ValueError:
+        return None
+    if not isinstance(data, dict) or set(data) != {"events", "thrusters"}:
+        return None
+    out: Rows = {}
+    for name, rows in data.items():
+        if not isinstance(rows, list):
+            return None
+        for r in rows:
+            if not (isinstance(r, list) and len(r) == 2 and type(r[0]) is int
+                    and isinstance(r[1], list) and all(isinstance(c, str) for c in r[1])):
+                return None
+        out[name] = [(page, cells) for page, cells in rows]
+    return out
+
+
+def timeline_rows(path: Path, directory: Path | None) -> Rows:
+    """``extract_rows(path)``, from ``directory`` when an entry for this PDF's bytes is
+    there (``directory`` None: no cache). Errors are ``extract_rows``'s own."""
+    if directory is None or not path.is_file() or path.stat().st_size > MAX_PDF_BYTES:
+        return extract_rows(path)  # which says what is wrong with the file
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return extract_rows(path)
+    digest = _digest(data)
+    entry = entry_path(directory, digest)
+    try:
+        blob = entry.read_bytes()
+    except OSError:
+        blob = None
+    if blob is not None:
+        rows = decode(blob, digest)
+        if rows is not None:
+            return rows
+        log.info("timeline cache entry %s failed verification: discarded, the PDF read "
+                 "again", entry)
+    rows = extract_rows(path)
+    try:
+        write_bytes(entry, encode(rows, digest))
+    except OSError:
+        pass
+    return rows

@@ -119,6 +119,17 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     by_key: dict[tuple[str, str], list[HeaderRow]] = {}
     for h in headers:
         by_key.setdefault((h.array, h.type), []).append(h)
+    # the rows that may match a context with a given solar beta: those of that beta and those
+    # that name none, in file order (a year's contexts × every row was 11 s of its load)
+    by_beta: dict[tuple[str, str, int], list[HeaderRow]] = {}
+
+    def rows_for(array: str, ttype: str, beta: int) -> list[HeaderRow]:
+        got = by_beta.get((array, ttype, beta))
+        if got is None:
+            got = by_beta[array, ttype, beta] = [
+                h for h in by_key.get((array, ttype), [])
+                if h.solar_beta is None or h.solar_beta == beta]
+        return got
     # choices per context (one hash of the context per configuration, not one per table)
     memo: dict[Context, dict[tuple[str, str], HeaderRow | tuple[str, tuple[int, ...]]]] = {}
     for cfg in resolved:
@@ -130,8 +141,9 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
             for ttype in TABLE_TYPES:
                 choice = choices.get((array, ttype))
                 if choice is None:
-                    choice = choices[(array, ttype)] = _choose(by_key.get((array, ttype), []),
-                                                               cfg.context)
+                    choice = choices[(array, ttype)] = _choose(
+                        rows_for(array, ttype, cfg.context.solar_beta), cfg.context,
+                        by_key.get((array, ttype), []))
                 if isinstance(choice, HeaderRow):
                     cfg.tables[(array, ttype)] = choice
                 else:
@@ -141,10 +153,12 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     return unresolved
 
 
-def _choose(rows: list[HeaderRow], ctx: Context) -> HeaderRow | tuple[str, tuple[int, ...]]:
+def _choose(rows: list[HeaderRow], ctx: Context, every: list[HeaderRow]
+            ) -> HeaderRow | tuple[str, tuple[int, ...]]:
+    """``rows``: those of ``every`` (the array's and type's, for the message) that may match."""
     matching = [h for h in rows if h.matches(ctx)]
     if not matching:
-        return ("no table", tuple(h.row for h in rows[:10]))
+        return ("no table", tuple(h.row for h in every[:10]))
     best = max(h.specificity for h in matching)
     top = [h for h in matching if h.specificity == best]
     if len(top) > 1:

@@ -6,6 +6,8 @@ checks on input happen here, once, in the data-flow order parse → model → re
 
 from __future__ import annotations
 
+import os
+import stat
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -71,9 +73,11 @@ class Instance:
         return ArrayTables(*(self.table(cfg, array, t) for t in ("P", "L", "S", "E")))
 
 
-def table_path(instance: Path, h: HeaderRow) -> Path:
+def table_path(instance: Path, h: HeaderRow, tables: Path | None = None) -> Path:
     """The PNG a header row names, which must be a file inside ``tables/``: no ``..``, no
-    absolute path, no symlink leading out (a header file cannot make us read other files)."""
+    absolute path, no symlink leading out (a header file cannot make us read other files).
+    ``tables``: ``instance/tables`` resolved, when the caller has it (a load checks thousands
+    of rows against one folder)."""
     where = f"row {h.row}, column 'file'"
     src = str(instance / HEADERS_FILE)
     name = PurePosixPath(h.file)
@@ -81,8 +85,8 @@ def table_path(instance: Path, h: HeaderRow) -> Path:
         raise InputError(f"File {excerpt(h.file)} must name a PNG inside {TABLES_DIR}/ "
                          "(a relative path without '..')", file=src, where=where)
     try:
-        tables = (instance / TABLES_DIR).resolve()
-        target = (tables / name).resolve()
+        tables = tables or (instance / TABLES_DIR).resolve()
+        target = _inside(tables, name)
     except (OSError, RuntimeError) as exc:  # a symlink loop
         raise InputError(f"File {excerpt(h.file)} cannot be resolved ({exc})", file=src,
                          where=where) from None
@@ -92,6 +96,21 @@ def table_path(instance: Path, h: HeaderRow) -> Path:
     if target.exists() and not target.is_file():
         raise InputError(f"File {excerpt(h.file)} is not a regular file", file=src, where=where)
     return instance / TABLES_DIR / name
+
+
+def _inside(tables: Path, name: PurePosixPath) -> Path:
+    """``(tables / name).resolve()`` for a resolved ``tables``: a plain file (or none) right
+    in the folder is itself, without resolving every component of its path again."""
+    direct = tables / name
+    if len(name.parts) == 1:
+        try:
+            if not stat.S_ISLNK(os.lstat(direct).st_mode):
+                return direct
+        except FileNotFoundError:
+            return direct
+        except OSError:
+            pass  # as resolve() would have it
+    return direct.resolve()
 
 
 def configure(timeline: Timeline, headers: list[HeaderRow], headers_file: str, *,
@@ -136,9 +155,14 @@ def load_instance(
     initial = read_initial_state(path / INITIAL_STATE_FILE)
     configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE), strict=strict)
     files: dict[str, tuple[str, Path, str]] = {}
+    try:
+        tables_dir: Path | None = (path / TABLES_DIR).resolve()
+    except (OSError, RuntimeError):
+        tables_dir = None  # table_path says why, for the first row
     for h in headers:
         if h.file not in files:
-            files[h.file] = (h.file, table_path(path, h), f"{HEADERS_FILE} row {h.row}")
+            files[h.file] = (h.file, table_path(path, h, tables_dir),
+                             f"{HEADERS_FILE} row {h.row}")
     tick = progress(len(files), 0) if progress else None
     tables = load_tables(files.values(), cache, tick)
     return Instance(path=path, timeline=timeline, headers=headers, configurations=configs,

@@ -163,11 +163,15 @@ class TableCache:
                      "" if bad == 1 else "s")
         return found
 
-    def store(self, tables: dict[str, ReducedTable]) -> None:
+    def store(self, tables: dict[str, ReducedTable],
+              encoded: dict[str, bytes] | None = None) -> None:
+        """``encoded``: entries already encoded (``encode(table, digest)``), by key."""
         if not self.enabled or not (tables or self.discarded):
             return
+        encoded = encoded or {}
         try:
-            entries = {bytes.fromhex(k): encode(t, bytes.fromhex(k)) for k, t in tables.items()}
+            entries = {bytes.fromhex(k): encoded.get(k) or encode(t, bytes.fromhex(k))
+                       for k, t in tables.items()}
             packs = self._packs()
             merged: list[Path] = []
             if len(packs) >= MAX_PACKS or self.discarded:  # merge, dropping what fails

@@ -13,9 +13,10 @@ from pathlib import Path
 
 from sacoplan.errors import InputError
 from sacoplan.parse.table_png import decode_table
-from sacoplan.reduce.cache import TableCache, content_key
+from sacoplan.reduce.cache import TableCache, content_key, encode
 from sacoplan.reduce.tables import ReducedTable
 
+CHUNK = 16  # tables per decoding task
 MAX_TABLE_BYTES = 16 << 20  # far above any 360 × 360 PNG (16-bit RGBA raw is 1 MB)
 
 
@@ -67,19 +68,38 @@ def load_tables(
         else:
             todo.append((name, path, key, blob))
     fresh: dict[str, ReducedTable] = {}
-    if todo:
-        workers = workers or min(3, (os.cpu_count() or 1) + 1)
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(_decode, blob, str(path)) for _, path, _, blob in todo]
-            for (name, _, key, _), fut in zip(todo, futures, strict=True):
-                table = fut.result()
+    encoded: dict[str, bytes] = {}
+    if not todo:
+        cache.store(fresh)
+        return result
+    workers = workers or min(3, (os.cpu_count() or 1) + 1)
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        # decode, and encode for the cache, in the pool: OpenCV, zlib and numpy release the
+        # GIL (encoding after the pool was a serial tail of a fifth of a cold load)
+        # in chunks (a task per table cost more in hand-offs than a small table's decoding);
+        # each chunk stops at its first bad file and chunks are read in order
+        chunks = [todo[i:i + CHUNK] for i in range(0, len(todo), CHUNK)]
+        futures = [pool.submit(_decode_chunk, [(blob, str(path)) for _, path, _, blob in c],
+                               [key for _, _, key, _ in c] if cache.enabled else None)
+                   for c in chunks]
+        for chunk, fut in zip(chunks, futures, strict=True):
+            for (name, _, key, _), (table, entry) in zip(chunk, fut.result(), strict=True):
                 result[name] = fresh[key] = table
+                if entry is not None:
+                    encoded[key] = entry
                 cache.misses += 1
-                if progress:
-                    progress(1)
-    cache.store(fresh)  # also rewrites the packs without the entries that failed
+            if progress:
+                progress(len(chunk))
+    cache.store(fresh, encoded)  # also rewrites the packs without the entries that failed
     return result
 
 
-def _decode(data: bytes, name: str) -> ReducedTable:
-    return ReducedTable.from_cells(decode_table(data, name))
+def _decode_chunk(files: list[tuple[bytes, str]], keys: list[str] | None
+                  ) -> list[tuple[ReducedTable, bytes | None]]:
+    """The tables, and their cache entries when ``keys`` are given (so that encoding runs in
+    the pool, not after it)."""
+    out = []
+    for i, (data, name) in enumerate(files):
+        table = ReducedTable.from_cells(decode_table(data, name))
+        out.append((table, None if keys is None else encode(table, bytes.fromhex(keys[i]))))
+    return out

@@ -8,6 +8,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -73,6 +74,30 @@ def thruster_state(timeline: Timeline, t: int) -> dict[str, str]:
     return state
 
 
+def _thruster_states(timeline: Timeline, cuts: list[int]) -> list[dict[str, str]]:
+    """``thruster_state`` at each of ``cuts`` (every row's start and stop, sorted), in one
+    sweep: the state only changes there, and a configuration per cut scanning every row was
+    quadratic in the horizon (docs/scale.md)."""
+    rows = timeline.thrusters
+    starting: dict[int, list[int]] = {}
+    stopping: dict[int, list[int]] = {}
+    for i, r in enumerate(rows):
+        starting.setdefault(r.start, []).append(i)
+        if r.stop is not None:
+            stopping.setdefault(r.stop, []).append(i)
+    active: set[int] = set()
+    out = []
+    for c in cuts:
+        active.difference_update(stopping.get(c, ()))
+        active.update(i for i in starting.get(c, ()) if rows[i].stop is None
+                      or c < rows[i].stop)
+        state: dict[str, str] = {}
+        for i in sorted(active):  # later rows override earlier ones
+            state[rows[i].axis] = rows[i].value
+        out.append(state)
+    return out
+
+
 def build_configurations(timeline: Timeline,
                          event_starts_s: list[int] | None = None) -> list[Configuration]:
     """Cut the horizon into configurations.
@@ -89,12 +114,19 @@ def build_configurations(timeline: Timeline,
     cuts = sorted({r.start for r in timeline.thrusters} | {r.stop for r in timeline.thrusters
                                                          if r.stop is not None})
     cuts_s = [c * 60 - h0 for c in cuts]
+    states = _thruster_states(timeline, cuts)
     configs: list[Configuration] = []
     for i, ev in enumerate(timeline.events):
         lo, hi = bounds[i], min(bounds[i + 1], end)
-        points = [lo] + [c for c in cuts_s if lo < c < hi] + [hi]
+        # the cuts strictly inside (lo, hi): sorted, so a bisection, not a scan of them all
+        inside = cuts_s[bisect.bisect_right(cuts_s, lo):bisect.bisect_left(cuts_s, hi)]
+        points = [lo] + inside + [hi]
         for a, b in zip(points, points[1:], strict=False):
-            th = thruster_state(timeline, (h0 + a) // 60)
+            t = (h0 + a) // 60
+            k = bisect.bisect_right(cuts, t) - 1  # the thruster rows are constant from cuts[k]
+            th = states[k] if k >= 0 and len(states[k]) == len(AXES) else None
+            if th is None:
+                th = thruster_state(timeline, t)  # which says what is missing
             ctx = Context(solar_beta=ev.solar_beta, attitude=ev.attitude, frame=ev.frame,
                           roll=ev.roll, pitch=ev.pitch, yaw=ev.yaw, event=ev.name,
                           roll_thruster=th["R"], pitch_thruster=th["P"], yaw_thruster=th["Y"],

@@ -137,11 +137,18 @@ def check_no_turn(inst: Instance, placement: Placement, timelines: dict[str, Joi
              for i, e in enumerate(inst.timeline.events) if e.name.kind in NO_TURN_KINDS]
     if not spans:
         return
+    # events follow one another, so their spans are in order and disjoint: the spans a turn
+    # may overlap start at a bisection (moves × no-turn events was quadratic in the horizon)
+    ordered = all(a[1] <= b[0] for a, b in zip(spans, spans[1:], strict=False))
+    ends = [hi for _, hi, _ in spans]
     for j, tl in timelines.items():
         for m in tl.moves:
             if not m.action.name.startswith("turn"):
                 continue
-            for lo, hi, e in spans:
+            first = bisect.bisect_right(ends, m.start) if ordered else 0
+            for lo, hi, e in spans[first:]:
+                if ordered and lo >= m.end:
+                    break
                 if m.start < hi and m.end > lo:
                     out.append(PlanViolation(
                         NO_TURN_RULE[e.name.kind], j, max(m.start, lo),

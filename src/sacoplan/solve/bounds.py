@@ -148,7 +148,7 @@ def _window(inst: Instance, configs: list[Configuration], i: int) -> tuple[int, 
     c = configs[i]
     if not _first_of_event(configs, i):
         return c.start_s, c.start_s
-    k = next((n for n, e in enumerate(inst.timeline.events) if e is c.event), None)
+    k = _position(inst.timeline.events, c.event)
     if k is None or k >= len(inst.timeline.windows):
         return None
     if k == 0:
@@ -156,6 +156,20 @@ def _window(inst: Instance, configs: list[Configuration], i: int) -> tuple[int, 
     lo, hi = inst.timeline.windows[k]
     h0 = inst.horizon_start
     return min(c.start_s, (lo - h0) * 60), max(c.start_s, (hi - h0) * 60)
+
+
+_positions: list = [None, {}]  # [the events list last asked about, id(event) -> its index]
+
+
+def _position(events: list, event: object) -> int | None:
+    """Index of ``event`` (by identity) in ``events``: a per-list table, checked on every use
+    (a scan per configuration was quadratic in the horizon)."""
+    if _positions[0] is not events:
+        _positions[0], _positions[1] = events, {id(e): n for n, e in enumerate(events)}
+    k = _positions[1].get(id(event))
+    if k is not None and k < len(events) and events[k] is event:
+        return k
+    return next((n for n, e in enumerate(events) if e is event), None)
 
 
 def _change(k: int, e: int) -> int:

@@ -171,11 +171,10 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                             e = stage.edge(n_i, c_i, t, first)
                             if e is not None:
                                 edges.append((c_i, f_i, *e))
-                for c_i, f_i, dc, dist, locks, plans in edges:
+                for c_i, f_i, dc, dist, locks, dirs, plans in edges:
                     # scores are linear in the levels: add the parts' scores
                     k = n_key + c_keys[c_i] + dc * wd + dist * wt + locks * wl
-                    key = (c_i, t, tuple(p.label.last_dir for p in plans)
-                           if keep_directions else None)
+                    key = (c_i, t, dirs if keep_directions else None)
                     old = best.get(key)
                     if old is None or k < old[0]:
                         cand = cands[c_i]

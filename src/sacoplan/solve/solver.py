@@ -6,6 +6,7 @@ a bug in the solver and is reported as violations, never written.
 
 from __future__ import annotations
 
+import gc
 import time
 from dataclasses import dataclass, field
 
@@ -69,6 +70,20 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     greedy baseline never does); ``k``, ``max_states``: how wide the search is (candidates
     per configuration and side, states carried over from the previous stage);
     ``keep_directions``: see ``horizon.solve_side``."""
+    # the search makes millions of short-lived objects and no reference cycles: the cyclic
+    # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        return _solve(inst, prefs, greedy=greedy, k=k, guides=guides, max_states=max_states,
+                      keep_directions=keep_directions)
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: bool,
+           max_states: int, keep_directions: bool | None) -> Solution:
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()

@@ -89,19 +89,21 @@ class StagePlans:
         return row
 
     def edge(self, node: int, cand: int, t: int, first: tuple[int, ...] | None
-             ) -> tuple[int, int, int, list[JointPlan]] | None:
-        """(direction changes, distance, locks, joint plans SARJ first) of the transition
+             ) -> tuple[int, int, int, int, list[JointPlan]] | None:
+        """(direction changes, distance, locks, directions, joint plans SARJ first) of the
+        transition
         from node ``node`` to candidate ``cand`` by ``t`` (``plan_side``'s deadline and
-        mode start); None when it cannot be scheduled."""
+        mode start); None when it cannot be scheduled. Directions: the joints' last
+        directions after it, as one number (base 3, SARJ first)."""
         li = self.node_ix[node]
         f = first or (0,) * len(li)
         rows = [self._row(j, li[j], t, f[j]) for j in range(len(li))]
         return self._edge(li, f, rows, self.cand_ix[cand], t)
 
     def edges_from(self, node: int, t: int
-                   ) -> list[tuple[int, int, int, int, list[JointPlan]]]:
+                   ) -> list[tuple[int, int, int, int, int, list[JointPlan]]]:
         """Every schedulable edge from ``node`` by ``t`` with the default first directions:
-        (candidate, direction changes, distance, locks, joint plans), in candidate order."""
+        (candidate, ``edge``'s five values), in candidate order."""
         li = self.node_ix[node]
         f = (0,) * len(li)
         rows = [self._row(j, li[j], t, f[j]) for j in range(len(li))]
@@ -113,7 +115,7 @@ class StagePlans:
         return out
 
     def _edge(self, li: tuple[int, ...], f: tuple[int, ...], rows: list, ti: tuple[int, ...],
-              t: int) -> tuple[int, int, int, list[JointPlan]] | None:
+              t: int) -> tuple[int, int, int, int, list[JointPlan]] | None:
         m = len(li)
         plans: list[JointPlan] = [None] * m  # type: ignore[list-item]
         turn_min = None
@@ -141,12 +143,13 @@ class StagePlans:
         if sp.turn and turn_min is not None and sp.turn[1] > turn_min:
             return None
         plans[0] = sp
-        dc = dist = locks = 0
+        dc = dist = locks = dirs = 0
         for p in plans:
             dc += p.direction_change
             dist += p.distance
             locks += p.locks
-        return dc, dist, locks, plans
+            dirs = dirs * 3 + p.label.last_dir + 1
+        return dc, dist, locks, dirs, plans
 
     @staticmethod
     def side_plan(dc: int, dist: int, locks: int, plans: list[JointPlan]) -> SidePlan:

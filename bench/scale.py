@@ -79,9 +79,14 @@ def ensure_instance(cache: Path, weeks: int) -> tuple[Path, float | None]:
 
 
 # ----------------------------------------------------------------------------- child process
-def _timed(fn):
-    t = time.perf_counter()
+CPU = {}  # CPU seconds of the last _timed call per label (this process: all threads)
+
+
+def _timed(fn, label: str | None = None):
+    t, c = time.perf_counter(), time.process_time()
     out = fn()
+    if label:
+        CPU[label] = time.process_time() - c
     return out, time.perf_counter() - t
 
 
@@ -108,9 +113,11 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
     row: dict = {"instance": inst_dir.name, "load_before": os.getloadavg()[0]}
     with tempfile.TemporaryDirectory() as cache_dir:
         os.environ["SACOPLAN_CACHE_DIR"] = cache_dir
-        _, row["cold"] = _timed(lambda: load_instance(inst_dir, cache=TableCache(Path(cache_dir))))
+        _, row["cold"] = _timed(lambda: load_instance(inst_dir, cache=TableCache(Path(cache_dir))),
+                                "cold")
         inst, row["warm"] = _timed(lambda: load_instance(inst_dir,
-                                                         cache=TableCache(Path(cache_dir))))
+                                                         cache=TableCache(Path(cache_dir))),
+                                   "warm")
     row["events"] = len(inst.timeline.events)
     row["configs"] = len(inst.configurations)
     row["tables"] = len(inst.tables)
@@ -119,8 +126,9 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
         report, row["validate"], row["validate_profile"] = _profiled(
             lambda: validate_plan(inst, sol.actions, DEFAULT), 25)
     else:
-        sol, row["solve"] = _timed(lambda: solve(inst, DEFAULT))
-        report, row["validate"] = _timed(lambda: validate_plan(inst, sol.actions, DEFAULT))
+        sol, row["solve"] = _timed(lambda: solve(inst, DEFAULT), "solve")
+        report, row["validate"] = _timed(lambda: validate_plan(inst, sol.actions, DEFAULT),
+                                         "validate")
     if profile:
         from sacoplan.plan.actions import format_plan
 
@@ -132,6 +140,7 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
         from sacoplan.pddl import compile_horizon as compile_fn
 
         _, row["compile"] = _timed(lambda: compile_fn(inst, DEFAULT, plans=[sol.actions]))
+    row["cpu"] = dict(CPU)
     row["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
     row["load_after"] = os.getloadavg()[0]
     return row
@@ -211,6 +220,15 @@ def main(argv: list[str] | None = None) -> int:
               f"{bad}", flush=True)
     print("(solve includes the solver's own validation of its plan; load = the 1-minute load "
           "average before-after)")
+    if any(r.get("cpu") for r in rows):
+        print("CPU seconds (the same runs; on a busy machine wall time is up to cores × load "
+              "longer):")
+        print(f"{'weeks':>5} {'cold':>7} {'warm':>7} {'solve':>8} {'valid.':>8}")
+        for r in rows:
+            c = r.get("cpu", {})
+            print(f"{r['weeks']:5d} " + " ".join(f"{c.get(k, float('nan')):{w}.2f}" for k, w in
+                                               (("cold", 7), ("warm", 7), ("solve", 8),
+                                                ("validate", 8))))
     if args.json:
         args.json.write_text(json.dumps({"rows": rows}, indent=1))
     print("\nfitted growth (least squares over the rows above):")
@@ -228,8 +246,10 @@ def main(argv: list[str] | None = None) -> int:
         if 4 in by_w and 52 in by_w:
             ratio = by_w[52][key] / by_w[4][key]
             cratio = by_w[52]["configs"] / by_w[4]["configs"]
+            c4, c52 = (by_w[w].get("cpu", {}).get(key) for w in (4, 52))
+            cpu = f", CPU {c52 / c4:.1f}" if c4 and c52 else ""
             targets.append((f"{key}: t(52 w)/t(4 w) ≤ 13 × {LINEAR_SLACK}",
-                            f"{ratio:.1f} (configurations ×{cratio:.1f})",
+                            f"{ratio:.1f} (configurations ×{cratio:.1f}{cpu})",
                             ratio <= 13 * LINEAR_SLACK))
         else:
             targets.append((f"{key}: t(52 w)/t(4 w) ≤ 13 × {LINEAR_SLACK}", "needs 4 and 52",
@@ -237,8 +257,9 @@ def main(argv: list[str] | None = None) -> int:
     if 52 in by_w:
         r = by_w[52]
         e2e = r["warm"] + r["solve"] + r["validate"]
-        targets.append((f"52 weeks end to end ≤ {E2E_52_TARGET:.0f} s", f"{e2e:.1f} s",
-                        e2e <= E2E_52_TARGET))
+        cpu = sum(r.get("cpu", {}).get(k, 0.0) for k in ("warm", "solve", "validate"))
+        targets.append((f"52 weeks end to end ≤ {E2E_52_TARGET:.0f} s",
+                        f"{e2e:.1f} s (CPU {cpu:.1f} s)", e2e <= E2E_52_TARGET))
     else:
         targets.append((f"52 weeks end to end ≤ {E2E_52_TARGET:.0f} s", "needs 52", None))
     rss = max(r["rss_mb"] for r in rows)
@@ -249,9 +270,11 @@ def main(argv: list[str] | None = None) -> int:
 
         h = run_child(ROOT / "instances" / "hard-1", compile_horizon=False)
         e2e = h["warm"] + h["solve"] + h["validate"]
+        cpu = sum(h.get("cpu", {}).get(k, 0.0) for k in ("warm", "solve", "validate"))
         targets.append((f"hard-1 end to end ≤ {HARD1_E2E_TARGET:.0f} s",
                         f"{e2e:.2f} s (warm {h['warm']:.2f} + solve {h['solve']:.2f} + "
-                        f"validate {h['validate']:.2f})", e2e <= HARD1_E2E_TARGET))
+                        f"validate {h['validate']:.2f}; CPU {cpu:.2f} s)",
+                        e2e <= HARD1_E2E_TARGET))
         m = measure(ROOT / "instances" / "hard-1", args.repeat)
         targets.append((f"hard-1 cold load+reduce ≤ {COLD_OVER_BARE_TARGET} × bare cv2.imread",
                         f"{m.cold / m.bare:.2f} ({m.cold:.2f} s vs {m.bare:.2f} s)",

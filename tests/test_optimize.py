@@ -436,3 +436,34 @@ def test_fast_minima_match_option_keys():
         for i in range(4):
             full = opt._option_keys(i, np.arange(2 * n + 1)).min(axis=1)
             assert (opt.best_bga[i] == full).all()
+
+
+def test_tie_distances_match_the_full_option_rows():
+    """The tie distances read off the byte codes equal those of the full option rows: per
+    SARJ state, the least distance among the options keyed best and the first such option."""
+    rng = np.random.default_rng(11)
+    n = 24
+    side = [{t: rng.choice([G] * 8 + [Y, Y, R], size=(n, n)).astype(np.uint8) for t in "PLSE"}
+            for _ in range(4)]
+    for contingency in (False, True):
+        for prefs in PREFS:
+            opt = optimize_side(to_tables(side), contingency, prefs)
+            states = np.flatnonzero(opt.side_keys < INF)
+            for _ in range(5):
+                cur = [None if rng.random() < 0.3 else int(rng.integers(n)) for _ in range(5)]
+                total, picks = opt._tie_distances_uncached(states, cur)
+                want = np.zeros(len(states), dtype=np.int64)
+                want += [min(abs(a - cur[0]), n - abs(a - cur[0])) if cur[0] is not None
+                         and s > 0 else 0 for s in states
+                         for a in [(s - 1) % n]]
+                for i in range(4):
+                    keys = opt._option_keys(i, states)
+                    d = np.zeros(2 * n + 1, dtype=np.int64)
+                    if cur[1 + i] is not None:
+                        diff = np.abs(np.arange(n) - cur[1 + i])
+                        d[1:n + 1] = d[n + 1:] = np.minimum(diff, n - diff)
+                    dist = np.where(keys == keys.min(axis=1, keepdims=True), d,
+                                    np.iinfo(np.int64).max)
+                    assert (picks[i] == dist.argmin(axis=1)).all()
+                    want += dist.min(axis=1)
+                assert (total == want).all()

@@ -50,7 +50,9 @@ class _Judge:
         self._memo: dict[tuple, tuple] = {}
 
     def tables(self, cfg: Configuration, array: str) -> tuple[tuple[str, ...], ArrayTables]:
-        files = tuple(cfg.table(array, t).file for t in ("P", "L", "S", "E"))
+        tb = cfg.tables  # read directly: this runs for every array of every configuration
+        files = (tb[array, "P"].file, tb[array, "L"].file, tb[array, "S"].file,
+                 tb[array, "E"].file)
         tabs = self._arrays.get(files)
         if tabs is None:
             tabs = self._arrays[files] = ArrayTables(*(self._tables[f] for f in files))

@@ -22,10 +22,11 @@ from sacoplan.errors import PlanningError
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.instance import Instance
 from sacoplan.model.joints import BGA_RATE, sarj_of, side_bgas
-from sacoplan.model.vocabulary import ATTITUDE_HOLD
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES, TABLE_TYPES
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
+from sacoplan.solve.restrict import stuck_on
 from sacoplan.solve.stage import ScoreKey, StagePlans
 from sacoplan.solve.transition import A, JointLabel, Target, close_autotracks
 from sacoplan.timefmt import format_seconds
@@ -135,11 +136,12 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     zero = dict.fromkeys(LEVELS, 0)
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
+    judged: dict = {}  # side_levels of carried states (_stage_candidates)
     score_key = ScoreKey(len(prefs.tiers))
     plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
     for ci, cfg in enumerate(configs):
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
-                                  max_states, keep_directions)
+                                  max_states, keep_directions, judged)
         # one best node per planned state, start time and the joints' last directions (a
         # later turn's direction change depends on them, so they are kept apart). Keyed by
         # the candidate's position (their states are distinct); valued [score key, order,
@@ -257,8 +259,10 @@ def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], gre
 
 def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],
                       prev: list[Candidate], candidate_fn: CandidateFn,
-                      max_states: int, distinct: bool = False) -> list[Candidate]:
-    """Optimizer candidates (sorted by score) then carried-over states still legal here."""
+                      max_states: int, distinct: bool = False,
+                      judged: dict | None = None) -> list[Candidate]:
+    """Optimizer candidates (sorted by score) then carried-over states still legal here.
+    ``judged``: a memo of ``side_levels`` kept by the caller for one side's search."""
     seen: set[tuple[Target, ...]] = set()
     out: list[Candidate] = []
     for c in candidate_fn(cfg, side, frontier[0].labels):
@@ -284,7 +288,16 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets in seen:
             continue
         seen.add(c.targets)
-        levels = side_levels(inst, cfg, side, list(c.targets))
+        if judged is None:
+            levels = side_levels(inst, cfg, side, list(c.targets))
+        else:
+            # a carried state is judged again in every configuration it is carried into:
+            # configurations of one context and restriction judge it alike
+            key = (tuple(cfg.table(a, t).file for a in SIDES[side] for t in TABLE_TYPES),
+                   cfg.context.contingency, stuck_on(inst, cfg, side), c.targets)
+            if key not in judged:
+                judged[key] = side_levels(inst, cfg, side, list(c.targets))
+            levels = judged[key]
         if levels is not None:
             out.append(Candidate(c.targets, tuple(levels.items())))
     return out

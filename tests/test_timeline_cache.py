@@ -10,7 +10,7 @@ from pathlib import Path
 
 from support import INSTANCES
 
-from sacoplan.model.instance import TIMELINE_FILE, load_instance
+from sacoplan.instance import TIMELINE_FILE, load_instance
 from sacoplan.parse.timeline_cache import decode, timeline_rows
 from sacoplan.parse.timeline_pdf import extract_rows, read_timeline
 from sacoplan.reduce.cache import TableCache

@@ -34,10 +34,12 @@ def _digest(data: bytes) -> bytes:
 
 
 def entry_path(directory: Path, digest: bytes) -> Path:
+    """One file per PDF, named by its digest: a changed PDF never meets an old entry."""
     return directory / f"timeline-{digest.hex()}.rows"
 
 
 def encode(rows: Rows, digest: bytes) -> bytes:
+    """magic, the PDF's digest, CRC-32 of the rest; the rows as JSON (strings stay strings)."""
     content = json.dumps(rows, separators=(",", ":"), ensure_ascii=False).encode()
     return _MAGIC + digest + zlib.crc32(content).to_bytes(_CHECK, "little") + content
 

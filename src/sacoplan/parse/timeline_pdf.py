@@ -191,8 +191,9 @@ def _thruster(row: list[str], page: int, src: str) -> ThrusterRow:
 
 
 def read_timeline(path: str | Path, rows: Rows | None = None) -> Timeline:
-    """``rows``: the PDF's ``extract_rows``, when they are at hand (a cache); every check
-    runs on them all the same."""
+    """Read both tables of the timeline PDF, with one-line errors naming the row.
+    ``rows``: the PDF's ``extract_rows``, when they are at hand (a cache); every check runs
+    on them all the same."""
     path = Path(path)
     src = str(path)
     tables = extract_rows(path) if rows is None else rows

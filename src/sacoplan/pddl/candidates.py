@@ -12,20 +12,20 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import BGA_RATE, JOINTS, is_sarj
+from sacoplan.instance import Instance
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS, A, K, Target, side_of
 from sacoplan.model.vocabulary import SIDES
-from sacoplan.pddl.domain import SIDE_JOINTS
-from sacoplan.pddl.plans import JointStart, Target, histories, joint_starts_at, lock_runs
+from sacoplan.pddl.plans import JointStart, histories, joint_starts_at, lock_runs
 from sacoplan.plan.actions import Action
-from sacoplan.rules.colours import A, K, required_fixed_modes
+from sacoplan.rules import timing
+from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import DEFAULT, Preferences
 
-__all__ = ["Candidate", "PlanningModel", "build_model", "plan_window_starts"]
+__all__ = ["CandidateObject", "PlanningModel", "build_model", "plan_window_starts"]
 
 
 @dataclass(frozen=True)
-class Candidate:
+class CandidateObject:
     """A legal planned state of one side in one configuration, as a problem object."""
 
     name: str
@@ -37,6 +37,7 @@ class Candidate:
 
 
 def merge_spans(spans: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Sorted, overlapping or touching spans joined: what the timed literals are written from."""
     out: list[tuple[int, int]] = []
     for lo, hi in sorted(spans):
         if out and lo <= out[-1][1]:
@@ -65,14 +66,14 @@ class PlanningModel:
         self.plans = [list(p) for p in plans]
         self.hist = [histories(p, inst.initial_state) for p in self.plans]
         cand_fn = make_candidate_fn(inst, prefs, k)
-        self.cands: dict[tuple[str, int], list[Candidate]] = {}
+        self.cands: dict[tuple[str, int], list[CandidateObject]] = {}
         self.plan_states: list[list[dict[str, Target | None]]] = [
-            [{j: h[j].rest_at(t).target for j in JOINTS} for t in self.starts]
+            [{j: h[j].state_at(t).target for j in JOINTS} for t in self.starts]
             for h in self.hist]
         for ci, cfg in enumerate(self.cfgs):
             for side in SIDES:
                 joints = SIDE_JOINTS[side]
-                seen: dict[tuple[Target, ...], Candidate] = {}
+                seen: dict[tuple[Target, ...], CandidateObject] = {}
                 proposals: list[tuple[Target, ...]] = []
                 for st in self.plan_states:
                     tg = tuple(st[ci][j] for j in joints)
@@ -101,12 +102,11 @@ class PlanningModel:
             self.plan_runs.append(req)
 
     def _candidate(self, ci: int, side: str, tg: tuple[Target, ...], n: int
-                   ) -> Candidate | None:
+                   ) -> CandidateObject | None:
         from sacoplan.solve.evaluate import side_levels
-        from sacoplan.solve.transition import Target as SolverTarget
 
         cfg = self.cfgs[ci]
-        levels = side_levels(self.inst, cfg, side, [SolverTarget(m, a) for m, a in tg])
+        levels = side_levels(self.inst, cfg, side, [Target(m, a) for m, a in tg])
         if levels is None:
             return None
         joints = SIDE_JOINTS[side]
@@ -118,22 +118,25 @@ class PlanningModel:
                                                       sa or 0, ba or 0)
                 required[joints[0]] |= need_s == K
                 required[bga] = need_b == K
-        return Candidate(f"k{ci:03d}{side[0]}{n}", side, ci, tg, MappingProxyType(dict(levels)),
-                         MappingProxyType(required))
+        return CandidateObject(f"k{ci:03d}{side[0]}{n}", side, ci, tg,
+                               MappingProxyType(dict(levels)), MappingProxyType(required))
 
-    def find(self, side: str, ci: int, tg: tuple[Target, ...]) -> Candidate | None:
+    def find(self, side: str, ci: int, tg: tuple[Target, ...]) -> CandidateObject | None:
+        """The candidate object of a side's states in configuration ``ci``, if the model offers
+        it."""
         for c in self.cands.get((side, ci), []):
             if c.targets == tg:
                 return c
         return None
 
     def rate(self, j: str) -> int:
-        return self.sarj_rate if is_sarj(j) else BGA_RATE
+        """Degrees per minute of joint ``j``."""
+        return timing.rate(j, self.sarj_rate)
 
     def joint_targets(self, j: str, ci: int, top: int | None = None) -> set[Target]:
         """Joint j's states in the candidates of configuration ci; with ``top``, only in the
         embedded plans' states and the ``top`` best optimizer candidates."""
-        side = "port" if j in SIDE_JOINTS["port"] else "stbd"
+        side = side_of(j)
         idx = SIDE_JOINTS[side].index(j)
         cands = self.cands[(side, ci)]
         if top is not None:
@@ -141,6 +144,7 @@ class PlanningModel:
         return {c.targets[idx] for c in cands}
 
     def turn_ok(self, s: int, d: int) -> bool:
+        """May a turn run from ``s`` for ``d`` seconds (it meets no no-turn event)?"""
         return all(not (s < w1 and s + d > w0) for w0, w1 in self.no_turn)
 
 

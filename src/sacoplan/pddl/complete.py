@@ -16,13 +16,21 @@ from __future__ import annotations
 import bisect
 from fractions import Fraction
 
-from sacoplan.model.joints import JOINTS, is_sarj
-from sacoplan.pddl.domain import SETTLE, SIDE_JOINTS, TURN_ACTIONS
+from sacoplan.model.joints import (
+    JOINTS,
+    SIDE_JOINTS,
+    TURN_ACTIONS,
+    TURN_POS,
+    A,
+    K,
+    is_sarj,
+    side_of,
+)
+from sacoplan.pddl.domain import SETTLE
 from sacoplan.pddl.plans import histories, lock_runs
 from sacoplan.pddl.problem import CompiledProblem
 from sacoplan.pddl.writer import number
 from sacoplan.plan.actions import Action, angle_name
-from sacoplan.rules.colours import A, K
 
 Item = tuple[Fraction, str, tuple[str, ...], Fraction]
 ONE = Fraction(1)
@@ -69,7 +77,7 @@ def _checks(problem: CompiledProblem, hist: dict, cfgs: list[int], starts: list[
             ) -> list[Item]:
     states, required, chosen = [], [], []
     for ci, t in zip(cfgs, starts, strict=True):
-        row = {j: hist[j].rest_at(t).target for j in JOINTS}
+        row = {j: hist[j].state_at(t).target for j in JOINTS}
         states.append(row)
         req: dict[str, bool] = {}
         picks = {}
@@ -121,7 +129,7 @@ def _directions(hist: dict) -> list[Item]:
             if a.name == "autotrack":
                 d = 1
             elif a.name in TURN_ACTIONS:
-                want = 1 if a.name == "turn-pos" else -1
+                want = 1 if a.name == TURN_POS else -1
                 sign = "pos" if want == 1 else "neg"
                 if d != want:
                     kind = "first" if d == 0 else "reverse"
@@ -149,7 +157,7 @@ def _phases(actions: list[Action], starts: list[int]) -> list[Item]:
     first_bga: dict[tuple[str, int], int] = {}
     for a in actions:
         if a.name in TURN_ACTIONS and a.duration > 0 and not is_sarj(a.args[0]):
-            side = "port" if a.args[0] in SIDE_JOINTS["port"] else "stbd"
+            side = side_of(a.args[0])
             key = (side, bisect.bisect_right(starts, a.start))
             first_bga[key] = min(first_bga.get(key, a.start), a.start)
     return [(Fraction(s), f"sc-bga-turns-{side}", (), ONE)

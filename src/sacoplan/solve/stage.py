@@ -18,9 +18,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sacoplan.rules.colours import A, K
+from sacoplan.model.joints import A, K, Target
 from sacoplan.rules.timing import LOCK_SECONDS
-from sacoplan.solve.transition import JointLabel, JointPlan, SidePlan, Target, plan_joint
+from sacoplan.solve.transition import JointLabel, JointPlan, SidePlan, plan_joint
 
 _MISSING = object()
 
@@ -34,6 +34,7 @@ class ScoreKey:
         self.shifts = [self.BITS * (tiers - 1 - t) for t in range(tiers)]
 
     def key(self, score: Sequence[int]) -> int:
+        """The integer of a score tuple: comparing keys compares the tuples."""
         out = 0
         for v, s in zip(score, self.shifts, strict=True):
             if v < 0:
@@ -153,6 +154,7 @@ class StagePlans:
 
     @staticmethod
     def side_plan(dc: int, dist: int, locks: int, plans: list[JointPlan]) -> SidePlan:
+        """The transition of a kept edge, as ``plan_side`` gives it (built only for those)."""
         return SidePlan(actions=[a for p in plans for a in p.actions],
                         labels=[p.label for p in plans], distance=dist,
                         direction_changes=dc, locks=locks)

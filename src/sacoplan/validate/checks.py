@@ -16,12 +16,12 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.instance import Instance
-from sacoplan.model.joints import JOINTS, bga_of, is_sarj, sarj_of, side_of
-from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES
+from sacoplan.model.joints import JOINTS, A, K, bga_of, is_sarj, sarj_of, side_of
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, NO_TURN_KINDS, SIDES, TABLE_TYPES
 from sacoplan.reduce.tables import ReducedTable
-from sacoplan.rules.colours import A, ArrayTables, K, judge, required_fixed_modes
+from sacoplan.rules.colours import ArrayTables, judge, required_fixed_modes
 from sacoplan.rules.ids import NO_TURN_RULE
 from sacoplan.validate.report import PlanViolation
 from sacoplan.validate.segments import Placement
@@ -51,8 +51,7 @@ class _Judge:
 
     def tables(self, cfg: Configuration, array: str) -> tuple[tuple[str, ...], ArrayTables]:
         tb = cfg.tables  # read directly: this runs for every array of every configuration
-        files = (tb[array, "P"].file, tb[array, "L"].file, tb[array, "S"].file,
-                 tb[array, "E"].file)
+        files = tuple([tb[array, t].file for t in TABLE_TYPES])
         tabs = self._arrays.get(files)
         if tabs is None:
             tabs = self._arrays[files] = ArrayTables(*(self._tables[f] for f in files))
@@ -71,6 +70,8 @@ class _Judge:
 def judge_configurations(inst: Instance, placement: Placement,
                          timelines: dict[str, JointTimeline],
                          out: list[PlanViolation]) -> Judged:
+    """The rules judged per configuration (colours, modes, loads locks) on the states the
+    simulation found."""
     configs = placement.configurations
     jd = _Judge(inst.tables)
     result = Judged()

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration, build_configurations, resolve_tables
-from sacoplan.model.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.timefmt import format_seconds
 from sacoplan.validate.report import PlanViolation
@@ -33,6 +33,7 @@ class Placement:
 
 def place_events(inst: Instance, actions: list[Action],
                  out: list[PlanViolation]) -> Placement:
+    """Where the plan's segments place the events, checking them against the timeline's windows."""
     tl = inst.timeline
     h0 = inst.horizon_start * 60
     horizon = inst.horizon_end * 60 - h0
@@ -134,8 +135,10 @@ def _placement(inst: Instance, starts: list[int], horizon: int, *, from_plan: bo
         configs = inst.configurations
         unresolved = {(u.configuration, u.array) for u in inst.unresolved}
     else:
-        configs = build_configurations(inst.timeline, event_starts_s=starts)
-        for u in resolve_tables(configs, inst.headers, resolved=inst.configurations):
+        configs, missing = resolve_tables(build_configurations(inst.timeline,
+                                                               event_starts_s=starts),
+                                          inst.headers, resolved=inst.configurations)
+        for u in missing:
             unresolved.add((u.configuration, u.array))
             if out is not None:
                 out.append(PlanViolation(

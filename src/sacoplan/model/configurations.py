@@ -8,6 +8,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
@@ -85,6 +86,30 @@ def thruster_state(timeline: Timeline, t: int) -> dict[str, str]:
     return state
 
 
+def _thruster_states(timeline: Timeline, cuts: list[int]) -> list[dict[str, str]]:
+    """``thruster_state`` at each of ``cuts`` (every row's start and stop, sorted), in one
+    sweep: the state only changes there, and a configuration per cut scanning every row was
+    quadratic in the horizon (docs/scale.md)."""
+    rows = timeline.thrusters
+    starting: dict[int, list[int]] = {}
+    stopping: dict[int, list[int]] = {}
+    for i, r in enumerate(rows):
+        starting.setdefault(r.start, []).append(i)
+        if r.stop is not None:
+            stopping.setdefault(r.stop, []).append(i)
+    active: set[int] = set()
+    out = []
+    for c in cuts:
+        active.difference_update(stopping.get(c, ()))
+        active.update(i for i in starting.get(c, ()) if rows[i].stop is None
+                      or c < rows[i].stop)
+        state: dict[str, str] = {}
+        for i in sorted(active):  # later rows override earlier ones
+            state[rows[i].axis] = rows[i].value
+        out.append(state)
+    return out
+
+
 def build_configurations(timeline: Timeline,
                          event_starts_s: list[int] | None = None) -> list[Configuration]:
     """Cut the horizon into configurations.
@@ -101,12 +126,19 @@ def build_configurations(timeline: Timeline,
     cuts = sorted({r.start for r in timeline.thrusters} | {r.stop for r in timeline.thrusters
                                                          if r.stop is not None})
     cuts_s = [c * 60 - h0 for c in cuts]
+    states = _thruster_states(timeline, cuts)
     configs: list[Configuration] = []
     for i, ev in enumerate(timeline.events):
         lo, hi = bounds[i], min(bounds[i + 1], end)
-        points = [lo] + [c for c in cuts_s if lo < c < hi] + [hi]
+        # the cuts strictly inside (lo, hi): sorted, so a bisection, not a scan of them all
+        inside = cuts_s[bisect.bisect_right(cuts_s, lo):bisect.bisect_left(cuts_s, hi)]
+        points = [lo] + inside + [hi]
         for a, b in zip(points, points[1:], strict=False):
-            th = thruster_state(timeline, (h0 + a) // 60)
+            t = (h0 + a) // 60
+            k = bisect.bisect_right(cuts, t) - 1  # the thruster rows are constant from cuts[k]
+            th = states[k] if k >= 0 and len(states[k]) == len(AXES) else None
+            if th is None:
+                th = thruster_state(timeline, t)  # which says what is missing
             ctx = Context(solar_beta=ev.solar_beta, attitude=ev.attitude, frame=ev.frame,
                           roll=ev.roll, pitch=ev.pitch, yaw=ev.yaw, event=ev.name,
                           roll_thruster=th["R"], pitch_thruster=th["P"], yaw_thruster=th["Y"],
@@ -133,6 +165,17 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     by_key: dict[tuple[str, str], list[HeaderRow]] = {}
     for h in headers:
         by_key.setdefault((h.array, h.type), []).append(h)
+    # the rows that may match a context with a given solar beta: those of that beta and those
+    # that name none, in file order (a year's contexts × every row was 11 s of its load)
+    by_beta: dict[tuple[str, str, int], list[HeaderRow]] = {}
+
+    def rows_for(array: str, ttype: str, beta: int) -> list[HeaderRow]:
+        got = by_beta.get((array, ttype, beta))
+        if got is None:
+            got = by_beta[array, ttype, beta] = [
+                h for h in by_key.get((array, ttype), [])
+                if h.solar_beta is None or h.solar_beta == beta]
+        return got
     # choices per context (one hash of the context per configuration, not one per table)
     memo: dict[Context, dict[tuple[str, str], HeaderRow | tuple[str, tuple[int, ...]]]] = {}
     for cfg in resolved:
@@ -146,8 +189,9 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
             for ttype in TABLE_TYPES:
                 choice = choices.get((array, ttype))
                 if choice is None:
-                    choice = choices[(array, ttype)] = _choose(by_key.get((array, ttype), []),
-                                                               cfg.context)
+                    choice = choices[(array, ttype)] = _choose(
+                        rows_for(array, ttype, cfg.context.solar_beta), cfg.context,
+                        by_key.get((array, ttype), []))
                 if isinstance(choice, HeaderRow):
                     tables[(array, ttype)] = choice
                 else:
@@ -158,10 +202,12 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     return out, unresolved
 
 
-def _choose(rows: list[HeaderRow], ctx: Context) -> HeaderRow | tuple[str, tuple[int, ...]]:
+def _choose(rows: list[HeaderRow], ctx: Context, every: list[HeaderRow]
+            ) -> HeaderRow | tuple[str, tuple[int, ...]]:
+    """``rows``: those of ``every`` (the array's and type's, for the message) that may match."""
     matching = [h for h in rows if h.matches(ctx)]
     if not matching:
-        return ("no table", tuple(h.row for h in rows[:10]))
+        return ("no table", tuple(h.row for h in every[:10]))
     best = max(h.specificity for h in matching)
     top = [h for h in matching if h.specificity == best]
     if len(top) > 1:

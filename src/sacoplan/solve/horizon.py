@@ -22,11 +22,13 @@ from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import BGA_RATE, A, Target, sarj_of, side_bgas
-from sacoplan.model.vocabulary import ATTITUDE_HOLD
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES, TABLE_TYPES
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.transition import JointLabel, close_autotracks, plan_side
+from sacoplan.solve.restrict import stuck_on
+from sacoplan.solve.stage import ScoreKey, StagePlans
+from sacoplan.solve.transition import JointLabel, close_autotracks
 from sacoplan.timefmt import format_seconds
 
 
@@ -141,52 +143,70 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     zero = dict.fromkeys(LEVELS, 0)
     frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
     prev_cands: list[Candidate] = []
-    cache: dict = {}  # joint plans, per stage (plan_side)
+    judged: dict = {}  # side_levels of carried states (_stage_candidates)
+    score_key = ScoreKey(len(prefs.tiers))
+    plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
     for ci, cfg in enumerate(configs):
-        cache.clear()
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
-                                  max_states, keep_directions)
+                                  max_states, keep_directions, judged)
         # one best node per planned state, start time and the joints' last directions (a
-        # later turn's direction change depends on them, so they are kept apart)
-        best: dict[tuple, Node] = {}
+        # later turn's direction change depends on them, so they are kept apart). Keyed by
+        # the candidate's position (their states are distinct); valued [score key, order,
+        # node], order = (candidate, start, node, first directions) of the edge that reached
+        # the slot first: the search visits nodes outermost (each node's joint plans are then
+        # looked up once for all candidates), the order keeps its result that of visiting
+        # candidates outermost (ties go to the earliest edge, and to the earliest slot)
+        best: dict[tuple, list] = {}
         sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
         ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
-        for cand in cands:
-            for t in starts[ci]:
-                for node in sources:
-                    lo = node.t
-                    if ci and t < lo + 60:
-                        continue
-                    for first in _first_directions(node.labels, cand.targets, greedy):
-                        plan = plan_side(joints, node.labels, list(cand.targets), rates, lo,
-                                         t, windows, t, lo + 1 if ride else None, first,
-                                         cache, distance_first)
-                        if plan is None:
-                            continue
-                        # scores are linear in the levels: add the parts' scores
-                        score = tuple(a + b + plan.direction_changes * wd
-                                      + plan.distance * wt + plan.locks * wl
-                                      for a, b, wd, wt, wl in zip(
-                                          node.score, cand_score(cand), *plan_w,
-                                          strict=True))
-                        key = (cand.targets, t, tuple(lab.last_dir for lab in plan.labels)
-                               if keep_directions else None)
-                        old = best.get(key)
-                        if old is None or score < old.score:
-                            levels = _add(_add(node.levels, cand.levels),
-                                          {"direction-changes": plan.direction_changes,
-                                           "turn-distance": plan.distance,
-                                           "lock-cycles": plan.locks})
-                            best[key] = Node(cand, plan.labels, levels, score, node,
-                                             plan.actions, t)
-            if greedy and best:
-                break  # the first feasible state in score order, as SACE does
+        stage = StagePlans(joints, rates, windows, ride, distance_first,
+                           [(n.labels, n.t) for n in sources], [c.targets for c in cands])
+        c_scores = [cand_score(c) for c in cands]
+        c_keys = [score_key.key(sc) for sc in c_scores]
+        wd, wt, wl = plan_k
+        for n_i, node in enumerate(sources):
+            n_key = score_key.key(node.score)
+            moved = greedy or all(lab.last_dir for lab in node.labels)
+            for t_i, t in enumerate(starts[ci]):
+                if ci and t < node.t + 60:
+                    continue
+                if moved:
+                    edges = [(c_i, 0, *e) for c_i, *e in stage.edges_from(n_i, t)]
+                else:
+                    edges = []
+                    for c_i, cand in enumerate(cands):
+                        for f_i, first in enumerate(_first_directions(node.labels,
+                                                                      cand.targets, greedy)):
+                            e = stage.edge(n_i, c_i, t, first)
+                            if e is not None:
+                                edges.append((c_i, f_i, *e))
+                for c_i, f_i, dc, dist, locks, dirs, plans in edges:
+                    # scores are linear in the levels: add the parts' scores
+                    k = n_key + c_keys[c_i] + dc * wd + dist * wt + locks * wl
+                    key = (c_i, t, dirs if keep_directions else None)
+                    old = best.get(key)
+                    if old is None or k < old[0]:
+                        cand = cands[c_i]
+                        plan = stage.side_plan(dc, dist, locks, plans)
+                        score = tuple(a + b + dc * pd + dist * pt + locks * pl
+                                      for a, b, pd, pt, pl in zip(
+                                          node.score, c_scores[c_i], *plan_w, strict=True))
+                        levels = _add(_add(node.levels, cand.levels),
+                                      {"direction-changes": dc, "turn-distance": dist,
+                                       "lock-cycles": locks})
+                        best[key] = [k, (c_i, t_i, n_i, f_i) if old is None else old[1],
+                                     Node(cand, plan.labels, levels, score, node,
+                                          plan.actions, t)]
+        if greedy and best:
+            # the first feasible state in score order, as SACE does
+            first_cand = min(order[0] for _, order, _ in best.values())
+            best = {key: v for key, v in best.items() if v[1][0] == first_cand}
         if not best:
             raise PlanningError(
                 f"no reachable legal state for the {side} side at {cfg.event.id} "
                 f"({cfg.event.name}, {format_seconds(inst.horizon_start * 60 + cfg.start_s)}): "
                 f"{len(cands)} candidate states, none can be reached in the time available")
-        frontier = sorted(best.values(), key=lambda n: n.score)
+        frontier = [n for _, _, n in sorted(best.values(), key=lambda v: (v[0], v[1]))]
         if keep_directions:
             # at most two direction variants of one state and start (the search stays the
             # size it has without them, give or take)
@@ -246,8 +266,10 @@ def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], gre
 
 def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: list[Node],
                       prev: list[Candidate], candidate_fn: CandidateFn,
-                      max_states: int, distinct: bool = False) -> list[Candidate]:
-    """Optimizer candidates (sorted by score) then carried-over states still legal here."""
+                      max_states: int, distinct: bool = False,
+                      judged: dict | None = None) -> list[Candidate]:
+    """Optimizer candidates (sorted by score) then carried-over states still legal here.
+    ``judged``: a memo of ``side_levels`` kept by the caller for one side's search."""
     seen: set[tuple[Target, ...]] = set()
     out: list[Candidate] = []
     for c in candidate_fn(cfg, side, frontier[0].labels):
@@ -273,7 +295,16 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets in seen:
             continue
         seen.add(c.targets)
-        levels = side_levels(inst, cfg, side, list(c.targets))
+        if judged is None:
+            levels = side_levels(inst, cfg, side, list(c.targets))
+        else:
+            # a carried state is judged again in every configuration it is carried into:
+            # configurations of one context and restriction judge it alike
+            key = (tuple(cfg.table(a, t).file for a in SIDES[side] for t in TABLE_TYPES),
+                   cfg.context.contingency, stuck_on(inst, cfg, side), c.targets)
+            if key not in judged:
+                judged[key] = side_levels(inst, cfg, side, list(c.targets))
+            levels = judged[key]
         if levels is not None:
             out.append(Candidate(c.targets, tuple(levels.items())))
     return out

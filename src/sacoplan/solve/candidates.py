@@ -9,7 +9,8 @@ angles, not only different BGA tie-breaks.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
 
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
@@ -19,17 +20,64 @@ from sacoplan.model.vocabulary import SIDES, TABLE_TYPES
 from sacoplan.optimize.keys import KeyCodec
 from sacoplan.optimize.side import SideOptimum, optimize_side, state_index
 from sacoplan.rules.preferences import Preferences
-from sacoplan.solve.horizon import Candidate, CandidateFn
+from sacoplan.solve.bounds import OptimumFn
+from sacoplan.solve.horizon import Candidate
 from sacoplan.solve.restrict import keeps_stuck, stuck_message, stuck_on, stuck_tables
 from sacoplan.solve.transition import JointLabel
 from sacoplan.timefmt import format_minutes
 
 
-def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn:
-    """``candidates(cfg, side, labels)``: the optimizer's states for one configuration and
-    side (``optimizer_candidates``), then the guide state (``candidates.guides``, set by the
-    solver from the per-joint paths of ``solve.bounds``: optimal states chosen for turn
-    distance and direction over the whole horizon). Every list passes through ``finish``."""
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity, as the function it was
+class CandidateSource:
+    """A solve's candidate lists, callable as a ``CandidateFn``, with the memoised optima they
+    come from (``optimum``, which the bounds read too) and the guide paths whose states join
+    them (``guides``, None until the bounds exist: ``with_guides`` gives the source with them)."""
+
+    optimum: OptimumFn
+    _listed: Callable[[Configuration, str, list[JointLabel] | None], list[Candidate]]
+    _inst: Instance
+    guides: Mapping[str, list[Target]] | None = None
+    _guided: dict[tuple[int, str], Candidate | None] = field(default_factory=dict, repr=False)
+
+    def with_guides(self, guides: Mapping[str, list[Target]] | None) -> CandidateSource:
+        """The same optima and lists, plus each side's guide state (the bounds' per-joint
+        paths: optimal states chosen for turn distance and direction over the horizon)."""
+        return replace(self, guides=guides, _guided={})
+
+    def __call__(self, cfg: Configuration, side: str, labels: list[JointLabel] | None
+                 ) -> list[Candidate]:
+        out = self._listed(cfg, side, labels)
+        g = self._guide(cfg, side)
+        if g is not None and all(c.targets != g.targets for c in out):
+            out = out + [g]
+        # the one place every candidate list passes: a stuck joint keeps its state
+        stuck = stuck_on(self._inst, cfg, side)
+        return [c for c in out if keeps_stuck(stuck, c.targets)] if stuck else out
+
+    def _guide(self, cfg: Configuration, side: str) -> Candidate | None:
+        """The optimal side state nearest the guide paths' states (None without guides)."""
+        paths = self.guides
+        joints = [sarj_of(side), *side_bgas(side)]
+        if not paths or any(j not in paths for j in joints):
+            return None
+        at = (cfg.index, side)
+        if at not in self._guided:
+            opt = self.optimum(cfg, side)
+            states = [paths[j][cfg.index] for j in joints]
+            current = [a for _, a in states]
+            mode, angle = states[0]
+            sarj = (P if mode == K else mode, angle)
+            s = state_index(sarj[0], sarj[1], opt.n)
+            ch = opt.choose(current, sarj=sarj if opt.side_keys[s] == opt.key else None)
+            targets = (Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas)
+            self._guided[at] = Candidate(targets, tuple(ch.levels.items()))
+        return self._guided[at]
+
+
+def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateSource:
+    """The candidate source of one solve: for one configuration and side, the optimizer's
+    states (``optimizer_candidates``), then the guide state once the solver gives the source
+    its guides (``CandidateSource.with_guides``)."""
     codec = KeyCodec.build(prefs)
     memo: dict[tuple, SideOptimum] = {}
 
@@ -48,7 +96,6 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
         return opt
 
     listed: dict[tuple, list[Candidate]] = {}
-    guided: dict[tuple[int, str], Candidate | None] = {}
 
     def optimizer_candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
                              ) -> list[Candidate]:
@@ -68,38 +115,6 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
                 listed[key] = [c for c in listed[key] if keeps_stuck(stuck, c.targets)]
         return listed[key]
 
-    def guide(cfg: Configuration, side: str) -> Candidate | None:
-        """The optimal side state nearest the guide paths' states (None without guides)."""
-        paths = candidates.guides  # type: ignore[attr-defined]
-        joints = [sarj_of(side), *side_bgas(side)]
-        if not paths or any(j not in paths for j in joints):
-            return None
-        at = (cfg.index, side)
-        if at not in guided:
-            opt = optimum(cfg, side)
-            states = [paths[j][cfg.index] for j in joints]
-            current = [a for _, a in states]
-            mode, angle = states[0]
-            sarj = (P if mode == K else mode, angle)
-            s = state_index(sarj[0], sarj[1], opt.n)
-            ch = opt.choose(current, sarj=sarj if opt.side_keys[s] == opt.key else None)
-            targets = (Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas)
-            guided[at] = Candidate(targets, tuple(ch.levels.items()))
-        return guided[at]
-
-    def finish(cfg: Configuration, side: str, out: list[Candidate]) -> list[Candidate]:
-        """The one place every candidate list passes: a stuck joint keeps its state."""
-        stuck = stuck_on(inst, cfg, side)
-        return [c for c in out if keeps_stuck(stuck, c.targets)] if stuck else out
-
-    def candidates(cfg: Configuration, side: str, labels: list[JointLabel] | None
-                   ) -> list[Candidate]:
-        out = optimizer_candidates(cfg, side, labels)
-        g = guide(cfg, side)
-        if g is not None and all(c.targets != g.targets for c in out):
-            out = out + [g]
-        return finish(cfg, side, out)
-
     def _list(opt: SideOptimum, current: list[int | None] | None) -> list[Candidate]:
         choices = opt.k_best(k, current) + opt.k_best(k, current, per_sarj=True)
         out, seen = [], set()
@@ -110,6 +125,4 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateFn
                 out.append(Candidate(targets, tuple(ch.levels.items())))
         return out
 
-    candidates.optimum = optimum  # type: ignore[attr-defined]
-    candidates.guides = None  # type: ignore[attr-defined]
-    return candidates
+    return CandidateSource(optimum, optimizer_candidates, inst)

@@ -155,7 +155,7 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
     hb = best.horizon if best is not None else None
     if hb is None:
         try:
-            hb = horizon_bounds(inst, prefs, cand_fn.optimum)  # type: ignore[attr-defined]
+            hb = horizon_bounds(inst, prefs, cand_fn.optimum)
         except PlanningError:
             if best is None:
                 raise failure from None  # type: ignore[misc]
@@ -163,7 +163,7 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
     if hb is not None:
         tight = tighten(hb, inst.configurations, hb._optimum)
         hb, run.raised, pairs = tight.bounds, tight.raised, tight.pairs
-        cand_fn.guides = hb.guides  # type: ignore[attr-defined]
+        cand_fn = cand_fn.with_guides(hb.guides)
         if best is not None:
             best.horizon, best.bounds = hb, hb.evaluate(best.score)
     if (best is None or not all(b.optimal for b in best.bounds)) and (

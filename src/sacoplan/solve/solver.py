@@ -93,12 +93,11 @@ def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: 
     configs = inst.configurations
     cand_fn = make_candidate_fn(inst, prefs, k)
     try:
-        hb: HorizonBounds | None = horizon_bounds(inst, prefs,
-                                                  cand_fn.optimum)  # type: ignore[attr-defined]
+        hb: HorizonBounds | None = horizon_bounds(inst, prefs, cand_fn.optimum)
     except PlanningError:
         hb = None  # a configuration with no legal state: the search below says which
     if guides and not greedy and hb is not None:
-        cand_fn.guides = hb.guides  # type: ignore[attr-defined]
+        cand_fn = cand_fn.with_guides(hb.guides)
     sides = _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)
     actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
     for s in sides:

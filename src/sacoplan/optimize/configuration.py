@@ -76,7 +76,7 @@ def optimize_configuration(instance: Instance, cfg: Configuration,
         opt = optimize_side([instance.array_tables(cfg, a) for a in arrays], contingency,
                             prefs, codec=codec, names=arrays, side=side)
         if opt.infeasible is not None:
-            opt.infeasible = replace(opt.infeasible, where=where)
+            opt = replace(opt, infeasible=replace(opt.infeasible, where=where))
         sides[side] = opt
     bad = tuple(s.infeasible for s in sides.values() if s.infeasible is not None)
     if bad and strict:

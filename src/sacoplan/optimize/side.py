@@ -21,6 +21,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -195,7 +196,7 @@ def _circular(n: int, current: int | None) -> np.ndarray:
     return d
 
 
-@dataclass
+@dataclass(frozen=True)
 class SideOptimum:
     """The exact optimum of one side, and everything needed to pick among its optima.
 
@@ -216,7 +217,6 @@ class SideOptimum:
     key: int  # best key (INF when infeasible)
     infeasible: SideInfeasibility | None
     _arrays: list[_ArrayData] = field(repr=False)
-    _best: SideChoice | None = field(default=None, repr=False)
     _tie_memo: dict = field(default_factory=dict, repr=False)
 
     # --- the optimum -------------------------------------------------------------------
@@ -225,12 +225,10 @@ class SideOptimum:
         """Has the side a legal state at all?"""
         return self.infeasible is None
 
-    @property
+    @cached_property
     def best(self) -> SideChoice:
         """The optimum with ties broken towards angle 0 (``choose`` to break them otherwise)."""
-        if self._best is None:
-            self._best = self.choose()
-        return self._best
+        return self.choose()
 
     @property
     def score(self) -> tuple[int, ...]:
@@ -280,29 +278,8 @@ class SideOptimum:
         np.minimum(out, INF, out=out)
         return out
 
-    def _best_option_keys(self, i: int) -> np.ndarray:
-        """``_option_keys(i, every state).min(axis=1)`` without the (2n+1)² array: a fixed
-        BGA is best in the least mode it is allowed (Park costs no more than Latch)."""
-        n, a = self.n, self._arrays[i]
-        c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
-        out = np.empty(2 * n + 1, dtype=np.int64)
-        out[0] = min(a.aa, int(a.af.min()) + c_park)
-        fixed_mode = np.where(a.bga_latch, c_lock, c_park)
-        park_min, lock_min = a.ff_row_minima()
-        under_park = park_min + fixed_mode
-        under_lock = lock_min + fixed_mode
-        out[1:n + 1] = np.minimum(a.fa, under_park)
-        out[n + 1:] = np.minimum(a.fa, under_lock)
-        np.minimum(out, INF, out=out)
-        return out
-
     def _sarj_cost(self) -> np.ndarray:
-        n = self.n
-        c = np.empty(2 * n + 1, dtype=np.int64)
-        c[0] = self.codec.mode_key(AUTO)
-        c[1:n + 1] = self.codec.mode_key(PARK)
-        c[n + 1:] = self.codec.mode_key(LOCK)
-        return c
+        return _sarj_costs(self.n, self.codec)
 
     # --- materialising choices ---------------------------------------------------------
     def _currents(self, current: Current | None) -> list[int | None]:
@@ -502,6 +479,30 @@ class SideOptimum:
         return f"side {self.side}" if self.side else "side"
 
 
+def _best_option_keys(n: int, a: _ArrayData, codec: KeyCodec) -> np.ndarray:
+    """``SideOptimum._option_keys(i, every state).min(axis=1)`` without the (2n+1)² array: a
+    fixed BGA is best in the least mode it is allowed (Park costs no more than Latch)."""
+    c_park, c_lock = codec.mode_key(PARK), codec.mode_key(LOCK)
+    out = np.empty(2 * n + 1, dtype=np.int64)
+    out[0] = min(a.aa, int(a.af.min()) + c_park)
+    fixed_mode = np.where(a.bga_latch, c_lock, c_park)
+    park_min, lock_min = a.ff_row_minima()
+    under_park = park_min + fixed_mode
+    under_lock = lock_min + fixed_mode
+    out[1:n + 1] = np.minimum(a.fa, under_park)
+    out[n + 1:] = np.minimum(a.fa, under_lock)
+    np.minimum(out, INF, out=out)
+    return out
+
+
+def _sarj_costs(n: int, codec: KeyCodec) -> np.ndarray:
+    c = np.empty(2 * n + 1, dtype=np.int64)
+    c[0] = codec.mode_key(AUTO)
+    c[1:n + 1] = codec.mode_key(PARK)
+    c[n + 1:] = codec.mode_key(LOCK)
+    return c
+
+
 def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Preferences, *,
                   codec: KeyCodec | None = None, names: Sequence[str] | None = None,
                   side: str | None = None) -> SideOptimum:
@@ -524,16 +525,13 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
     codes = _ff_codes(codec)
     arrays = [_array_data(t, contingency, codec, codes) for t in tables]
-    opt = SideOptimum(n=n, contingency=contingency, prefs=prefs, codec=codec, tables=tables,
-                      names=names, side=side, best_bga=np.empty((4, 2 * n + 1), np.int64),
-                      side_keys=np.empty(2 * n + 1, np.int64), key=INF, infeasible=None,
-                      _arrays=arrays)
+    best_bga = np.empty((4, 2 * n + 1), np.int64)
     for i in range(4):
-        opt.best_bga[i] = opt._best_option_keys(i)
-    side_keys = opt._sarj_cost() + opt.best_bga.sum(axis=0)
-    side_keys[(opt.best_bga >= INF).any(axis=0)] = INF
-    opt.side_keys = side_keys
-    opt.key = int(side_keys.min())
-    if opt.key >= INF:
-        opt.infeasible = diagnose_side(tables, opt.best_bga, names, side)
-    return opt
+        best_bga[i] = _best_option_keys(n, arrays[i], codec)
+    side_keys = _sarj_costs(n, codec) + best_bga.sum(axis=0)
+    side_keys[(best_bga >= INF).any(axis=0)] = INF
+    key = int(side_keys.min())
+    infeasible = diagnose_side(tables, best_bga, names, side) if key >= INF else None
+    return SideOptimum(n=n, contingency=contingency, prefs=prefs, codec=codec, tables=tables,
+                       names=names, side=side, best_bga=best_bga, side_keys=side_keys,
+                       key=key, infeasible=infeasible, _arrays=arrays)

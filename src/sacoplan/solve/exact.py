@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
@@ -43,21 +43,22 @@ from sacoplan.solve.solver import Solution, event_starts, solve
 from sacoplan.solve.tighten import tighten
 
 
-@dataclass
+@dataclass(frozen=True)
 class ExactRun:
     """What ``--exact`` found and what it can claim: the plan, the DP rounds, the tightened
-    bounds' raises and the search's coverage, for the summary and the bench."""
+    bounds' raises and the search's coverage, for the summary and the bench. Built once,
+    when the search is over."""
 
     solution: Solution  # the best valid plan; its ``bounds`` are the tightened ones
-    rounds: list[tuple[int, int, float, tuple[int, ...]]] = field(default_factory=list)
+    rounds: tuple[tuple[int, int, float, tuple[int, ...]], ...] = ()
     # (k, max_states, seconds, score) per DP round
     seconds: float = 0.0
     proven: bool = False  # every tier meets its bound: optimal over every legal plan
-    searches: list[SearchResult] = field(default_factory=list)
+    searches: tuple[SearchResult, ...] = ()
     all_states: bool = False  # the lists of every side searched held every legal state
-    raised: list = field(default_factory=list)  # no-turn pairs that raised the bound
+    raised: tuple = ()  # no-turn pairs that raised the bound
     improved: bool = False  # the search found a better valid plan than the DP rounds
-    plans: list = field(default_factory=list, repr=False)  # each DP round's sides
+    plans: tuple = field(default=(), repr=False)  # each DP round's sides
 
     def proven_tiers(self) -> list[str]:
         """The tiers proven optimal over every legal plan (by the bounds)."""
@@ -102,10 +103,14 @@ def tier_status(b: TierBound, above: bool = True) -> str:
     return f"{b.tier}: {b.value} (bound {b.bound} on this tier alone; a tier above has a gap)"
 
 
-def _rounds(inst: Instance, prefs: Preferences, run: ExactRun, budget: float, k: int,
-            max_rounds: int) -> Solution:
+def _rounds(inst: Instance, prefs: Preferences, budget: float, k: int, max_rounds: int
+            ) -> tuple[Solution, list[tuple[int, int, float, tuple[int, ...]]], list]:
+    """The DP at growing widths while the budget allows: the best plan, then per round
+    (k, max_states, seconds, score) and its sides."""
     t0 = time.perf_counter()
     best: Solution | None = None
+    rounds: list[tuple[int, int, float, tuple[int, ...]]] = []
+    plans: list = []
     width, states, last = k, 10, 0.0
     for _ in range(max_rounds):
         elapsed = time.perf_counter() - t0
@@ -114,21 +119,21 @@ def _rounds(inst: Instance, prefs: Preferences, run: ExactRun, budget: float, k:
         t1 = time.perf_counter()
         try:
             sol = solve(inst, prefs, k=width, max_states=states,
-                        keep_directions=True if run.rounds else None)
+                        keep_directions=True if rounds else None)
         except PlanningError:
             if best is None:
                 raise
             break
         last = time.perf_counter() - t1
-        run.rounds.append((width, states, last, sol.score))
-        run.plans.append(sol.sides)
+        rounds.append((width, states, last, sol.score))
+        plans.append(sol.sides)
         if best is None or sol.score < best.score:
             best = sol
         if all(b.optimal for b in best.bounds):
             break
         width, states = 2 * width, 2 * states
     assert best is not None
-    return best
+    return best, rounds, plans
 
 
 def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0, k: int = 6,
@@ -144,11 +149,13 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
 
     t0 = time.perf_counter()
     deadline = t0 + time_limit
-    run = ExactRun(solution=None)  # type: ignore[arg-type]
     failure: PlanningError | None = None
     best: Solution | None = None
+    dp_rounds: list = []
+    dp_plans: list = []
     try:
-        best = _rounds(inst, prefs, run, time_limit / 3, k, rounds or max_rounds)
+        best, dp_rounds, dp_plans = _rounds(inst, prefs, time_limit / 3, k,
+                                            rounds or max_rounds)
     except PlanningError as exc:
         failure = exc
     cand_fn = make_candidate_fn(inst, prefs, list_k)
@@ -160,17 +167,21 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
             if best is None:
                 raise failure from None  # type: ignore[misc]
     pairs: dict = {}
+    raised: list = []
     if hb is not None:
         tight = tighten(hb, inst.configurations, hb._optimum)
-        hb, run.raised, pairs = tight.bounds, tight.raised, tight.pairs
+        hb, raised, pairs = tight.bounds, tight.raised, tight.pairs
         cand_fn = cand_fn.with_guides(hb.guides)
         if best is not None:
-            best.horizon, best.bounds = hb, hb.evaluate(best.score)
+            best = replace(best, horizon=hb, bounds=hb.evaluate(best.score))
+    searches: list[SearchResult] = []
+    all_states = improved = False
     if (best is None or not all(b.optimal for b in best.bounds)) and (
             time.perf_counter() < deadline or node_limit is not None):
         starts = best.sides[0].starts if best else [c.start_s for c in inst.configurations]
-        found = _search(inst, prefs, cand_fn, best.sides if best else [None, None], starts,
-                        run, deadline, node_limit, pairs, list_k)
+        found, searches, all_states = _search(
+            inst, prefs, cand_fn, best.sides if best else [None, None], starts, raised,
+            dp_plans, deadline, node_limit, pairs, list_k)
         if found is not None:
             actions, sides = found
             report = validate_plan(inst, actions, prefs)
@@ -178,50 +189,53 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
                 best = Solution(actions=actions, sides=sides, report=report,
                                 seconds=0.0, greedy=False, horizon=hb,
                                 bounds=hb.evaluate(report.score) if hb else [])
-                run.improved = True
+                improved = True
             elif report.violations:  # a bug in the search: say so, keep the valid plan
                 print(f"exact: the search's plan breaks {len(report.violations)} rule(s) "
                       f"({report.violations[0]}); kept the previous plan", file=sys.stderr)
     if best is None:
         raise failure  # type: ignore[misc]
-    run.proven = bool(best.bounds) and all(b.optimal for b in best.bounds)
-    best.seconds = time.perf_counter() - t0
-    run.solution = best
-    run.seconds = best.seconds
-    return run
+    best = replace(best, seconds=time.perf_counter() - t0)
+    return ExactRun(solution=best, rounds=tuple(dp_rounds), seconds=best.seconds,
+                    proven=bool(best.bounds) and all(b.optimal for b in best.bounds),
+                    searches=tuple(searches), all_states=all_states, raised=tuple(raised),
+                    improved=improved, plans=tuple(dp_plans))
 
 
 def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, starts: list[int],
-            run: ExactRun, deadline: float, node_limit: int | None, pairs: dict,
-            list_k: int):
+            raised: list, plans: list, deadline: float, node_limit: int | None, pairs: dict,
+            list_k: int) -> tuple[tuple[list, list] | None, list[SearchResult], bool]:
     """Branch and bound on each side at the given starts; the combined actions and sides if
     every side has a plan and one improved on its incumbent (``incumbents``: the best plan's
-    sides, or None), else None. ``pairs``: the coupled optima across no-turn events
-    (``tighten``), whose states join the lists: the optimizer's own lists rarely hold a
-    state of a no-turn configuration that keeps the angles the next one wants."""
+    sides, or None), else None; then each side's search and whether its lists held every
+    legal state. ``pairs``: the coupled optima across no-turn events (``tighten``, which
+    also gives ``raised``), whose states join the lists, as do those of the DP rounds'
+    ``plans``: the optimizer's own lists rarely hold a state of a no-turn configuration that
+    keeps the angles the next one wants."""
     configs = inst.configurations
     sides = list(incumbents)
     changed = False
-    run.all_states = True
+    searches: list[SearchResult] = []
+    all_states = True
     for si, side in enumerate(SIDES):
         incumbent = incumbents[si]
         optima = [cand_fn.optimum(cfg, side).score for cfg in configs]
-        for i, sd, d in run.raised:  # a coupled pair costs more than its two optima:
+        for i, sd, d in raised:  # a coupled pair costs more than its two optima:
             if sd == side:  # a node before the pair must still pay it (``search_side``)
                 optima[i] = tuple(a + b for a, b in zip(optima[i], d, strict=True))
         floor = tuple(map(sum, zip(*optima, strict=True)))
         if incumbent is not None and prefs.score(incumbent.levels) == floor:
             # the side meets its own bound on every tier: nothing to search
-            run.searches.append(SearchResult(side, None, None, True, 0))
+            searches.append(SearchResult(side, None, None, True, 0))
             continue
         lists = []
         for ci, cfg in enumerate(configs):
             if node_limit is None and time.perf_counter() > deadline:
-                return None  # no time left to search (the lists are not even built)
+                return None, searches, all_states  # no time left (no lists built either)
             opt = cand_fn.optimum(cfg, side)
             lst = list(cand_fn(cfg, side, None))
             # the states of every DP round's plan (the best one's included)
-            extra = [p[si].states[ci] for p in run.plans]
+            extra = [p[si].states[ci] for p in plans]
             for (i, sd), po in pairs.items():
                 if sd == side and ci in (i, i + 1):
                     extra += [_candidate(inst, cfg, side, ex[ci - i]) for ex in po.examples]
@@ -232,26 +246,26 @@ def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, start
                 if c is not None and all(c.targets != d.targets for d in lst):
                     lst.append(c)
             lists.append(lst)
-            if run.all_states and ci and len(opt.k_best(list_k)) >= list_k:
+            if all_states and ci and len(opt.k_best(list_k)) >= list_k:
                 # (configuration 0 holds the initial state in every plan)
-                run.all_states = False
+                all_states = False
         share = (deadline - time.perf_counter()) / (len(SIDES) - si)
         side_deadline = time.perf_counter() + share
         res = search_side(inst, side, configs, prefs, lists, starts, optima,
                           prefs.score(incumbent.levels) if incumbent else None,
                           node_limit=node_limit,
                           stop=lambda d=side_deadline: time.perf_counter() > d)
-        run.searches.append(res)
+        searches.append(res)
         if res.solution is not None:
             sides[si] = res.solution
             changed = True
     if not changed or any(s is None for s in sides):
-        return None
+        return None, searches, all_states
     actions = segment_actions(inst, event_starts(inst, configs, starts))
     for s in sides:
         actions.extend(s.actions)
     actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
-    return actions, sides
+    return (actions, sides), searches, all_states
 
 
 def _nearest(opt, targets) -> Candidate:

@@ -70,8 +70,8 @@ def main(argv: list[str]) -> int:
         from sacoplan.planners.solution import WindowOutcome
         from sacoplan.validate import validate_plan
 
-        out = WindowOutcome(problem.name, None, None, 0, res, problem=problem)
-        out.actions = convert(problem, res.plan_lines)
+        out = WindowOutcome(problem.name, None, None, 0, res,
+                            actions=tuple(convert(problem, res.plan_lines)), problem=problem)
         report = validate_plan(inst, stitch(inst, [out]), DEFAULT)
         val = (validate_plan_text(problem.domain_text, problem.problem_text,
                                   "\n".join(res.plan_lines) + "\n").ok

@@ -4,6 +4,9 @@ is no plan."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+from sacoplan.plan.actions import Action
 from sacoplan.planners.convert import convert, outside_window
 from sacoplan.planners.engines.runner import run_engine
 from sacoplan.planners.progress import Progress, quiet
@@ -16,16 +19,19 @@ def solve_problem(engine: str, problem, timeout: float, progress: Progress = qui
     place = where(problem)
     progress(f"{place}: running {engine} (timeout {timeout:g} s)")
     res = run_engine(engine, problem, timeout, options=options)
-    out = WindowOutcome(problem.name, problem.window, problem.configuration,
-                        int(problem.offset_s), res, problem=problem)
+    actions: tuple[Action, ...] = ()
+    error = ""
     if not res.solved:
-        out.error = f"{engine} on {place}: {res.status}" + (f" ({res.message})"
-                                                            if res.message else "")
+        error = f"{engine} on {place}: {res.status}" + (f" ({res.message})"
+                                                        if res.message else "")
     else:
         try:
-            out.actions = convert(problem, res.plan_lines)
+            actions = tuple(convert(problem, res.plan_lines))
         except (ValueError, KeyError) as exc:
-            out.error = f"{engine} on {place}: unreadable plan ({exc})"
+            error = f"{engine} on {place}: unreadable plan ({exc})"
+    out = WindowOutcome(problem.name, problem.window, problem.configuration,
+                        int(problem.offset_s), res, actions=actions, error=error,
+                        problem=problem)
     progress(f"{place}: {engine} " + (f"solved in {res.seconds:.1f} s, "
                                       f"{len(out.actions)} actions" if out.solved
                                       else f"failed: {out.error}"))
@@ -41,7 +47,7 @@ def solve_in_window(engine: str, problem, lo: int, hi: int, timeout: float,  # n
     if out.solved:
         late = outside_window(out.actions, lo, hi)
         if late:
-            out.error = f"{engine} on {where(problem)}: {late}"
+            out = replace(out, error=f"{engine} on {where(problem)}: {late}")
             progress(f"{where(problem)}: {engine}'s plan rejected: {late}"
                      + ("; trying another seed" if retry else ""))
     return out

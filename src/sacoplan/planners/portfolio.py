@@ -4,6 +4,7 @@ wins."""
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
@@ -47,5 +48,4 @@ def plan_portfolio(inst: Instance, prefs: Preferences = DEFAULT, *,
         raise PlanningError("portfolio: no engine found a valid plan; nothing written:\n"
                             + "\n".join(f"  {r}" for r in results))
     best = min(good, key=lambda s: (s.score, s.seconds))
-    best.engine = f"portfolio:{best.engine}"
-    return best
+    return replace(best, engine=f"portfolio:{best.engine}")

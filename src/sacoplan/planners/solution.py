@@ -25,18 +25,18 @@ class ExternalPlanningError(PlanningError):
         self.total = total if total is not None else len(self.outcomes)
 
 
-@dataclass
+@dataclass(frozen=True)
 class WindowOutcome:
-    """What one engine made of one compiled problem (a window, or the whole horizon).
-    Completed after the run: a window the engine leaves unsolved may take the built-in plan's
-    actions (``fallback``) or its second engine's plan."""
+    """What one engine made of one compiled problem (a window, or the whole horizon). A
+    window the engine leaves unsolved may take the built-in plan's actions (``fallback``) or
+    its second engine's plan: each is a new outcome (``dataclasses.replace``)."""
 
     name: str
     window: int | None
     configuration: int | None
     offset_s: int
     result: EngineResult | None  # None: not run (the plan came from the fallback)
-    actions: list[Action] = field(default_factory=list)  # converted, on the horizon's clock
+    actions: tuple[Action, ...] = ()  # converted, on the horizon's clock
     fallback: bool = False
     error: str = ""  # why this window has no plan
     engine: str = ""  # the engine whose plan this is, when not the one asked for (second)
@@ -48,7 +48,7 @@ class WindowOutcome:
         return not self.error
 
 
-@dataclass
+@dataclass(frozen=True)
 class ExternalSolution:
     """An external planner's result: the stitched plan, its windows and the validator's report."""
 

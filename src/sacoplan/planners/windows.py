@@ -4,6 +4,8 @@ an engine's ``second`` engine, backtracking and the built-in plan as ``--fallbac
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
 from sacoplan.planners import compiler
@@ -67,9 +69,8 @@ def _solve_window(engine: str, problem, lo: int, hi: int, timeout: float,  # noq
         progress(f"{where(problem)}: {engine} has no plan; trying {second}")
         alt = solve_in_window(second, problem, lo, hi, timeout, progress)
         if alt.solved:
-            alt.engine = second
-            return alt
-        out.error += f"; then {alt.error}"
+            return replace(alt, engine=second)
+        out = replace(out, error=f"{out.error}; then {alt.error}")
     return out
 
 
@@ -145,7 +146,8 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
         if fallback and ref is not None and ref == start:
             acts, open_tracks = fallback_window(builtin_actions or [], lo, hi,
                                                 dict(getattr(problem, "carried", {}) or {}))
-            out.actions, out.fallback, out.error = acts, True, ""
+            out = by_window[ci] = replace(out, actions=tuple(acts), fallback=True, error="")
+            outcomes = [by_window[i] for i in sorted(by_window)]
             done += acts
             fallbacks.append(ci)
             progress(f"{where(problem)}: using the built-in plan's actions (--fallback)")

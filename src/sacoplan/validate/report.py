@@ -49,7 +49,7 @@ class JudgedJoint:
     mode_cost: int  # MODE_COST, after the Park-Lock-Park rule (pref. 5)
 
 
-@dataclass
+@dataclass(frozen=True)
 class JudgedConfiguration:
     """What the validator found in one configuration: each joint's state and cost, for reports."""
 
@@ -73,7 +73,7 @@ class JudgedConfiguration:
         }
 
 
-@dataclass
+@dataclass(frozen=True)
 class ValidationReport:
     """The validator's verdict on a plan: violations, levels and score, and the
     per-configuration detail reports show."""

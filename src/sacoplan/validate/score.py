@@ -31,8 +31,7 @@ def score_levels(placement: Placement, timelines: dict[str, JointTimeline], judg
     out: list[JudgedConfiguration] = []
     n = len(placement.configurations)
     for i, c in enumerate(placement.configurations):
-        jc = JudgedConfiguration(index=c.index, event=c.event.id, start_s=c.start_s,
-                                 end_s=c.end_s, colours=judged.colours[i])
+        joints: dict[str, JudgedJoint] = {}
         for cols in judged.colours[i].values():
             for name, v in array_colour_levels(cols["P"], cols["L"], cols["S"],
                                                cols["E"]).items():
@@ -48,8 +47,9 @@ def score_levels(placement: Placement, timelines: dict[str, JointTimeline], judg
             cost = MODE_COST[mode]
             levels["mode"] += cost
             at = judged.instants[i][j]
-            jc.joints[j] = JudgedJoint(MODE_NAME[r.mode], r.angle_at(at), at, cost)
-        out.append(jc)
+            joints[j] = JudgedJoint(MODE_NAME[r.mode], r.angle_at(at), at, cost)
+        out.append(JudgedConfiguration(index=c.index, event=c.event.id, start_s=c.start_s,
+                                       end_s=c.end_s, joints=joints, colours=judged.colours[i]))
     for tl in timelines.values():
         for name, value in joint_plan_levels(tl).items():
             levels[name] += value

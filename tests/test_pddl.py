@@ -417,3 +417,22 @@ def test_problem_builder_counts_objects_as_the_problem_holds_them():
     for typ, t in b.domain.types.items():
         assert b.count(typ) == len(list(b.problem.objects(t))), typ
     assert b.count("span") == 5 and b.count("angle") == 5
+
+
+
+def test_joint_targets_follow_the_candidates_order_each_once():
+    """The options, and so the problem's numbering, are built by walking ``joint_targets``:
+    a set there made medium-1 and medium-2's problems differ from run to run (``hash(None)``
+    changes between processes). The order must be the candidates' own."""
+    from sacoplan.model.joints import JOINTS, SIDE_JOINTS, side_of
+
+    _, model, _ = compiled("medium-1")
+    for (side, ci), cands in model.cands.items():
+        for j in JOINTS:
+            if side_of(j) != side:
+                continue
+            got = model.joint_targets(j, ci)
+            idx = SIDE_JOINTS[side].index(j)
+            first = [next(n for n, c in enumerate(cands) if c.targets[idx] == t) for t in got]
+            assert isinstance(got, tuple) and len(set(got)) == len(got)
+            assert first == sorted(first) and set(got) == {c.targets[idx] for c in cands}

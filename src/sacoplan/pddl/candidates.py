@@ -133,15 +133,17 @@ class PlanningModel:
         """Degrees per minute of joint ``j``."""
         return timing.rate(j, self.sarj_rate)
 
-    def joint_targets(self, j: str, ci: int, top: int | None = None) -> set[Target]:
-        """Joint j's states in the candidates of configuration ci; with ``top``, only in the
-        embedded plans' states and the ``top`` best optimizer candidates."""
+    def joint_targets(self, j: str, ci: int, top: int | None = None) -> tuple[Target, ...]:
+        """Joint j's states in the candidates of configuration ci, each once in candidate
+        order; with ``top``, only in the embedded plans' states and the ``top`` best optimizer
+        candidates. A tuple, not a set: ``hash(None)`` changes from run to run, and the options
+        (so the problem's object numbering) follow this order."""
         side = side_of(j)
         idx = SIDE_JOINTS[side].index(j)
         cands = self.cands[(side, ci)]
         if top is not None:
             cands = cands[:len(self.plans) + top]  # plan states come first
-        return {c.targets[idx] for c in cands}
+        return tuple(dict.fromkeys(c.targets[idx] for c in cands))
 
     def turn_ok(self, s: int, d: int) -> bool:
         """May a turn run from ``s`` for ``d`` seconds (it meets no no-turn event)?"""

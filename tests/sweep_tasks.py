@@ -40,3 +40,20 @@ class CountsUnpickling:
 
 def log_of(shared: CountsUnpickling, item: int) -> tuple[str, int]:
     return shared.log, os.getpid()
+
+
+def square_waits_once(flag_dir: str, item: int) -> int:
+    """``item ** 2``; item 0, the first time, writes its task key and waits for ``go``, so the
+    test can cancel that task on the cluster while it runs."""
+    from distributed import get_worker
+
+    d = Path(flag_dir)
+    if item == 0:
+        with open(d / "attempts", "a") as fh:
+            fh.write(f"{os.getpid()}\n")
+        if not (d / "key").exists():
+            (d / "key.tmp").write_text(str(get_worker().get_current_task()))
+            os.replace(d / "key.tmp", d / "key")
+            while not (d / "go").exists():
+                time.sleep(0.05)
+    return item * item

@@ -406,6 +406,35 @@ def test_killed_worker_loses_no_task(cluster, tmp_path):
     assert len(attempts) >= 2 and attempts[0] == str(pid) and attempts[-1] != str(pid)
 
 
+def test_a_task_the_cluster_cancels_is_submitted_again(cluster, tmp_path):
+    """Item 0 is cancelled on the scheduler (by another client, forcibly) while it runs: the
+    sweep submits it again instead of failing, and every index comes back once."""
+    from distributed import Client, Future
+    from sweep_tasks import square_waits_once
+
+    address, _, _ = cluster
+    got: list = []
+    errors: list = []
+
+    def run():
+        try:
+            got.extend(run_tasks(square_waits_once, str(tmp_path), range(8), scheduler=address))
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    th = threading.Thread(target=run)
+    th.start()
+    key = _wait_for(lambda: (tmp_path / "key").exists() and (tmp_path / "key").read_text(),
+                    "the waiting task")
+    with Client(address, timeout=120) as other:
+        other.cancel([Future(key, client=other)], force=True)
+    (tmp_path / "go").write_text("")
+    th.join(TIMEOUT)
+    assert not th.is_alive() and not errors, errors
+    assert sorted(got) == [(i, i * i) for i in range(8)]
+    assert len((tmp_path / "attempts").read_text().split()) >= 2
+
+
 def test_sweep_survives_a_killed_worker(cluster, easy2, tmp_path):
     """A whole worker (its nanny and process) killed once the first row is written: the sweep
     still finishes every variant, each row once, as the local run has them."""

@@ -92,7 +92,14 @@ def connect(scheduler: str, timeout: float = 30.0):
                          where=f"--scheduler {scheduler}") from None
 
 
+# times a task the cluster cancelled (its worker or the shared input lost, a dropped
+# connection) is submitted again before the sweep gives up on it
+RESUBMITS = 3
+
+
 def _run_dask(fn, shared, items: list, scheduler: str) -> Iterator[tuple[int, Any]]:
+    from concurrent.futures import CancelledError
+
     from distributed import as_completed
 
     client = connect(scheduler)
@@ -101,8 +108,26 @@ def _run_dask(fn, shared, items: list, scheduler: str) -> Iterator[tuple[int, An
         ref = client.scatter(shared, broadcast=True, hash=False)
         futures = [client.submit(fn, ref, item, pure=False) for item in items]
         index = {f.key: i for i, f in enumerate(futures)}
-        for fut in as_completed(futures, loop=client.loop):
-            yield index[fut.key], fut.result()
+        resubmitted = [0] * len(items)
+        completed = as_completed(futures, loop=client.loop)
+        for fut in completed:
+            i = index[fut.key]
+            try:
+                result = fut.result()
+            except CancelledError:
+                # Dask re-runs a task whose worker died, but a task it cancelled (seen once
+                # under load after a worker was killed) is gone unless submitted again
+                resubmitted[i] += 1
+                if resubmitted[i] > RESUBMITS:
+                    raise
+                if ref.status != "finished":
+                    ref = client.scatter(shared, broadcast=True, hash=False)
+                again = client.submit(fn, ref, items[i], pure=False)
+                index[again.key] = i
+                futures.append(again)
+                completed.add(again)
+                continue
+            yield i, result
     finally:
         if futures:
             client.cancel(futures)

@@ -104,6 +104,7 @@ def _profiled(fn, top: int) -> tuple[object, float, str]:
 
 def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
     """Everything for one instance, in this (fresh) process."""
+    from sacoplan.commands.loading import load_for_command
     from sacoplan.instance import load_instance
     from sacoplan.reduce.cache import TableCache
     from sacoplan.rules.preferences import DEFAULT
@@ -115,8 +116,9 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
         os.environ["SACOPLAN_CACHE_DIR"] = cache_dir
         _, row["cold"] = _timed(lambda: load_instance(inst_dir, cache=TableCache(Path(cache_dir))),
                                 "cold")
-        inst, row["warm"] = _timed(lambda: load_instance(inst_dir,
-                                                         cache=TableCache(Path(cache_dir))),
+        # as the commands load it (frozen out of the collector's passes)
+        inst, row["warm"] = _timed(lambda: load_for_command(inst_dir,
+                                                            cache=TableCache(Path(cache_dir))),
                                    "warm")
     row["events"] = len(inst.timeline.events)
     row["configs"] = len(inst.configurations)

@@ -20,7 +20,7 @@ from sacoplan.rules.preferences import LEVELS
 @pytest.fixture()
 def inst(monkeypatch):
     instance = helpers.make_instance(helpers.EVENTS)
-    monkeypatch.setattr("sacoplan.commands.validate_cmd.load_instance", lambda path: instance)
+    monkeypatch.setattr("sacoplan.commands.validate_cmd.load_for_command", lambda path: instance)
     return instance
 
 

@@ -7,8 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import PlanningError
-from sacoplan.instance import load_instance
 from sacoplan.progress import table_progress
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plan and args.no_horizon:
         raise PlanningError("--plan completes a plan of the horizon problem; drop --no-horizon")
     with table_progress("reading tables") as prog:
-        inst = load_instance(args.instance, progress=prog)
+        inst = load_for_command(args.instance, progress=prog)
     print(f"{inst.name}: {len(inst.configurations)} configurations; running the built-in "
           "solver for the embedded plan", file=sys.stderr)
     plans = None

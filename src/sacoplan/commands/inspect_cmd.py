@@ -7,8 +7,9 @@ import json
 import sys
 from collections import Counter
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError
-from sacoplan.instance import HEADERS_FILE, Instance, load_instance
+from sacoplan.instance import HEADERS_FILE, Instance
 from sacoplan.model.vocabulary import TABLE_TYPE_NAMES, TABLE_TYPES
 from sacoplan.progress import table_progress
 from sacoplan.timefmt import format_minutes
@@ -56,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
 
     cache = TableCache(enabled=not args.no_cache)
     with table_progress("reading tables", enabled=None if not args.json else False) as prog:
-        inst = load_instance(args.instance, cache=cache, strict=False, progress=prog)
+        inst = load_for_command(args.instance, cache=cache, strict=False, progress=prog)
     info = summary(inst)
     if args.json:
         print(json.dumps(info, indent=2))

@@ -14,8 +14,8 @@ import json
 import sys
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.instance import load_instance
 from sacoplan.parse.initial_state import read_live_state
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 from sacoplan.timefmt import format_minutes, format_seconds, parse_mission_time
@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
     live = read_live_state(args.state)
     committed = read_plan_file(args.plan) if args.plan else None
-    inst = load_instance(args.instance)
+    inst = load_for_command(args.instance)
     at = _at(inst, args.at)
     h0_s = inst.horizon_start * 60
     at_s = (at - inst.horizon_start) * 60

@@ -12,8 +12,8 @@ import json
 import sys
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.commands.validate_cmd import read_plan_file
-from sacoplan.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 from sacoplan.validate import validate_plan
 
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
 
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
     actions = read_plan_file(args.plan)
-    inst = load_instance(args.instance)
+    inst = load_for_command(args.instance)
     report = validate_plan(inst, actions, prefs)
     out = Path(args.output)
     size = write_report(out, inst, actions, report, prefs=prefs, plan_name=args.plan)

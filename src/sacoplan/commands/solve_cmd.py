@@ -11,8 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.instance import load_instance
 from sacoplan.progress import table_progress
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 
@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if args.time_limit is not None and args.time_limit <= 0:
         raise InputError(f"--time-limit must be positive, got {args.time_limit:g}")
     with table_progress("reading tables") as prog:
-        inst = load_instance(args.instance, progress=prog)
+        inst = load_for_command(args.instance, progress=prog)
     if args.planner != "builtin":
         return run_external(args, inst, prefs)
     mode = "greedy" if args.greedy else "exact" if args.exact else "whole horizon"

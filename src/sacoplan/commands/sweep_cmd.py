@@ -13,9 +13,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError
 from sacoplan.execute import connect
-from sacoplan.instance import load_instance
 from sacoplan.progress import task_progress
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.sweep.rows import FEASIBLE, INFEASIBLE, REJECTED, VariantRow, severity
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     given = read_plan_file(args.plan) if args.plan else None
     from_files = [v for f in args.variants for v in read_variants(f)]
     from_prefs = preference_variants(args.preferences)
-    inst = load_instance(args.instance)
+    inst = load_for_command(args.instance)
     for v in from_files:  # a change that does not apply is the file's mistake: say so now
         apply_changes(inst, v.changes)
     if given is None:

@@ -10,8 +10,8 @@ import argparse
 import json
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError
-from sacoplan.instance import load_instance
 from sacoplan.plan.actions import parse_plan
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 from sacoplan.validate import validate_plan
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     """Validate a plan file and print the verdict; exit 1 on a violation."""
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
     actions = read_plan_file(args.plan)
-    inst = load_instance(args.instance)
+    inst = load_for_command(args.instance)
     report = validate_plan(inst, actions, prefs)
     if args.json:
         print(json.dumps(report.as_dict(with_configurations=args.configurations), indent=2))

@@ -15,8 +15,8 @@ import json
 import sys
 from pathlib import Path
 
+from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError, PlanningError
-from sacoplan.instance import load_instance
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.timefmt import format_seconds
 from sacoplan.whatif import (
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
     changes = read_changes(args)
     given = read_plan_file(args.plan) if args.plan else None
-    inst = load_instance(args.instance)
+    inst = load_for_command(args.instance)
     changed = apply_changes(inst, changes)  # bad changes stop here, before anything is written
     prefs = changed_preferences(changes, DEFAULT)
     if given is None:

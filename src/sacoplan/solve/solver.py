@@ -20,7 +20,7 @@ from sacoplan.solve.horizon import SideSolution, solve_side, start_options
 from sacoplan.solve.segments import segment_actions
 
 
-@dataclass
+@dataclass(frozen=True)
 class Solution:
     """The built-in solver's result: the plan, each side's part and the validator's report."""
 

@@ -14,23 +14,16 @@ written only costs speed.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
-import zlib
 from pathlib import Path
 
 from sacoplan.atomic import write_bytes
 from sacoplan.parse.timeline_pdf import MAX_PDF_BYTES, Rows, extract_rows
+from sacoplan.sealed import seal, source_digest, unseal
 
 _MAGIC = b"SCPTIME1"
-_DIGEST = 16
-_CHECK = 4
 log = logging.getLogger("sacoplan.cache")
-
-
-def _digest(data: bytes) -> bytes:
-    return hashlib.blake2b(data, digest_size=_DIGEST).digest()
 
 
 def entry_path(directory: Path, digest: bytes) -> Path:
@@ -41,21 +34,16 @@ def entry_path(directory: Path, digest: bytes) -> Path:
 def encode(rows: Rows, digest: bytes) -> bytes:
     """magic, the PDF's digest, CRC-32 of the rest; the rows as JSON (strings stay strings)."""
     content = json.dumps(rows, separators=(",", ":"), ensure_ascii=False).encode()
-    return _MAGIC + digest + zlib.crc32(content).to_bytes(_CHECK, "little") + content
+    return seal(_MAGIC, digest, content)
 
 
 def decode(blob: bytes, digest: bytes) -> Rows | None:
     """The rows of an entry, or None unless it verifies (magic, digest, checksum, shape)."""
-    head = len(_MAGIC) + _DIGEST + _CHECK
-    if len(blob) < head or not blob.startswith(_MAGIC):
-        return None
-    if blob[len(_MAGIC):len(_MAGIC) + _DIGEST] != digest:
-        return None
-    content = blob[head:]
-    if blob[head - _CHECK:head] != zlib.crc32(content).to_bytes(_CHECK, "little"):
+    content = unseal(blob, _MAGIC, digest)
+    if content is None:
         return None
     try:
-        data = json.loads(content)
+        data = json.loads(bytes(content))
     except ValueError:
         return None
     if not isinstance(data, dict) or set(data) != {"events", "thrusters"}:
@@ -81,7 +69,7 @@ def timeline_rows(path: Path, directory: Path | None) -> Rows:
         data = path.read_bytes()
     except OSError:
         return extract_rows(path)
-    digest = _digest(data)
+    digest = source_digest(data)
     entry = entry_path(directory, digest)
     try:
         blob = entry.read_bytes()

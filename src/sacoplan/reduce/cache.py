@@ -14,23 +14,20 @@ decoded again, which ``--verbose`` says once per run. The checksum guards agains
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import os
-import zlib
 from pathlib import Path
 
 import numpy as np
 
 from sacoplan.atomic import write_bytes
 from sacoplan.reduce.tables import ReducedTable
+from sacoplan.sealed import CHECK_SIZE, DIGEST_SIZE, seal, source_digest, unseal
 
 _MAGIC = b"SCPRLE3\n"
 _SHAPE = (360, 360)
 _N = _SHAPE[0]
-_DIGEST = 16  # bytes of a PNG digest
-_CHECK = 4  # bytes of an entry's CRC-32: damage detection at 800 MB/s, 2.5 × BLAKE2b's speed
-_HEAD = len(_MAGIC) + _DIGEST + _CHECK  # magic, PNG digest, checksum; then the content
+_HEAD = len(_MAGIC) + DIGEST_SIZE + CHECK_SIZE  # magic, PNG digest, checksum; then the content
 log = logging.getLogger("sacoplan.cache")
 
 
@@ -45,14 +42,10 @@ def default_cache_dir() -> Path:
 
 def content_key(data: bytes) -> str:
     """The cache key of a PNG: a digest of its bytes, so a changed file is decoded again."""
-    return hashlib.blake2b(data, digest_size=_DIGEST).hexdigest()
+    return source_digest(data).hex()
 
 
-def _checksum(content: bytes | memoryview) -> bytes:
-    return zlib.crc32(content).to_bytes(_CHECK, "little")
-
-
-def encode(table: ReducedTable, png_digest: bytes = bytes(_DIGEST)) -> bytes:
+def encode(table: ReducedTable, png_digest: bytes = bytes(DIGEST_SIZE)) -> bytes:
     """magic, PNG digest, checksum of the rest; run count, worst of each row and column, run
     lengths, run values."""
     flat = table.cells.reshape(-1)
@@ -64,18 +57,13 @@ def encode(table: ReducedTable, png_digest: bytes = bytes(_DIGEST)) -> bytes:
     content = (n.tobytes() + table.row_worst.astype(np.uint8).tobytes()
                + table.col_worst.astype(np.uint8).tobytes() + lengths.tobytes()
                + values.tobytes())
-    return _MAGIC + png_digest + _checksum(content) + content
+    return seal(_MAGIC, png_digest, content)
 
 
 def decode(blob: bytes, png_digest: bytes | None = None) -> ReducedTable | None:
     """The table from a cache blob (cells expanded on first use), or None if the blob does
     not verify — then the PNG is decoded again. ``png_digest``: the PNG it must come from."""
-    if not blob.startswith(_MAGIC) or len(blob) < _HEAD + 4 + 2 * _N:
-        return None
-    view = memoryview(blob)
-    if png_digest is not None and view[len(_MAGIC):len(_MAGIC) + _DIGEST] != png_digest:
-        return None
-    if view[len(_MAGIC) + _DIGEST:_HEAD] != _checksum(view[_HEAD:]):
+    if len(blob) < _HEAD + 4 + 2 * _N or unseal(blob, _MAGIC, png_digest) is None:
         return None
     off = _HEAD
     n = int(np.frombuffer(blob, dtype=np.uint32, count=1, offset=off)[0])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import struct
 import zlib
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -35,7 +36,16 @@ class PngImage:
     height: int
     bit_depth: int
     colour_type: int
-    minimal: bytes  # signature, IHDR, PLTE (palette images), the IDATs, IEND
+    interlace: int  # 0 none, 1 Adam7
+    palette: bytes  # the PLTE chunk's RGB triples (palette images)
+    data: bytes  # the image data inflated: filter byte and scanline, row after row
+    kept: tuple[tuple[bytes, bytes], ...]  # (type, body) of the critical chunks, in order
+
+    @cached_property
+    def minimal(self) -> bytes:
+        """Signature, IHDR, PLTE (palette images), the IDATs, IEND: what a decoder is given
+        (built on demand: palette tables are read without one)."""
+        return SIGNATURE + b"".join(_chunk(t, b) for t, b in self.kept)
 
     @property
     def grey(self) -> bool:
@@ -92,11 +102,12 @@ def check_png(data: bytes, name: str, size: tuple[int, int]) -> PngImage:
     bits = depth * _COLOUR_TYPES[colour][1]
     rows = _scanlines(width, height, bits, interlace)
     expected = sum(n * (1 + stride) for n, stride in rows)
-    _check_filters(_inflate(idat, expected, fail), rows, fail)
+    raw = _inflate(idat, expected, fail)
+    _check_filters(raw, rows, fail)
     kept = [chunks[0]] + ([(b"PLTE", palette[0])] if colour == 3 else []) + [
         c for c in chunks if c[0] == b"IDAT"] + [(b"IEND", b"")]
-    minimal = SIGNATURE + b"".join(_chunk(t, b) for t, b in kept)
-    return PngImage(width, height, depth, colour, minimal)
+    return PngImage(width, height, depth, colour, interlace,
+                    palette[0] if colour == 3 else b"", raw, tuple(kept))
 
 
 def _label(ctype: bytes) -> str:

@@ -10,11 +10,15 @@ as the luminance (ITU-R 601) of the pure colours, what a greyscale export of a t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from functools import lru_cache
+
 import cv2
 import numpy as np
 
 from sacoplan.errors import InputError, excerpt
-from sacoplan.parse.png_structure import check_png
+from sacoplan.parse import png_palette
+from sacoplan.parse.png_structure import PngImage, check_png
 
 SIZE = 360
 MAX_DISTANCE = 120  # RGB Euclidean distance to the nearest pure colour
@@ -39,15 +43,57 @@ def _bad_pixel(name: str, img: np.ndarray, row: int, col: int, why: str) -> Inpu
 
 
 def decode_table(data: bytes, name: str) -> np.ndarray:
-    """PNG bytes -> (360, 360) uint8 classes. ``name`` is used in error messages only.
+    """PNG bytes -> (360, 360) uint8 classes. ``name`` is used in error messages only."""
+    return decode_tables([(data, name)])[0]
 
-    The structure is checked first (``png_structure``: size, bit depth, chunk lengths and CRCs,
-    bounded inflation), so the decoder only sees a well-formed 360 × 360 PNG. The PNG header's
-    colour type says whether the table is greyscale; every other mode is read with
-    ``IMREAD_COLOR`` (8-bit BGR: palette expanded, alpha dropped, 16-bit scaled), which is
-    also OpenCV's fastest path.
+
+def decode_tables(files: Sequence[tuple[bytes, str]]) -> np.ndarray:
+    """(len(files), 360, 360) uint8 classes of (PNG bytes, name) pairs; the first bad file in
+    order raises its ``InputError`` (``name`` is used in error messages only).
+
+    Each structure is checked first (``png_structure``: size, bit depth, chunk lengths and
+    CRCs, bounded inflation), so a decoder only sees a well-formed 360 × 360 PNG. Palette
+    images (what the generator writes) are then read together from their checked scanlines
+    (``png_palette``); any other, and a palette image with a pixel that is no class, through
+    OpenCV (``_decode_opencv``), so a bad file gets the message it always had.
     """
-    png = check_png(data, name, (SIZE, SIZE))
+    pngs: list[PngImage] = []
+    broken: InputError | None = None  # the first file that is no valid PNG: nothing after it
+    for data, name in files:          # can be the first error
+        try:
+            pngs.append(check_png(data, name, (SIZE, SIZE)))
+        except InputError as exc:
+            broken = exc
+            break
+    out = np.empty((len(pngs), SIZE, SIZE), dtype=np.uint8)
+    groups: dict[tuple[bytes, int], list[int]] = {}
+    for i, png in enumerate(pngs):
+        if png.colour_type == 3 and not png.interlace:
+            groups.setdefault((png.palette, png.bit_depth), []).append(i)
+    direct = [False] * len(pngs)
+    for (palette, depth), idx in groups.items():
+        lookup = _byte_lookup(palette, depth)
+        raws = [pngs[i].data for i in idx]
+        if len(idx) == len(pngs):
+            stack = png_palette.classes(raws, SIZE, SIZE, depth, lookup, out=out)
+        else:
+            stack = png_palette.classes(raws, SIZE, SIZE, depth, lookup)
+            out[idx] = stack
+        ok = stack.reshape(len(idx), -1).max(axis=1) <= 2  # else a pixel is no class
+        for i, good in zip(idx, ok.tolist(), strict=True):
+            direct[i] = good
+    for i, ((_, name), png) in enumerate(zip(files, pngs, strict=False)):
+        if not direct[i]:
+            out[i] = _decode_opencv(png, name)
+    if broken is not None:
+        raise broken
+    return out
+
+
+def _decode_opencv(png: PngImage, name: str) -> np.ndarray:
+    """OpenCV's decoding of a checked PNG. The header's colour type says whether the table is
+    greyscale; every other mode is read with ``IMREAD_COLOR`` (8-bit BGR: palette expanded,
+    alpha dropped, 16-bit scaled), which is also OpenCV's fastest path."""
     grey = png.grey
     flag = cv2.IMREAD_GRAYSCALE if grey else cv2.IMREAD_COLOR
     try:
@@ -64,6 +110,24 @@ def decode_table(data: bytes, name: str) -> np.ndarray:
         return _classify_grey(img, name)
     b, g, r = cv2.split(img)
     return _classify_bgr(img, b, g, r, name)
+
+
+@lru_cache(maxsize=64)
+def _byte_lookup(palette: bytes, depth: int) -> np.ndarray:
+    return png_palette.byte_lookup(palette_classes(palette), depth)
+
+
+def palette_classes(palette: bytes) -> np.ndarray:
+    """(256,) uint8: the class of each palette entry by the pixel rule of ``_classify_bgr``;
+    255 for an entry that is no class and for indices past the palette."""
+    rgb = np.frombuffer(palette, dtype=np.uint8).reshape(-1, 3).astype(np.int32)
+    r_hi, g_hi = rgb[:, 0] > 127, rgb[:, 1] > 127
+    cls = 2 * r_hi.astype(np.int32) - (r_hi & g_hi)
+    diff = rgb[:, ::-1] - _PURE_BGR[cls]
+    ok = (r_hi | g_hi) & ((diff * diff).sum(axis=1) <= MAX_DISTANCE * MAX_DISTANCE)
+    out = np.full(256, 255, dtype=np.uint8)
+    out[:len(rgb)] = np.where(ok, cls, 255)
+    return out
 
 
 def _classify_bgr(img: np.ndarray, b: np.ndarray, g: np.ndarray, r: np.ndarray,

@@ -60,6 +60,32 @@ def encode(table: ReducedTable, png_digest: bytes = bytes(DIGEST_SIZE)) -> bytes
     return seal(_MAGIC, png_digest, content)
 
 
+def encode_stack(stack: np.ndarray, tables: list[ReducedTable],
+                 png_digests: list[bytes]) -> list[bytes]:
+    """``encode(tables[i], png_digests[i])`` for each table of a (tables, n, n) stack of cells,
+    the same bytes, with the runs found in one pass over the stack: each table's first cell
+    always starts a run."""
+    count, size = len(stack), stack[0].size if len(stack) else 0
+    flat = stack.reshape(-1)
+    change = flat[1:] != flat[:-1]
+    change[size - 1::size] = True  # a table's first cell (the last entry is past the end)
+    bounds = np.concatenate(([0], np.flatnonzero(change) + 1))
+    if bounds[-1] != flat.size:
+        bounds = np.append(bounds, flat.size)
+    lengths = np.diff(bounds).astype(np.uint32)
+    values = flat[bounds[:-1]].astype(np.uint8)
+    first = np.searchsorted(bounds, np.arange(count + 1) * size)
+    out = []
+    for i, (table, digest) in enumerate(zip(tables, png_digests, strict=True)):
+        lo, hi = int(first[i]), int(first[i + 1])
+        content = (np.array([hi - lo], dtype=np.uint32).tobytes()
+                   + table.row_worst.astype(np.uint8).tobytes()
+                   + table.col_worst.astype(np.uint8).tobytes() + lengths[lo:hi].tobytes()
+                   + values[lo:hi].tobytes())
+        out.append(seal(_MAGIC, digest, content))
+    return out
+
+
 def decode(blob: bytes, png_digest: bytes | None = None) -> ReducedTable | None:
     """The table from a cache blob (cells expanded on first use), or None if the blob does
     not verify — then the PNG is decoded again. ``png_digest``: the PNG it must come from."""

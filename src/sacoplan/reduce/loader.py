@@ -12,8 +12,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from sacoplan.errors import InputError
-from sacoplan.parse.table_png import decode_table
-from sacoplan.reduce.cache import TableCache, content_key, encode
+from sacoplan.parse.table_png import decode_tables
+from sacoplan.reduce.cache import TableCache, content_key, encode_stack
 from sacoplan.reduce.tables import ReducedTable
 
 CHUNK = 16  # tables per decoding task
@@ -98,8 +98,9 @@ def _decode_chunk(files: list[tuple[bytes, str]], keys: list[str] | None
                   ) -> list[tuple[ReducedTable, bytes | None]]:
     """The tables, and their cache entries when ``keys`` are given (so that encoding runs in
     the pool, not after it)."""
-    out = []
-    for i, (data, name) in enumerate(files):
-        table = ReducedTable.from_cells(decode_table(data, name))
-        out.append((table, None if keys is None else encode(table, bytes.fromhex(keys[i]))))
-    return out
+    stack = decode_tables(files)  # the first bad file in order raises
+    tables = ReducedTable.from_stack(stack)
+    if keys is None:
+        return [(t, None) for t in tables]
+    entries = encode_stack(stack, tables, [bytes.fromhex(k) for k in keys])
+    return list(zip(tables, entries, strict=True))

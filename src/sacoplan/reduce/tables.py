@@ -38,6 +38,13 @@ class ReducedTable:
         """The reduction of decoded cells."""
         return cls(cells.max(axis=1), cells.max(axis=0), cells=cells)
 
+    @classmethod
+    def from_stack(cls, stack: np.ndarray) -> list[ReducedTable]:
+        """The reductions of a (tables, n, n) stack of decoded cells, each table's cells a view
+        of it: two reductions for the stack instead of two a table."""
+        rows, cols = stack.max(axis=2), stack.max(axis=1)
+        return [cls(rows[i], cols[i], cells=stack[i]) for i in range(len(stack))]
+
     @property
     def cells(self) -> np.ndarray:
         """(n, n) uint8, row = SARJ angle, column = BGA angle."""

@@ -155,3 +155,23 @@ def test_cache_packs_merge_and_a_corrupt_pack_only_costs_a_decode(tmp_path) -> N
     tables = load_tables([(p.name, p, "test") for p in paths], again)
     assert again.misses == len(paths)
     assert np.array_equal(tables[paths[0].name].cells, random_classes(100))
+
+
+def test_stack_reductions_and_cache_entries_equal_the_per_table_ones() -> None:
+    from sacoplan.reduce.cache import encode_stack
+    from sacoplan.reduce.tables import ReducedTable
+
+    # banded, uniform (one run, across the table boundary too) and noisy tables
+    stack = np.stack([random_classes(20), np.zeros((360, 360), np.uint8),
+                      np.zeros((360, 360), np.uint8), np.full((360, 360), 2, np.uint8),
+                      random_classes(21)])
+    tables = ReducedTable.from_stack(stack)
+    digests = [bytes([i]) * 16 for i in range(len(stack))]
+    entries = encode_stack(stack, tables, digests)
+    for cells, table, digest, entry in zip(stack, tables, digests, entries, strict=True):
+        one = ReducedTable.from_cells(cells.copy())
+        assert np.array_equal(table.row_worst, one.row_worst)
+        assert np.array_equal(table.col_worst, one.col_worst)
+        assert table.worst == one.worst
+        assert entry == encode(one, digest)
+        assert np.array_equal(decode(entry, digest).cells, cells)

@@ -93,6 +93,25 @@ def table_path(instance: Path, h: HeaderRow, tables: Path | None = None) -> Path
     absolute path, no symlink leading out (a header file cannot make us read other files).
     ``tables``: ``instance/tables`` resolved, when the caller has it (a load checks thousands
     of rows against one folder)."""
+    if tables is not None and _plain_name(h.file):
+        # the common case in one lstat: a plain name right in the folder, not a symlink
+        try:
+            mode = os.lstat(os.path.join(tables, h.file)).st_mode
+        except FileNotFoundError:
+            return instance / TABLES_DIR / h.file  # the loader says "file not found"
+        except OSError:
+            mode = None
+        if mode is not None and stat.S_ISREG(mode):
+            return instance / TABLES_DIR / h.file
+    return _checked_path(instance, h, tables)
+
+
+def _plain_name(file: str) -> bool:
+    """A single path component that ``PurePosixPath`` keeps as it is."""
+    return bool(file) and "/" not in file and "\0" not in file and file not in (".", "..")
+
+
+def _checked_path(instance: Path, h: HeaderRow, tables: Path | None) -> Path:
     where = f"row {h.row}, column 'file'"
     src = str(instance / HEADERS_FILE)
     name = PurePosixPath(h.file)
@@ -166,9 +185,10 @@ def load_instance(
         raise InputError("instance folder not found", file=str(path))
     cache = cache or TableCache()
     pdf = path / TIMELINE_FILE  # its rows come from the cache when the PDF is unchanged
-    rows = timeline_rows(pdf, cache.directory if cache.enabled else None)
+    cached = cache.directory if cache.enabled else None
+    rows = timeline_rows(pdf, cached)
     timeline = replace(read_timeline(pdf, rows), horizon_end_override=horizon_end)
-    headers = read_headers(path / HEADERS_FILE)
+    headers = read_headers(path / HEADERS_FILE, cached)
     initial = read_initial_state(path / INITIAL_STATE_FILE)
     timeline, configs, unresolved = configure(timeline, headers, str(path / HEADERS_FILE),
                                               strict=strict)

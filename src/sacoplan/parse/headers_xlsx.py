@@ -24,6 +24,7 @@ from sacoplan.model.vocabulary import (
     parse_event_name,
     parse_thruster,
 )
+from sacoplan.parse.headers_cache import cached_values, store_values
 
 REQUIRED = ("array", "type", "solar beta", "attitude", "reference frame", "roll", "pitch", "yaw",
             "event", "roll thruster", "pitch thruster", "yaw thruster", "file")
@@ -37,18 +38,29 @@ def _blank(value: object) -> bool:
     return value is None or str(value).strip() in ("", "*")
 
 
-def read_headers(path: str | Path) -> list[HeaderRow]:
-    """Read the header file into rows, with one-line errors naming the row and column."""
+def read_headers(path: str | Path, cache: Path | None = None) -> list[HeaderRow]:
+    """Read the header file into rows, with one-line errors naming the row and column.
+
+    ``cache``: a folder where the cells of a workbook that read without error are kept by its
+    digest (``headers_cache``); every check then runs on them as on fresh ones.
+    """
     path = Path(path)
     src = str(path)
     if not path.is_file():
         raise InputError("file not found", file=src)
+    digest = None
+    if cache is not None:
+        hit, digest = cached_values(path, cache)
+        if hit is not None:
+            return _table(hit[0], iter(hit[1]), src)
+    kept: list[tuple[int, list]] = []
+    header: list = []
     try:
         wb = openpyxl.load_workbook(path, read_only=True, data_only=False)
     except Exception as exc:  # openpyxl and zipfile raise many kinds on a damaged file
         raise InputError(f"not a readable xlsx workbook ({_reason(exc)})", file=src) from None
     try:
-        result = _rows(wb, src)
+        result = _rows(wb, src, header, kept)
     except InputError:
         raise
     except Exception as exc:  # damage found while reading the sheet (bad CRC, broken XML)
@@ -57,6 +69,8 @@ def read_headers(path: str | Path) -> list[HeaderRow]:
         wb.close()
     if not result:
         raise InputError("no table rows after the header row", file=src)
+    if digest is not None:
+        store_values(cache, digest, (header, kept))
     return result
 
 
@@ -64,14 +78,23 @@ def _reason(exc: Exception) -> str:
     return f"{exc.__class__.__name__}: {excerpt(str(exc))[1:-1]}"
 
 
-def _rows(wb, src: str) -> list[HeaderRow]:  # noqa: ANN001
+def _rows(wb, src: str, header: list, kept: list) -> list[HeaderRow]:  # noqa: ANN001
+    """The sheet's rows, checked as they are read; ``header`` and ``kept`` (spreadsheet row,
+    cells) are filled with what was read, for the cache."""
     if not wb.worksheets:
         raise InputError("the workbook has no worksheet", file=src)
     rows = wb.worksheets[0].iter_rows(values_only=True)
     try:
-        header = next(rows)
+        header.extend(next(rows))
     except StopIteration:
         raise InputError("the worksheet is empty (expected a header row)", file=src) from None
+    return _table(header, enumerate(rows, start=2), src, kept)
+
+
+def _table(header: list, rows, src: str, kept: list | None = None  # noqa: ANN001
+           ) -> list[HeaderRow]:
+    """Check the cells: ``rows`` gives (spreadsheet row, cells), fresh from the sheet or
+    from the cache."""
     names = [" ".join(str(h or "").split()).lower() for h in header]
     missing = [c for c in REQUIRED if c not in names]
     if missing:
@@ -80,9 +103,11 @@ def _rows(wb, src: str) -> list[HeaderRow]:  # noqa: ANN001
                          f"header row (found {excerpt(found)[1:-1]})", file=src, where="row 1")
     col = {name: names.index(name) for name in REQUIRED + OPTIONAL if name in names}
     result = []
-    for excel_row, values in enumerate(rows, start=2):
+    for excel_row, values in rows:
         if values is None or all(_blank(v) for v in values):
             continue
+        if kept is not None:
+            kept.append((excel_row, list(values)))
         result.append(_row(values, col, excel_row, src))
     return result
 

@@ -3,13 +3,18 @@
 
     python bench/load.py [INSTANCE] [--repeat N]
 
-Targets (issue 2): cold ≤ 1.5 × bare, warm ≤ 10 % of cold. Files are read once first so every
-variant runs from the OS page cache; each figure is the best of N runs.
+Targets: cold ≤ 1.0 × bare (issue 11; 1.5 × in issue 2), warm ≤ 10 % of cold. Files are read
+once first so every variant runs from the OS page cache. The bare loop and the cold load run
+alternately, N rounds, so that both see the same machine load: each figure is the best of N
+runs, in wall-clock and in CPU seconds (user + system, all threads), and the ratio is given
+per round too (on a shared machine single rounds vary; the load average is printed).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import sys
 import tempfile
 import time
@@ -33,6 +38,18 @@ class LoadTimes:
     cold: float  # load_tables into an empty cache
     warm: float  # load_tables from a filled cache
     full_warm: float  # load_instance, warm cache (PDF + xlsx + applicability + tables)
+    bare_cpu: float = 0.0  # CPU seconds (user + system, every thread) of the same runs
+    cold_cpu: float = 0.0
+    full_warm_cpu: float = 0.0
+    rounds: tuple[float, ...] = ()  # cold / bare wall-clock, round by round
+    load: tuple[float, float] = (0.0, 0.0)  # 1-minute load average before and after
+
+
+def _timed(run) -> tuple[float, float]:  # noqa: ANN001
+    """(wall, CPU) seconds of ``run()``: CPU counts every thread of the process."""
+    w, c = time.perf_counter(), time.process_time()
+    run()
+    return time.perf_counter() - w, time.process_time() - c
 
 
 def measure(inst: Path, repeat: int = 3) -> LoadTimes:
@@ -42,17 +59,13 @@ def measure(inst: Path, repeat: int = 3) -> LoadTimes:
     for p in paths:
         p.read_bytes()  # page cache
 
-    def bare() -> float:
-        t = time.perf_counter()
+    def bare() -> None:
         for p in paths:
             cv2.imread(str(p))
-        return time.perf_counter() - t
 
-    def cold() -> float:
+    def cold() -> tuple[float, float]:
         with tempfile.TemporaryDirectory() as d:
-            t = time.perf_counter()
-            load_tables(files.values(), TableCache(Path(d)))
-            return time.perf_counter() - t
+            return _timed(lambda: load_tables(files.values(), TableCache(Path(d))))
 
     with tempfile.TemporaryDirectory() as warm_dir:
         load_tables(files.values(), TableCache(Path(warm_dir)))
@@ -64,13 +77,19 @@ def measure(inst: Path, repeat: int = 3) -> LoadTimes:
             assert cache.misses == 0
             return time.perf_counter() - t
 
-        b = min(bare() for _ in range(repeat))
-        c = min(cold() for _ in range(repeat))
+        load0 = os.getloadavg()[0]
+        bares, colds = [], []
+        for _ in range(repeat):  # alternately: the same load for both
+            bares.append(_timed(bare))
+            colds.append(cold())
         w = min(warm() for _ in range(repeat))
-        t = time.perf_counter()
-        load_instance(inst, cache=TableCache(Path(warm_dir)))
-        full_warm = time.perf_counter() - t
-    return LoadTimes(len(paths), b, c, w, full_warm)
+        load_instance(inst, cache=TableCache(Path(warm_dir)))  # the header and timeline caches
+        full = min((_timed(lambda: load_instance(inst, cache=TableCache(Path(warm_dir))))
+                    for _ in range(repeat)), key=lambda t: t[0])
+    return LoadTimes(len(paths), min(b[0] for b in bares), min(c[0] for c in colds), w,
+                     full[0], min(b[1] for b in bares), min(c[1] for c in colds), full[1],
+                     tuple(c[0] / b[0] for b, c in zip(bares, colds, strict=True)),
+                     (load0, os.getloadavg()[0]))
 
 
 def main() -> int:
@@ -81,11 +100,16 @@ def main() -> int:
     inst = Path(args.instance)
     m = measure(inst, args.repeat)
     b, c, w = m.bare, m.cold, m.warm
-    print(f"instance            {inst}  ({m.tables} tables)")
-    print(f"bare cv2.imread     {b:8.3f} s")
-    print(f"cold load+reduce    {c:8.3f} s   cold/bare = {c / b:.2f}  (target ≤ 1.5)")
+    rounds = " ".join(f"{r:.2f}" for r in m.rounds)
+    print(f"instance            {inst}  ({m.tables} tables), load average "
+          f"{m.load[0]:.1f} → {m.load[1]:.1f}")
+    print(f"bare cv2.imread     {b:8.3f} s   CPU {m.bare_cpu:.3f} s")
+    print(f"cold load+reduce    {c:8.3f} s   CPU {m.cold_cpu:.3f} s   cold/bare = {c / b:.2f} "
+          f"(target ≤ 1.0), CPU {m.cold_cpu / m.bare_cpu:.2f}")
+    print(f"  per round         {rounds}   (median {statistics.median(m.rounds):.2f})")
     print(f"warm load+reduce    {w:8.3f} s   warm/cold = {w / c:.1%}  (target ≤ 10 %)")
-    print(f"load_instance warm  {m.full_warm:8.3f} s   (PDF + xlsx + applicability + tables)")
+    print(f"load_instance warm  {m.full_warm:8.3f} s   CPU {m.full_warm_cpu:.3f} s   "
+          "(PDF + xlsx + applicability + tables)")
     return 0
 
 

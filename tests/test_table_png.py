@@ -158,7 +158,8 @@ def test_cache_packs_merge_and_a_corrupt_pack_only_costs_a_decode(tmp_path) -> N
 
 
 def test_stack_reductions_and_cache_entries_equal_the_per_table_ones() -> None:
-    from sacoplan.reduce.cache import encode_stack
+    import pickle
+
     from sacoplan.reduce.tables import ReducedTable
 
     # banded, uniform (one run, across the table boundary too) and noisy tables
@@ -166,12 +167,13 @@ def test_stack_reductions_and_cache_entries_equal_the_per_table_ones() -> None:
                       np.zeros((360, 360), np.uint8), np.full((360, 360), 2, np.uint8),
                       random_classes(21)])
     tables = ReducedTable.from_stack(stack)
-    digests = [bytes([i]) * 16 for i in range(len(stack))]
-    entries = encode_stack(stack, tables, digests)
-    for cells, table, digest, entry in zip(stack, tables, digests, entries, strict=True):
-        one = ReducedTable.from_cells(cells.copy())
+    for i, (cells, table) in enumerate(zip(stack.copy(), tables, strict=True)):
+        one = ReducedTable.from_cells(cells)
+        digest = bytes([i]) * 16
         assert np.array_equal(table.row_worst, one.row_worst)
         assert np.array_equal(table.col_worst, one.col_worst)
         assert table.worst == one.worst
-        assert entry == encode(one, digest)
-        assert np.array_equal(decode(entry, digest).cells, cells)
+        assert encode(table, digest) == encode(one, digest)  # from the runs, from the cells
+        assert np.array_equal(decode(encode(table, digest), digest).cells, cells)
+        assert np.array_equal(pickle.loads(pickle.dumps(table)).cells, cells)
+        assert np.array_equal(table.cells, cells)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from sacoplan.atomic import write_bytes
-from sacoplan.reduce.tables import ReducedTable
+from sacoplan.reduce.tables import ReducedTable, RunLengthCells
 from sacoplan.sealed import CHECK_SIZE, DIGEST_SIZE, seal, source_digest, unseal
 
 _MAGIC = b"SCPRLE3\n"
@@ -48,42 +48,14 @@ def content_key(data: bytes) -> str:
 def encode(table: ReducedTable, png_digest: bytes = bytes(DIGEST_SIZE)) -> bytes:
     """magic, PNG digest, checksum of the rest; run count, worst of each row and column, run
     lengths, run values."""
-    flat = table.cells.reshape(-1)
-    starts = np.flatnonzero(flat[1:] != flat[:-1]) + 1
-    bounds = np.concatenate(([0], starts, [flat.size]))
-    lengths = np.diff(bounds).astype(np.uint32)
-    values = flat[bounds[:-1]].astype(np.uint8)
+    runs = table.runs()
+    lengths = runs.lengths.astype(np.uint32)
+    values = runs.values.astype(np.uint8)
     n = np.array([values.size], dtype=np.uint32)
     content = (n.tobytes() + table.row_worst.astype(np.uint8).tobytes()
                + table.col_worst.astype(np.uint8).tobytes() + lengths.tobytes()
                + values.tobytes())
     return seal(_MAGIC, png_digest, content)
-
-
-def encode_stack(stack: np.ndarray, tables: list[ReducedTable],
-                 png_digests: list[bytes]) -> list[bytes]:
-    """``encode(tables[i], png_digests[i])`` for each table of a (tables, n, n) stack of cells,
-    the same bytes, with the runs found in one pass over the stack: each table's first cell
-    always starts a run."""
-    count, size = len(stack), stack[0].size if len(stack) else 0
-    flat = stack.reshape(-1)
-    change = flat[1:] != flat[:-1]
-    change[size - 1::size] = True  # a table's first cell (the last entry is past the end)
-    bounds = np.concatenate(([0], np.flatnonzero(change) + 1))
-    if bounds[-1] != flat.size:
-        bounds = np.append(bounds, flat.size)
-    lengths = np.diff(bounds).astype(np.uint32)
-    values = flat[bounds[:-1]].astype(np.uint8)
-    first = np.searchsorted(bounds, np.arange(count + 1) * size)
-    out = []
-    for i, (table, digest) in enumerate(zip(tables, png_digests, strict=True)):
-        lo, hi = int(first[i]), int(first[i + 1])
-        content = (np.array([hi - lo], dtype=np.uint32).tobytes()
-                   + table.row_worst.astype(np.uint8).tobytes()
-                   + table.col_worst.astype(np.uint8).tobytes() + lengths[lo:hi].tobytes()
-                   + values[lo:hi].tobytes())
-        out.append(seal(_MAGIC, digest, content))
-    return out
 
 
 def decode(blob: bytes, png_digest: bytes | None = None) -> ReducedTable | None:
@@ -104,10 +76,7 @@ def decode(blob: bytes, png_digest: bytes | None = None) -> ReducedTable | None:
     if int(lengths.sum(dtype=np.uint64)) != _N * _N:  # what the reshape needs
         return None
 
-    def expand() -> np.ndarray:
-        return np.repeat(values, lengths).reshape(_SHAPE)
-
-    return ReducedTable(row_worst, col_worst, expand=expand)
+    return ReducedTable(row_worst, col_worst, expand=RunLengthCells(values, lengths, _SHAPE))
 
 
 _PACK_MAGIC = b"SCPPACK1"

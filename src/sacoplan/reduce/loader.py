@@ -13,7 +13,7 @@ from pathlib import Path
 
 from sacoplan.errors import InputError
 from sacoplan.parse.table_png import decode_tables
-from sacoplan.reduce.cache import TableCache, content_key, encode_stack
+from sacoplan.reduce.cache import TableCache, content_key, encode
 from sacoplan.reduce.tables import ReducedTable
 
 CHUNK = 16  # tables per decoding task
@@ -102,5 +102,4 @@ def _decode_chunk(files: list[tuple[bytes, str]], keys: list[str] | None
     tables = ReducedTable.from_stack(stack)
     if keys is None:
         return [(t, None) for t in tables]
-    entries = encode_stack(stack, tables, [bytes.fromhex(k) for k in keys])
-    return list(zip(tables, entries, strict=True))
+    return [(t, encode(t, bytes.fromhex(k))) for t, k in zip(tables, keys, strict=True)]

@@ -40,10 +40,19 @@ class ReducedTable:
 
     @classmethod
     def from_stack(cls, stack: np.ndarray) -> list[ReducedTable]:
-        """The reductions of a (tables, n, n) stack of decoded cells, each table's cells a view
-        of it: two reductions for the stack instead of two a table."""
+        """The reductions of a (tables, n, n) stack of decoded cells, each table held as runs
+        (as a warm load holds them) and expanded on first use: the stack can go, and the
+        cache entries are written from the runs. One pass over the stack each for rows,
+        columns and runs, instead of three a table."""
         rows, cols = stack.max(axis=2), stack.max(axis=1)
-        return [cls(rows[i], cols[i], cells=stack[i]) for i in range(len(stack))]
+        runs = RunLengthCells.of_stack(stack)
+        return [cls(rows[i], cols[i], expand=runs[i]) for i in range(len(stack))]
+
+    def runs(self) -> RunLengthCells:
+        """The cells as runs, in row-major order (what the cache and pickles hold)."""
+        if self._cells is None and isinstance(self._expand, RunLengthCells):
+            return self._expand
+        return RunLengthCells.of(self.cells)
 
     @property
     def cells(self) -> np.ndarray:
@@ -64,8 +73,7 @@ class ReducedTable:
     def __reduce__(self):
         """Pickled run-length encoded (a sweep ships an instance's thousands of tables to its
         workers once; whole cells would be 130 kB a table), expanded again on first use."""
-        cells = self._cells if self._cells is not None else self._expand()  # type: ignore[misc]
-        return (ReducedTable, (self.row_worst, self.col_worst, None, RunLengthCells.of(cells)))
+        return (ReducedTable, (self.row_worst, self.col_worst, None, self.runs()))
 
 
 class RunLengthCells:
@@ -83,6 +91,21 @@ class RunLengthCells:
         starts = np.concatenate(([0], np.flatnonzero(flat[1:] != flat[:-1]) + 1))
         lengths = np.diff(np.append(starts, flat.size)).astype(np.uint32)
         return cls(flat[starts].copy(), lengths, cells.shape)
+
+    @classmethod
+    def of_stack(cls, stack: np.ndarray) -> list[RunLengthCells]:
+        """``[of(cells) for cells in stack]``, the same runs, found in one pass over the
+        stack: each table's first cell always starts a run."""
+        count, size = len(stack), stack[0].size if len(stack) else 0
+        flat = stack.reshape(-1)
+        change = flat[1:] != flat[:-1]
+        change[size - 1::size] = True  # before each table's first cell
+        starts = np.concatenate(([0], np.flatnonzero(change) + 1))
+        lengths = np.diff(np.append(starts, flat.size)).astype(np.uint32)
+        values = flat[starts]  # a copy: the stack can go
+        first = np.searchsorted(starts, np.arange(count + 1) * size).tolist()
+        return [cls(values[first[i]:first[i + 1]], lengths[first[i]:first[i + 1]],
+                    stack.shape[1:]) for i in range(count)]
 
     def __call__(self) -> np.ndarray:
         return np.repeat(self.values, self.lengths).reshape(self.shape)

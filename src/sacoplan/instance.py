@@ -98,11 +98,11 @@ def table_path(instance: Path, h: HeaderRow, tables: Path | None = None) -> Path
         try:
             mode = os.lstat(os.path.join(tables, h.file)).st_mode
         except FileNotFoundError:
-            return instance / TABLES_DIR / h.file  # the loader says "file not found"
+            return instance.joinpath(TABLES_DIR, h.file)  # the loader says "not found"
         except OSError:
             mode = None
         if mode is not None and stat.S_ISREG(mode):
-            return instance / TABLES_DIR / h.file
+            return instance.joinpath(TABLES_DIR, h.file)
     return _checked_path(instance, h, tables)
 
 

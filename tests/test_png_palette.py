@@ -187,3 +187,18 @@ def test_other_modes_in_a_stack_keep_their_place() -> None:
              (palette_png(cs[2], 8, PURE, [1] * 360), "c.png")]
     got = decode_tables(files)
     assert all(np.array_equal(g, c) for g, c in zip(got, cs, strict=True))
+
+
+def test_palette_entries_are_classified_as_the_nearest_pure_colour() -> None:
+    # RULINGS §2 written out: the nearest of green, yellow, red; no class beyond 120
+    from sacoplan.parse.table_png import MAX_DISTANCE, palette_classes
+
+    grid = np.arange(0, 256, 3)
+    rgb = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
+    d2 = ((rgb[:, None, :].astype(np.int64) - np.array(PURE)[None]) ** 2).sum(axis=2)
+    want = np.where(d2.min(axis=1) <= MAX_DISTANCE ** 2, d2.argmin(axis=1), 255)
+    for i in range(0, len(rgb), 256):
+        part = rgb[i:i + 256]
+        got = palette_classes(part.astype(np.uint8).tobytes())
+        assert np.array_equal(got[:len(part)], want[i:i + 256])
+        assert (got[len(part):] == 255).all()

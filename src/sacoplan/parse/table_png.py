@@ -114,7 +114,9 @@ def _decode_opencv(png: PngImage, name: str) -> np.ndarray:
 
 @lru_cache(maxsize=64)
 def _byte_lookup(palette: bytes, depth: int) -> np.ndarray:
-    return png_palette.byte_lookup(palette_classes(palette), depth)
+    lookup = png_palette.byte_lookup(palette_classes(palette), depth)
+    lookup.setflags(write=False)  # shared by every table with this palette
+    return lookup
 
 
 def palette_classes(palette: bytes) -> np.ndarray:

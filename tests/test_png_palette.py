@@ -202,3 +202,18 @@ def test_palette_entries_are_classified_as_the_nearest_pure_colour() -> None:
         got = palette_classes(part.astype(np.uint8).tobytes())
         assert np.array_equal(got[:len(part)], want[i:i + 256])
         assert (got[len(part):] == 255).all()
+
+
+def test_repeated_rows_then_paeth_and_average_rows_read_as_opencv_does() -> None:
+    # blocks of equal rows filtered "Up" are all zeros (not decoded, pointed at the row
+    # above); Paeth and Average rows right after them must see that row as their prior
+    rng = np.random.default_rng(15)
+    c = np.repeat(banded(rng, 3)[::9], 9, axis=0)[:360]
+    kinds = [int(k) for k in rng.choice([2, 2, 2, 3, 4, 0, 1], 360)]
+    for depth in (2, 8):
+        data = palette_png(c, depth, PURE + [(0, 0, 0)] * 253, kinds)
+        raw = np.frombuffer(check_png(data, "t", (360, 360)).data, dtype=np.uint8)
+        rows = raw.reshape(360, -1)
+        assert ((rows[:, 0] == 2) & ~rows[:, 1:].any(axis=1)).sum() > 100  # zero Up rows
+        assert np.array_equal(decode_tables([(data, "a"), (data, "b")]),
+                              np.stack([opencv(data)] * 2))

@@ -26,25 +26,39 @@ MAX_STACK_BYTES = 8_000_000  # image bytes per ``unfilter`` call: keeps its int3
 
 def unfilter(raws: list[bytes], height: int, stride: int) -> np.ndarray:
     """(len(raws), height, stride) uint8: the scanlines of same-sized images with the PNG
-    filters undone, for images of at most one byte a pixel (the filters then look one byte
-    to the left). At most ``MAX_STACK_BYTES`` of image a call.
+    filters undone (``distinct_rows``, expanded)."""
+    rows, index = distinct_rows(raws, height, stride)
+    return rows[index].reshape(len(raws), height, stride)
+
+
+def distinct_rows(raws: list[bytes], height: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, index): the scanlines of same-sized images with the PNG filters undone are
+    ``rows[index]``, image after image, for images of at most one byte a pixel (the filters
+    then look one byte to the left). At most ``MAX_STACK_BYTES`` of image a call.
 
     Each of ``raws`` is an image's checked, inflated data: ``height`` rows of a filter byte
-    and ``stride`` bytes. The images are stacked into one tall one, and its None, Sub and Up
-    rows done together, as running sums down the columns restarted at each None or Sub row
-    (an image's first row always restarts: "Up" from nothing is "None"). Average and Paeth
-    rows depend on the byte just decoded to their left: they restart the sums at zero, are
-    decoded one by one afterwards, in order, and added to the rows below them up to the next
-    restart. All arithmetic is modulo 256, as PNG's is.
+    and ``stride`` bytes. An "Up" row of zeros repeats the row above (half the rows of the
+    generator's tables), so it is not decoded: ``index`` points it at that row. The other rows
+    are stacked into one tall image, and its None, Sub and Up rows done together, as running
+    sums down the columns restarted at each None or Sub row (an image's first row always
+    restarts: "Up" from nothing is "None"). Average and Paeth rows depend on the byte just
+    decoded to their left: they restart the sums at zero, are decoded one by one afterwards,
+    in order, and added to the rows below them up to the next restart. All arithmetic is
+    modulo 256, as PNG's is.
     """
     n = len(raws)
     if n * height * stride > MAX_STACK_BYTES:
         raise ValueError("too many images for one call")
-    rows = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(n * height, stride + 1)
+    every = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(n * height, stride + 1)
+    filters = every[:, 0].copy()
+    top = np.zeros(n * height, dtype=bool)
+    top[::height] = True
+    filters[top & (filters == _UP)] = _NONE
+    kept = (filters != _UP) | every[:, 1:].any(axis=1)  # image tops are never Up now
+    index = np.cumsum(kept) - 1
+    rows = every[kept]
     x = rows[:, 1:]
-    filters = rows[:, 0].copy()
-    top = np.arange(0, n * height, height)
-    filters[top[filters[top] == _UP]] = _NONE
+    filters, top = filters[kept], top[kept]
     sub = filters == _SUB
     seq = filters >= _AVG
     z = x
@@ -55,15 +69,16 @@ def unfilter(raws: list[bytes], height: int, stride: int) -> np.ndarray:
     # running column sums: S[i, j+1] - S[i, j] is column j's sum over the rows before i
     s = cv2.integral(z)  # int32, exact below 2**31 = MAX_STACK_BYTES · 255 and more
     sums = cv2.subtract(s[:, 1:], s[:, :-1])  # (rows + 1, stride), row 0 zeros
+    m = len(rows)
     restart = np.flatnonzero(filters != _UP)  # includes every image's first row
-    starts = np.repeat(restart, np.diff(np.append(restart, n * height)))
+    starts = np.repeat(restart, np.diff(np.append(restart, m)))
     out = (sums[1:] - sums[starts]).astype(np.uint8)  # each row: the sum since its restart
     for i in np.flatnonzero(seq).tolist():
-        prior = out[i - 1] if i % height else np.zeros(stride, dtype=np.uint8)
+        prior = np.zeros(stride, dtype=np.uint8) if top[i] else out[i - 1]
         k = int(np.searchsorted(restart, i, side="right"))
-        end = int(restart[k]) if k < len(restart) else n * height
+        end = int(restart[k]) if k < len(restart) else m
         out[i:end] += _sequential_row(x[i], prior, int(filters[i]))
-    return out.reshape(n, height, stride)
+    return out, index
 
 
 def _sequential_row(x: np.ndarray, prior: np.ndarray, kind: int) -> np.ndarray:
@@ -132,6 +147,7 @@ def classes(raws: list[bytes], width: int, height: int, depth: int, lookup: np.n
     if out is None:
         out = np.empty((len(raws), height, width), dtype=np.uint8)
     for i in range(0, len(raws), per):
-        packed = unfilter(raws[i:i + per], height, stride)
-        np.take(lookup, packed, out=out[i:i + per].view(lookup.dtype))
+        rows, index = distinct_rows(raws[i:i + per], height, stride)
+        cells = np.take(lookup, rows).view(np.uint8)  # (distinct rows, width)
+        np.take(cells, index, axis=0, out=out[i:i + per].reshape(-1, width))
     return out

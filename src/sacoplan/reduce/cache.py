@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -64,12 +65,12 @@ def decode(blob: bytes, png_digest: bytes | None = None) -> ReducedTable | None:
     if len(blob) < _HEAD + 4 + 2 * _N or unseal(blob, _MAGIC, png_digest) is None:
         return None
     off = _HEAD
-    n = int(np.frombuffer(blob, dtype=np.uint32, count=1, offset=off)[0])
+    n = int.from_bytes(blob[off:off + 4], sys.byteorder)  # written as a native uint32
     off += 4
     if len(blob) != off + 2 * _N + 5 * n:
         return None
-    row_worst = np.frombuffer(blob, dtype=np.uint8, count=_N, offset=off)
-    col_worst = np.frombuffer(blob, dtype=np.uint8, count=_N, offset=off + _N)
+    worst = np.frombuffer(blob, dtype=np.uint8, count=2 * _N, offset=off)
+    row_worst, col_worst = worst[:_N], worst[_N:]
     off += 2 * _N
     lengths = np.frombuffer(blob, dtype=np.uint32, count=n, offset=off)
     values = np.frombuffer(blob, dtype=np.uint8, count=n, offset=off + 4 * n)

@@ -217,3 +217,18 @@ def test_repeated_rows_then_paeth_and_average_rows_read_as_opencv_does() -> None
         assert ((rows[:, 0] == 2) & ~rows[:, 1:].any(axis=1)).sum() > 100  # zero Up rows
         assert np.array_equal(decode_tables([(data, "a"), (data, "b")]),
                               np.stack([opencv(data)] * 2))
+
+
+def test_tables_with_many_byte_by_byte_rows_go_to_opencv() -> None:
+    from sacoplan.parse import table_png
+
+    rng = np.random.default_rng(16)
+    c = rng.integers(0, 3, (360, 360)).astype(np.uint8)  # noise: Paeth decides every byte
+    data = palette_png(c, 8, PURE, [4] * 360)
+    png = check_png(data, "t", (360, 360))
+    assert not table_png._few_sequential_rows(png)  # 360 × 360 bytes one by one: OpenCV's
+    got = decode_tables([(data, "t.png")] * 4)
+    assert all(np.array_equal(g, c) for g in got)
+    few = palette_png(c, 2, PURE, [4] * 30 + [2] * 330)  # 30 Paeth rows of 90 bytes
+    assert table_png._few_sequential_rows(check_png(few, "t", (360, 360)))
+    assert np.array_equal(decode_table(few, "t.png"), c)

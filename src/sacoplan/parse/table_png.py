@@ -68,7 +68,7 @@ def decode_tables(files: Sequence[tuple[bytes, str]]) -> np.ndarray:
     out = np.empty((len(pngs), SIZE, SIZE), dtype=np.uint8)
     groups: dict[tuple[bytes, int], list[int]] = {}
     for i, png in enumerate(pngs):
-        if png.colour_type == 3 and not png.interlace:
+        if png.colour_type == 3 and not png.interlace and _few_sequential_rows(png):
             groups.setdefault((png.palette, png.bit_depth), []).append(i)
     direct = [False] * len(pngs)
     for (palette, depth), idx in groups.items():
@@ -88,6 +88,19 @@ def decode_tables(files: Sequence[tuple[bytes, str]]) -> np.ndarray:
     if broken is not None:
         raise broken
     return out
+
+
+MAX_SEQUENTIAL_BYTES = 8192  # Average/Paeth row bytes a table read byte by byte, at most
+
+
+def _few_sequential_rows(png: PngImage) -> bool:
+    """Are the table's Average and Paeth rows few enough for ``png_palette``, which reads them
+    byte by byte in Python? (The generator's have 1.2 such rows a table, at most 48 of 90
+    bytes; a noisy 8-bit image filtered Paeth throughout would take a second, OpenCV 1 ms.)"""
+    stride = png.width * png.bit_depth // 8
+    filters = png.data[::stride + 1]
+    sequential = len(filters) - sum(filters.count(k) for k in (0, 1, 2))
+    return sequential * stride <= MAX_SEQUENTIAL_BYTES
 
 
 def _decode_opencv(png: PngImage, name: str) -> np.ndarray:

@@ -96,7 +96,10 @@ class RunLengthCells:
     def of_stack(cls, stack: np.ndarray) -> list[RunLengthCells]:
         """``[of(cells) for cells in stack]``, the same runs, found in one pass over the
         stack: each table's first cell always starts a run."""
-        count, size = len(stack), stack[0].size if len(stack) else 0
+        count = len(stack)
+        if not count:
+            return []
+        size = stack[0].size
         flat = stack.reshape(-1)
         change = flat[1:] != flat[:-1]
         change[size - 1::size] = True  # before each table's first cell

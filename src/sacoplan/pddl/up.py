@@ -52,7 +52,7 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
 
     ``closed_end`` (window problems only; a horizon is left as it is): the timed literals
     that take every joint's ``released`` away at the window's end become one, which ends
-    ``window-open``, a fact every action that needs ``released`` also needs throughout. A
+    ``window-open``, a fact every action also needs where it needs ``released``. A
     stricter problem: no joint acts after the window's end, not even after its check (which
     the original allows and the window chain rejects, ``outside_window``), so each of its plans
     is a plan of the original. Why: TAMER's forward search, measured on easy-2 window 3 (70
@@ -130,8 +130,13 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
 
 
 def _closed_end(out, actions: list) -> list:  # noqa: ANN001
-    """``window-open`` (true until the window's end) added to ``out``, and over all to every
-    action that needs ``released`` (``to_up_problem``'s ``closed_end``)."""
+    """``window-open`` (true until the window's end) added to ``out``, and to every action
+    that needs ``released``, wherever it needs it (``to_up_problem``'s ``closed_end``). Not
+    over all for every such action: ``sc-untrack`` needs ``released`` only at its start, and
+    the stop at the window's end (a carried autotrack that reaches its target there, its
+    ``stop-open`` window from end − 0.1 to end + 0.1) then fits only with an at-start
+    condition (medium-2 window 1 had no plan in TAMER's reading: 100 s of CPU without one,
+    5.5 s with it)."""
     import unified_planning.model as m
 
     env = out.environment
@@ -139,11 +144,10 @@ def _closed_end(out, actions: list) -> list:  # noqa: ANN001
     out.add_fluent(wo, default_initial_value=False)
     out.set_initial_value(wo(), True)
     fve = env.free_vars_extractor
-    during = m.OpenTimeInterval(m.StartTiming(), m.EndTiming())
     for a in actions:
-        if any(fx.fluent().name == RELEASED for cs in a.conditions.values() for c in cs
-               for fx in fve.get(c)):
-            a.add_condition(during, wo())
+        for when in [w for w, cs in a.conditions.items()
+                     if any(fx.fluent().name == RELEASED for c in cs for fx in fve.get(c))]:
+            a.add_condition(when, wo())
     return actions
 
 

@@ -72,6 +72,14 @@ def to_up_problem(problem: Any, *, integer: bool, metric: bool, closed_end: bool
     return to_up_problem(problem, integer=integer, metric=metric, closed_end=closed_end)
 
 
+def narrow_window(pb: Any) -> Any:
+    """``pddl.narrow.narrow_window`` on an engine's copy of a window problem (in place);
+    what it took away."""
+    from sacoplan.pddl.narrow import narrow_window
+
+    return narrow_window(pb)
+
+
 def engine_env(problem: Any) -> dict[str, str]:
     """Environment variables an engine process needs for ``problem`` (Aries' planning
     horizon)."""

@@ -22,6 +22,9 @@ class UpReading:
     # (``to_up_problem``'s ``closed_end``; TAMER: easy-2 window 3 from 67 s of CPU with no
     # plan to 2.4 s)
     closed_end: bool = False
+    # window problems: a stricter copy with fewer turns and stops (``pddl.narrow``; TAMER:
+    # medium-1 window 7 from no plan in 90 s of CPU to 4 s)
+    narrow: bool = False
 
 
 @dataclass(frozen=True)

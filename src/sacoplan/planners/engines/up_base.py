@@ -52,6 +52,8 @@ def build_up_problem(spec: EngineSpec, problem: EngineProblem) -> tuple[object, 
                 pb = compiler.to_up_problem(problem, integer=spec.reading.integer,
                                             metric=spec.reading.metric,
                                             closed_end=spec.reading.closed_end)
+                if spec.reading.narrow and getattr(problem, "is_window", False):
+                    compiler.narrow_window(pb)
                 env = {k: saved.get(k, v) for k, v in compiler.engine_env(problem).items()}
         finally:  # key by key: another thread may be copying os.environ
             for k in [k for k in os.environ if k not in saved]:

@@ -1,0 +1,146 @@
+"""A stricter copy of a window problem for a forward-search engine (TAMER's engine profile,
+docs/planners.md): fewer ways to reach the same goal states, so that its search has fewer
+branches that lead nowhere. Only options are taken away (static ``can-turn-*`` facts made
+false, ``stop-open`` timed windows left out), nothing is added: every plan of the narrowed
+copy is a plan of the written window problem, which VAL and the chain check.
+
+Why, measured (CPU seconds of TAMER, weight 1, closed window; docs/planners.md): medium-1
+window 7 from the built-in plan's state offers each parked BGA both ways round to each
+target (a 20 s turn and a 1 180 s one the other way); TAMER found no plan within 90 s of
+CPU, with the longer ways left out in 4.0 s. A carried autotrack is offered a stop per target
+and direction (the latest stop from which a turn reaches the target either way round, and
+the stop of the embedded plan); one per target is enough for a plan.
+
+What is kept, and why no window loses all its plans by it:
+
+- **The shorter way round** of each turn (both when they take equally long): the two turns
+  join the same angles, and the shorter one fits wherever the longer one does (the same
+  start, a sub-interval of its no-turn and lock conditions). The turning direction a joint
+  ends with changes only the next window's direction cost, not what it may do.
+- **One stop per target** of a carried autotrack: the stop at the target itself when there is
+  one (no turn: nothing else of the side waits for it), otherwise the one whose turn ends
+  first (a SARJ's turns must end before its BGAs may turn). Each stop the compiler offers was
+  built to reach its target in time by itself.
+- Turns from an angle the joint can no longer reach are dead and left out too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import TYPE_CHECKING
+
+from sacoplan.pddl.domain import SETTLE
+
+if TYPE_CHECKING:  # pragma: no cover
+    import unified_planning.model
+
+__all__ = ["Narrowing", "narrow_window"]
+
+TURNS = ("pos", "neg")
+TARGET_FACTS = ("cand-park", "cand-lock-free", "cand-lock-req")
+STOP = "stop-open"
+
+
+@dataclass(frozen=True)
+class Narrowing:
+    """What ``narrow_window`` took away: turn groundings and carried-autotrack stops."""
+
+    turns: int
+    stops: int
+
+
+def narrow_window(pb: unified_planning.model.Problem) -> Narrowing:
+    """Narrow the engine's copy ``pb`` of a window problem in place (module docstring)."""
+    em = pb.environment.expression_manager
+    facts = _true_facts(pb)
+    seconds = _turn_seconds(pb)
+    turns = {(sign, *args): node for node, (name, args) in facts.items()
+             for sign in TURNS if name == f"can-turn-{sign}"}
+    dropped_turns = set()
+    for key in turns:
+        sign, j, a, b = key
+        other = ("neg" if sign == "pos" else "pos", j, a, b)
+        if other in turns and seconds[other] < seconds[key]:
+            dropped_turns.add(key)
+    live = {k: v for k, v in turns.items() if k not in dropped_turns}
+    stops = _stops(pb)
+    targets: dict[str, set[str]] = {}
+    for name, args in facts.values():
+        if name in TARGET_FACTS:
+            targets.setdefault(args[1], set()).add(args[2])
+    kept_stops = set()
+    for j, at in stops.items():
+        for b in targets.get(j, ()):
+            ways = [(0, at[b], b)] if b in at else []
+            ways += [(seconds[k], at[k[2]] + seconds[k], k[2]) for k in live
+                     if k[1] == j and k[3] == b and k[2] in at]
+            if ways:
+                kept_stops.add((j, min(ways)[2]))
+    all_stops = {(j, a) for j, at in stops.items() for a in at}
+    dropped_stops = all_stops - kept_stops
+    reach = _reachable(facts, kept_stops, live)
+    dropped_turns |= {k for k in live if k[2] not in reach.get(k[1], ())}
+    for key in dropped_turns:
+        pb.set_initial_value(turns[key], em.FALSE())
+    if dropped_stops:
+        _drop_stops(pb, dropped_stops)
+    return Narrowing(turns=len(dropped_turns), stops=len(dropped_stops))
+
+
+def _true_facts(pb: unified_planning.model.Problem) -> dict:
+    """Initially true facts: node -> (fluent name, argument names)."""
+    return {k: (k.fluent().name, tuple(str(a) for a in k.args))
+            for k, v in pb.explicit_initial_values.items() if v.is_true()}
+
+
+def _turn_seconds(pb: unified_planning.model.Problem) -> dict[tuple[str, ...], int]:
+    """(sign, joint, from, to) -> the turn's seconds."""
+    out = {}
+    for k, v in pb.explicit_initial_values.items():
+        name = k.fluent().name
+        for sign in TURNS:
+            if name == f"turn-{sign}-seconds":
+                out[(sign, *(str(a) for a in k.args))] = v.constant_value()
+    return out
+
+
+def _stops(pb: unified_planning.model.Problem) -> dict[str, dict[str, Fraction]]:
+    """Carried autotracks' stops: joint -> stop angle -> stop time (the ``stop-open``
+    window's middle)."""
+    out: dict[str, dict[str, Fraction]] = {}
+    for t, effs in pb.timed_effects.items():
+        for e in effs:
+            if e.fluent.fluent().name == STOP and e.value.is_true():
+                j, a = (str(x) for x in e.fluent.args)
+                out.setdefault(j, {})[a] = Fraction(t.delay) + SETTLE
+    return out
+
+
+def _reachable(facts: dict, stops: set[tuple[str, str]], turns: dict) -> dict[str, set[str]]:
+    """Angles each joint can be at: where it starts (parked, locked) or stops, and where
+    turns take it from there."""
+    reach: dict[str, set[str]] = {}
+    for name, args in facts.values():
+        if name in ("parked", "locked"):
+            reach.setdefault(args[0], set()).add(args[1])
+    for j, a in stops:
+        reach.setdefault(j, set()).add(a)
+    grown = True
+    while grown:
+        grown = False
+        for _, j, a, b in turns:
+            if a in reach.get(j, ()) and b not in reach[j]:
+                reach[j].add(b)
+                grown = True
+    return reach
+
+
+def _drop_stops(pb: unified_planning.model.Problem, dropped: set[tuple[str, str]]) -> None:
+    """The timed literals of ``dropped`` stops (both ends of their windows) left out."""
+    keep = [(t, e) for t, effs in pb.timed_effects.items() for e in effs
+            if not (e.fluent.fluent().name == STOP
+                    and tuple(str(x) for x in e.fluent.args) in dropped)]
+    pb.clear_timed_effects()
+    for t, e in keep:
+        pb.add_timed_effect(t, e.fluent, e.value)

@@ -8,7 +8,9 @@ score vector, the built-in plan's, and — where the external plan is worse — 
 where they differ with the ratio of the two values there. "invalid" means every window was
 solved but the stitched plan failed ``validate_plan`` (the first violation is shown). "VAL"
 counts the engine's plans (each window's, as the engine gave it, bookkeeping included) that
-VAL (``Validate -t 0.001``) accepts for the problem the engine was given. Windows
+VAL (``Validate -t 0.001``) accepts for the problem the engine was given. "CPU" is the
+CPU seconds of the engine processes (``getrusage`` of waited-for children; Aries' server
+binary is not counted), the row's total and its largest window's, with the window. Windows
 are solved in order, each from the engine's own state, so the first unsolved window ends the
 row (the windows after it count as unsolved). Target
 (issue 4): at least two UP engines solve every window of easy-* and medium-*.
@@ -17,6 +19,7 @@ row (the windows after it count as unsolved). Target
 from __future__ import annotations
 
 import argparse
+import resource
 import sys
 import time
 from pathlib import Path
@@ -53,11 +56,49 @@ def val_column(outcomes) -> str:
     return f"{ok}/{len(plans)}"
 
 
+def _cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+class CpuMeter:
+    """Engine CPU seconds per window, read off the chain's progress messages (a window's
+    "running" message to its "solved"/"failed" one)."""
+
+    def __init__(self) -> None:
+        self.start = _cpu()
+        self.mark = self.start
+        self.windows: dict[str, float] = {}
+
+    def __call__(self, message: str) -> None:
+        print(message, file=sys.stderr, flush=True)
+        place, _, rest = message.partition(": ")
+        if " running " in f" {rest}":
+            self.mark = _cpu()
+        elif " solved in " in rest or " failed: " in rest:
+            self.windows[place] = self.windows.get(place, 0.0) + _cpu() - self.mark
+
+    def text(self) -> str:
+        total = _cpu() - self.start
+        if not self.windows:
+            return f"{total:.1f}"
+        place, most = max(self.windows.items(), key=lambda kv: kv[1])
+        return f"{total:.1f} (max {most:.1f}, {place.split(' (')[0]})"
+
+
 def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
     t0 = time.perf_counter()
+    meter = CpuMeter()
+    row = _run_row(inst, engine, mode, timeout, builtin, meter, t0)
+    row["cpu"] = meter.text()
+    return row
+
+
+def _run_row(inst, engine: str, mode: str, timeout: float, builtin, meter, t0) -> dict:
     try:
         sol = plan_external(inst, engine, DEFAULT, windows=(mode == "windows"),
-                            timeout=timeout, builtin_actions=builtin.actions)
+                            timeout=timeout, builtin_actions=builtin.actions,
+                            progress=meter)
     except ExternalPlanningError as exc:
         outs = exc.outcomes
         solved = sum(1 for w in outs if w.solved)
@@ -100,8 +141,8 @@ def main(argv: list[str]) -> int:
     if missing:
         print(f"not installed, skipped: {', '.join(missing)}", file=sys.stderr)
     engines = [e for e in engines if e in have]
-    cols = ("instance", "engine", "mode", "solved", "seconds", "VAL", "score", "built-in",
-            "note")
+    cols = ("instance", "engine", "mode", "solved", "seconds", "CPU", "VAL", "score",
+            "built-in", "note")
     if args.markdown:
         print("| " + " | ".join(cols) + " |")
         print("|" + "|".join("---" for _ in cols) + "|")
@@ -116,11 +157,12 @@ def main(argv: list[str]) -> int:
                 r = run_row(inst, engine, mode, args.timeout, builtin)
                 if args.markdown:
                     print(f"| {name} | {engine} | {mode} | {r['solved']} | "
-                          f"{r['seconds']:.1f} | {r['val']} | {r['score']} | "
+                          f"{r['seconds']:.1f} | {r['cpu']} | {r['val']} | {r['score']} | "
                           f"{short(builtin.score)} | {r['note']} |", flush=True)
                 else:
                     print(f"{name:<9} {engine:<7} {mode:<8} {r['solved']:>7} "
-                          f"{r['seconds']:7.1f} VAL {r['val']:>5}  {r['score']} | "
+                          f"{r['seconds']:7.1f} CPU {r['cpu']} VAL {r['val']:>5}  "
+                          f"{r['score']} | "
                           f"{short(builtin.score)} | {r['note']}", flush=True)
     print("score tiers: " + ", ".join(DEFAULT.tier_names()))
     return 0

@@ -298,7 +298,8 @@ def test_to_up_problem_carries_costs_as_action_costs_or_none():
 def test_closed_end_reading_closes_a_window_with_one_timed_literal():
     """TAMER's reading (``closed_end``): the window's per-joint ``released`` deletes become
     one ``window-open`` delete at the same instant, which every action that needs
-    ``released`` needs throughout; nothing else changes, and a horizon is left as it is."""
+    ``released`` needs where it needs ``released`` (``sc-untrack`` at its start only, turns
+    throughout); nothing else changes, and a horizon is left as it is."""
     import unified_planning.model as m
 
     from sacoplan.pddl.domain import SETTLE
@@ -320,10 +321,15 @@ def test_closed_end_reading_closes_a_window_with_one_timed_literal():
                                    + [(end, WINDOW_OPEN, "false")])
     during = m.OpenTimeInterval(m.StartTiming(), m.EndTiming())
     for a in closed.actions:
-        needs_released = any(str(c).startswith("released")
-                             for cs in a.conditions.values() for c in cs)
+        released = {i for i, cs in a.conditions.items() for c in cs
+                    if str(c).startswith("released")}
         wo = [i for i, cs in a.conditions.items() for c in cs if str(c) == WINDOW_OPEN]
-        assert wo == ([during] if needs_released else []), a.name
+        assert sorted(map(str, wo)) == sorted(map(str, released)), a.name
+        if a.name.startswith("turn-"):
+            assert during in wo
+        if a.name == "sc-untrack":
+            assert wo == [m.TimePointInterval(m.StartTiming())]
+    assert {"sc-untrack", "turn-pos"} <= {a.name for a in closed.actions}
     assert any(str(c).startswith("released") for a in closed.actions
                for cs in a.conditions.values() for c in cs)
     assert timed(to_up_problem(horizon, metric=False, closed_end=True)) == timed(

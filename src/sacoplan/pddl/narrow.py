@@ -22,6 +22,14 @@ What is kept, and why no window loses all its plans by it:
   first (a SARJ's turns must end before its BGAs may turn). Each stop the compiler offers was
   built to reach its target in time by itself.
 - Turns from an angle the joint can no longer reach are dead and left out too.
+
+One condition is added, for a TAMER fault: a condition an action needs ``over all`` on a fact
+that actions change (``parked``, ``idle-track``, …) is also needed ``at start``. TAMER's plan
+for medium-2 window 10 started a SARJ's ``lock`` at 11 399.92 while the joint was still
+tracking and stopped it (``sc-untrack``, which makes it ``parked``) at 12 599.91, inside the
+lock — its ``over all (parked ?j ?a)`` broken; VAL rejected the plan. With the condition at
+the start as well TAMER must stop the joint first. Stricter again (the written problem needs
+the fact on the open interval; now also at its start).
 """
 
 from __future__ import annotations
@@ -44,10 +52,12 @@ STOP = "stop-open"
 
 @dataclass(frozen=True)
 class Narrowing:
-    """What ``narrow_window`` took away: turn groundings and carried-autotrack stops."""
+    """What ``narrow_window`` took away (turn groundings, carried-autotrack stops) and how
+    many ``over all`` conditions it also asks at the start."""
 
     turns: int
     stops: int
+    conditions: int = 0
 
 
 def narrow_window(pb: unified_planning.model.Problem) -> Narrowing:
@@ -85,7 +95,29 @@ def narrow_window(pb: unified_planning.model.Problem) -> Narrowing:
         pb.set_initial_value(turns[key], em.FALSE())
     if dropped_stops:
         _drop_stops(pb, dropped_stops)
-    return Narrowing(turns=len(dropped_turns), stops=len(dropped_stops))
+    return Narrowing(turns=len(dropped_turns), stops=len(dropped_stops),
+                     conditions=hold_at_start(pb))
+
+
+def hold_at_start(pb: unified_planning.model.Problem) -> int:
+    """Every ``over all`` condition on a fact an action changes also asked ``at start``
+    (module docstring: TAMER let a lock start before its joint was parked); how many."""
+    import unified_planning.model as m
+
+    fve = pb.environment.free_vars_extractor
+    changed = {e.fluent.fluent().name for a in pb.actions for es in a.effects.values()
+               for e in es}
+    during = m.OpenTimeInterval(m.StartTiming(), m.EndTiming())
+    start = m.TimePointInterval(m.StartTiming())
+    added = 0
+    for a in pb.actions:
+        conds = a.conditions
+        at_start = set(conds.get(start, ()))
+        for c in list(conds.get(during, ())):
+            if c not in at_start and any(fx.fluent().name in changed for fx in fve.get(c)):
+                a.add_condition(m.StartTiming(), c)
+                added += 1
+    return added
 
 
 def _true_facts(pb: unified_planning.model.Problem) -> dict:

@@ -41,7 +41,14 @@ from sacoplan.rules.preferences import (
     Preferences,
     array_colour_levels,
 )
-from sacoplan.solve.bounds import PlanCodec, _arrays, _stage_costs, edge_keys, joint_path
+from sacoplan.solve.bounds import (
+    PlanCodec,
+    _arrays,
+    _stage_costs,
+    edge_column,
+    edge_keys,
+    joint_path,
+)
 from sacoplan.solve.solver import solve
 from sacoplan.validate import validate_plan
 
@@ -345,6 +352,54 @@ def test_joint_path_transforms_agree_with_every_pair(seed: int) -> None:
     key, path = joint_path(initial, stages, rides, codec)
     assert key == _dense_path_key(initial, stages, rides, codec)
     assert len(path) == len(stages) and all(p in s for p, s in zip(path, stages, strict=True))
+
+
+def _random_states(rng: random.Random, most: int) -> list:
+    st = {(rng.choice([P, K]), rng.choice([rng.randrange(360), rng.randrange(5)]))
+          for _ in range(rng.randint(1, most))}
+    if rng.random() < 0.3:
+        st.add((A, None))
+    return sorted(st, key=lambda s: (s[0], -1 if s[1] is None else s[1]))
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_stage_costs_equal_every_pair_state_by_state(seed: int) -> None:
+    """The whole (ny, 3) array of one stage, not only its least key: the path's backtrack
+    and the guides read every entry. Previous costs include "no way" (INF) entries and
+    previous states with a repeated angle (the transforms' slower branch)."""
+    rng = random.Random(seed)
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 6)
+    assert codec is not None
+    for _ in range(20):
+        xs = _random_states(rng, 30)
+        if rng.random() < 0.3:
+            xs = xs + [xs[0]]  # the same state twice
+        ys = _random_states(rng, 30)
+        pm, pa = _arrays(xs)
+        ym, ya = _arrays(ys)
+        cost = np.array([[rng.choice([1 << 60, rng.randrange(10 ** 6)]) for _ in range(3)]
+                         for _ in xs], dtype=np.int64)
+        ride = rng.random() < 0.4
+        dense = np.full((len(ys), 3), 1 << 60, dtype=np.int64)
+        for y, st in enumerate(ys):
+            edge = edge_keys(pm, pa, st, ride, codec)
+            tot = np.where(edge < 1 << 60, cost.T[:, :, None] + edge, 1 << 60)
+            dense[y] = tot.min(axis=(0, 1))
+        assert (_stage_costs(cost, pm, pa, ym, ya, ride, codec) == dense).all()
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_edge_column_is_a_column_of_edge_keys(seed: int) -> None:
+    rng = random.Random(seed)
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 6)
+    assert codec is not None
+    for _ in range(40):
+        pm, pa = _arrays(_random_states(rng, 30))
+        y = rng.choice(_random_states(rng, 3))
+        ride = rng.random() < 0.4
+        full = edge_keys(pm, pa, y, ride, codec)
+        for e in range(3):
+            assert (edge_column(pm, pa, y, ride, codec, e) == full[:, :, e]).all()
 
 
 def test_stage_costs_of_a_hand_worked_case() -> None:

@@ -119,6 +119,12 @@ class PlanCodec:
 
 
 DIRS = (0, 1, -1)  # index 0: no motion yet, 1: last motion positive, 2: negative
+# the modes as plain ints for numpy: comparing arrays with the IntEnum members made numpy
+# look attributes up on them, call after call (a sixth of the per-joint paths' time)
+_A, _P, _K = int(A), int(P), int(K)
+_RAMP = np.arange(720, dtype=np.int64)  # the circle unrolled twice
+_CH_POS = np.array([[0], [0], [1]], dtype=np.int64)  # _change(k, +1), k = 0, 1, 2
+_CH_NEG = np.array([[0], [1], [0]], dtype=np.int64)  # _change(k, -1)
 
 
 def ride_possible(inst: Instance, configs: list[Configuration], i: int) -> bool:
@@ -197,18 +203,18 @@ def edge_keys(xm: np.ndarray, xa: np.ndarray, y: Target, ride: bool,
     out = np.full((3, nx, 3), INF, dtype=np.int64)
     my, ya = y
     ya = NO_ANGLE if ya is None else ya
-    x_fixed = xm != A
+    x_fixed = xm != _A
     lock = c_lc if my == K else 0
     if my == A:
         out[:, :, 1] = 0  # autotrack starts (or goes on): positive motion, no degree
         return out
-    ride_ok = (xm == A) | (x_fixed & ride)
+    ride_ok = (xm == _A) | (x_fixed & ride)
     d_pos = (ya - xa) % 360
     d_neg = (xa - ya) % 360
     circ = np.minimum(d_pos, d_neg)
     for k in range(3):
         hold = x_fixed & (d_pos == 0)
-        hk = np.where(hold, np.where((my == K) & (xm != K), c_lc, 0), INF)
+        hk = np.where(hold, np.where((my == K) & (xm != _K), c_lc, 0), INF)
         out[k, :, k] = np.minimum(out[k, :, k], hk)
         for e, dist in ((1, d_pos), (-1, d_neg)):
             ke = DIRS.index(e)
@@ -222,55 +228,96 @@ def edge_keys(xm: np.ndarray, xa: np.ndarray, y: Target, ride: bool,
     return out
 
 
-def _prefix_turn(g: np.ndarray, c: int, positive: bool) -> np.ndarray:
-    """min over a of g[a] + c·(degrees from a to b the given way), a ≠ b (a full turn from b
-    to b is offered too, harmless: it is never cheaper than staying), for every b: a running
-    minimum over the circle unrolled twice."""
-    if not positive:
-        return _prefix_turn(g[::-1], c, True)[::-1]
-    idx = np.arange(720, dtype=np.int64)
-    h = np.concatenate([g, g]).astype(np.int64)
-    shifted = np.where(h < INF, h - idx * c, INF)
-    run = np.minimum.accumulate(shifted)
-    prev = np.concatenate([[INF], run[:-1]])  # strictly before b
-    res = np.where(prev < INF, prev + idx * c, INF)[360:]
-    return np.minimum(res, INF)
+def edge_column(xm: np.ndarray, xa: np.ndarray, y: Target, ride: bool, codec: PlanCodec,
+                e: int) -> np.ndarray:
+    """``edge_keys(xm, xa, y, ride, codec)[:, :, e]``: the costs into ``y`` that end with
+    direction index ``e``, (3 previous directions, nx), without the other two (a path's
+    backtrack reads one column per stage)."""
+    c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
+    nx = len(xm)
+    my, ya = y
+    if my == A:
+        return np.full((3, nx), 0 if e == 1 else INF, dtype=np.int64)
+    ya = NO_ANGLE if ya is None else ya
+    x_fixed = xm != _A
+    lock = c_lc if my == K else 0
+    d_pos = (ya - xa) % 360
+    hold = np.where(x_fixed & (d_pos == 0),
+                    np.where((my == K) & (xm != _K), c_lc, 0), INF)
+    out = np.full((3, nx), INF, dtype=np.int64)
+    if e:
+        sign = DIRS[e]
+        d_neg = (xa - ya) % 360
+        dist = d_pos if sign == 1 else d_neg
+        circ = np.minimum(d_pos, d_neg)
+        ch = _CH_POS if sign == 1 else _CH_NEG  # _change(k, e) per previous direction k
+        ch_back = _CH_NEG if sign == 1 else _CH_POS  # _change(k, -e)
+        turned = np.where(dist == 0, 360, dist)  # a full turn back to the same angle
+        one = np.where(x_fixed, turned * c_td + ch * c_dc + lock, INF)
+        two = np.where(x_fixed, circ * c_td + (ch_back + 1) * c_dc + lock, INF)
+        ride_ok = (xm == _A) | (x_fixed & ride)
+        rides = np.where(ride_ok, lock + (c_dc if e == 2 else 0), INF)
+        out = np.minimum(np.minimum(one, two), rides)
+    out[e] = np.minimum(out[e], hold)
+    return out
 
 
 def _stage_costs(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, ym: np.ndarray,
                  ya: np.ndarray, ride: bool, codec: PlanCodec) -> np.ndarray:
-    """Least keys (ny, 3) after one stage, by per-angle transforms instead of all pairs."""
+    """Least keys (ny, 3) after one stage, by per-angle transforms instead of all pairs.
+
+    Per previous direction k, g[k, a]: the least key of a fixed state at angle a; a turn to
+    b the positive way costs min over a ≠ b of g[k, a] + c·(degrees from a to b), a running
+    minimum over the circle unrolled twice (a full turn from b to b is offered too, harmless:
+    it is never cheaper than staying); the negative way is the same on the reversed circle.
+    The three directions and both ways are one (6, 720) array: the stage is a few dozen
+    numpy calls on small arrays, so their number is its cost (a 52-week solve makes 25,000
+    stages)."""
     c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
     big = INF
     ny = len(ym)
     new = np.full((ny, 3), big, dtype=np.int64)
-    fixed_prev = pm != A
-    y_fixed = ym != A
-    lock = np.where(ym == K, c_lc, 0)
+    fixed_prev = pm != _A
+    y_fixed = ym != _A
+    lock = np.where(ym == _K, c_lc, 0)
     b = np.where(y_fixed, ya, 0)
-    auto_prev = cost[~fixed_prev].min(axis=0) if (~fixed_prev).any() else np.full(3, big)
+    auto = ~fixed_prev
+    auto_prev = cost[auto].min(axis=0) if auto.any() else np.full(3, big)
     new[~y_fixed, 1] = cost.min()  # any previous state, then an autotrack
-    for k in range(3):
-        col = cost[:, k]
-        g = {m: np.full(360, big, dtype=np.int64) for m in (P, K)}
-        for m in (P, K):
-            sel = fixed_prev & (pm == m)
-            np.minimum.at(g[m], pa[sel], col[sel])
-        g_all = np.minimum(g[P], g[K])
-        hold = np.minimum(g[P][b] + lock, g[K][b])
-        pos = _prefix_turn(g_all, c_td, True)[b]
-        neg = _prefix_turn(g_all, c_td, False)[b]
-        circ = np.minimum(np.minimum(pos, neg), g_all[b])  # two turns: at least the shorter
-        rides = min(int(auto_prev[k]), int(g_all.min()) if ride else big)
-        for ke, val in ((k, hold),
-                        (1, pos + _change(k, 1) * c_dc + lock),
-                        (2, neg + _change(k, -1) * c_dc + lock),
-                        (1, circ + (_change(k, -1) + 1) * c_dc + lock),
-                        (2, circ + (_change(k, 1) + 1) * c_dc + lock),
-                        (1, np.full(ny, rides) + lock),
-                        (2, np.full(ny, rides) + lock + c_dc)):
-            val = np.where(y_fixed & (val < big), val, big)
-            new[:, ke] = np.minimum(new[:, ke], val)
+    g = np.full((2, 3, 360), big, dtype=np.int64)  # [park / lock, direction k, angle]
+    for mi, m in enumerate((_P, _K)):
+        sel = np.flatnonzero(fixed_prev & (pm == m))
+        if len(sel):
+            at = pa[sel]
+            if len(at) == 1 or bool((np.diff(at) > 0).all()):  # distinct angles
+                g[mi][:, at] = cost[sel].T
+            else:
+                for k in range(3):
+                    np.minimum.at(g[mi, k], at, cost[sel, k])
+    g_all = g.min(axis=0)
+    h = np.empty((6, 720), dtype=np.int64)  # rows 0-2 positive turns, 3-5 negative
+    h[:3, :360] = g_all
+    h[3:, :360] = g_all[:, ::-1]
+    h[:, 360:] = h[:, :360]
+    ramp = _RAMP * c_td
+    shifted = np.where(h < big, h - ramp, big)
+    run = np.minimum.accumulate(shifted, axis=1)[:, 359:719]  # strictly before b
+    turns = np.minimum(np.where(run < big, run + ramp[360:], big), big)
+    pos = turns[:3][:, b]
+    neg = turns[3:, ::-1][:, b]
+    hold = np.minimum(g[0][:, b] + lock, g[1][:, b])  # (3, ny): keeps direction k
+    circ = np.minimum(np.minimum(pos, neg), g_all[:, b])  # two turns: at least the shorter
+    rides = (np.minimum(auto_prev, g_all.min(axis=1) if ride else big)[:, None]
+             + lock).min(axis=0)
+    one = (np.concatenate([pos + _CH_POS * c_dc, circ + (_CH_NEG + 1) * c_dc])
+           + lock).min(axis=0)
+    two = (np.concatenate([neg + _CH_NEG * c_dc, circ + (_CH_POS + 1) * c_dc])
+           + lock).min(axis=0)
+    # keys at or past INF stand for "no way": the final minimum clips them
+    for ke, m in ((0, hold[0]),
+                  (1, np.minimum(np.minimum(one, rides), hold[1])),
+                  (2, np.minimum(np.minimum(two, rides + c_dc), hold[2]))):
+        new[:, ke] = np.minimum(new[:, ke], np.where(y_fixed, m, big))
     return np.minimum(new, big)
 
 
@@ -299,7 +346,7 @@ def joint_path(initial: Target, stages: list[list[Target]], rides: list[bool],
     for i in range(len(stages), 0, -1):
         seq.append(stages[i - 1][y])
         xm, xa, xcost = history[i - 1]
-        edge = edge_keys(xm, xa, stages[i - 1][y], rides[i - 1], codec)[:, :, e]  # (3, nx)
+        edge = edge_column(xm, xa, stages[i - 1][y], rides[i - 1], codec, e)  # (3, nx)
         tot = np.where(edge < INF, xcost.T + edge, INF)
         k, x = divmod(int(tot.argmin()), tot.shape[1])
         assert tot[k, x] == history[i][2][y, e], "backtrack disagrees with the forward pass"

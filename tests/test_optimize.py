@@ -467,3 +467,52 @@ def test_tie_distances_match_the_full_option_rows():
                     assert (picks[i] == dist.argmin(axis=1)).all()
                     want += dist.min(axis=1)
                 assert (total == want).all()
+
+
+def _array_data_from_options(t, contingency, codec):
+    """``_array_data`` spelled through ``rules.colours.array_options`` (every state judged,
+    then keyed): the reference for the fused one-lookup form."""
+    from sacoplan.model.joints import K
+    from sacoplan.optimize.keys import INF
+    from sacoplan.optimize.side import ILLEGAL, NEEDS_LOCK
+    from sacoplan.rules.colours import array_options
+
+    o = array_options(t, contingency)
+    keys = codec.colour_table
+    rank = np.searchsorted(np.unique(keys), keys).astype(np.uint8)
+    c = o.ff_colours.astype(np.int64)
+    code = rank[((c[0] * 3 + c[1]) * 3 + c[2]) * 3 + c[3]]
+    code[~o.ff_legal] = ILLEGAL
+    code[np.asarray(o.ff_need_sarj) == K] |= NEEDS_LOCK
+
+    def masked(legal, colours):
+        return np.where(legal, codec.colour_keys(colours), INF).astype(np.int64)
+
+    return (code, np.asarray(o.ff_need_bga)[:, 0] == K, masked(o.af_legal, o.af_colours),
+            masked(o.fa_legal, o.fa_colours),
+            int(codec.colour_keys(o.aa_colours)) if o.aa_legal else INF)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_array_data_agrees_with_array_options(seed: int) -> None:
+    from sacoplan.optimize.keys import KeyCodec
+    from sacoplan.optimize.side import _array_data
+
+    rng = np.random.default_rng(seed)
+    prefs = [DEFAULT, Preferences(tiers=((("rank-sum", 1),), (("mode", 1),)))][seed % 2]
+    codec = KeyCodec.build(prefs)
+    for _ in range(8):
+        n = int(rng.integers(2, 30))
+        p_red = float(rng.choice([0.0, 0.05, 0.3]))
+
+        def table():
+            cells = rng.choice(3, size=(n, n), p=[0.7 - p_red, 0.3, p_red]).astype(np.uint8)
+            return ReducedTable.from_cells(cells)
+
+        t = ArrayTables(table(), table(), table(), table())
+        for contingency in (False, True):
+            a = _array_data(t, contingency, codec)
+            code, latch, af, fa, aa = _array_data_from_options(t, contingency, codec)
+            assert (a.ff_code == code).all()
+            assert (a.bga_latch == latch).all() and (a.af == af).all() and (a.fa == fa).all()
+            assert a.aa == aa

@@ -32,7 +32,8 @@ from sacoplan.model.joints import K as LOCK
 from sacoplan.model.joints import P as PARK
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
-from sacoplan.rules.colours import ArrayTables, array_options, colours
+from sacoplan.model.vocabulary import GREEN, RED, YELLOW
+from sacoplan.rules.colours import ArrayTables, colours
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 
 Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
@@ -147,11 +148,15 @@ class _ArrayData:
 
 
 def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
-    """The rank of each of the 81 colour combinations' keys (uint8), and the key of each
-    ``ff_code`` (256 entries)."""
+    """The ``ff_code`` of each of the 81 colour combinations (uint8: the rank of its key,
+    ILLEGAL where power, loads or shadowing is red; NEEDS_LOCK is the caller's), and the key
+    of each ``ff_code`` (256 entries)."""
     keys = codec.colour_table
     distinct = np.unique(keys)
     rank = np.searchsorted(distinct, keys).astype(np.uint8)
+    combos = np.arange(81)
+    red = ((combos // 27 == RED) | (combos // 9 % 3 == RED) | (combos // 3 % 3 == RED))
+    rank[red] = ILLEGAL
     table = np.full(256, INF, dtype=np.int64)
     table[:len(distinct)] = distinct
     table[NEEDS_LOCK:NEEDS_LOCK + len(distinct)] = distinct
@@ -160,27 +165,42 @@ def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
 
 def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
                 codes: tuple[np.ndarray, np.ndarray] | None = None) -> _ArrayData:
-    o = array_options(t, contingency)
-    rank, table = codes or _ff_codes(codec)
+    """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
+    one lookup per cell: legality is a function of the cell's colour combination, so the
+    combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
+    locked" needs the rows and columns. One side's four arrays were most of an optimizer
+    run (hard-1 has 298 distinct sides, a year 1,068)."""
+    code_of, table = codes or _ff_codes(codec)
+    P, L, S, E = t.P, t.L, t.S, t.E
+    combo = P.cells * np.uint8(27)
+    combo += L.cells * np.uint8(9)
+    combo += S.cells * np.uint8(3)
+    combo += E.cells
+    code = code_of[combo]
+    # loads: the SARJ must be locked where the column has red, or the row has red and the
+    # cell is yellow (rules.colours.required_fixed_modes); the BGA latched where the row has
+    row_red = L.row_worst == RED
+    need_lock = (L.cells == YELLOW)
+    need_lock &= row_red[:, None]
+    need_lock |= (L.col_worst == RED)[None, :]
+    code |= need_lock.view(np.uint8) << np.uint8(7)
+    max_loads = YELLOW if contingency else GREEN
 
-    def masked(legal: np.ndarray, c: np.ndarray) -> np.ndarray:
-        return np.where(legal, codec.colour_keys(c), INF).astype(np.int64)
+    def swept(c: list[np.ndarray]) -> np.ndarray:
+        # a tracking joint sweeps a row or column: its worst colours, the sweep rules too
+        ok = (c[0] != RED) & (c[1] != RED) & (c[2] != RED) & (c[1] <= max_loads)
+        if not contingency:
+            ok &= c[3] != RED
+        return np.where(ok, codec.colour_keys(np.stack(c)), INF).astype(np.int64)
 
-    c = o.ff_colours  # (4, n, n) uint8, colours 0 .. 2: combination as in colour_keys
-    combo = c[0] * np.uint8(27)
-    combo += c[1] * np.uint8(9)
-    combo += c[2] * np.uint8(3)
-    combo += c[3]
-    code = rank[combo]
-    code[~o.ff_legal] = ILLEGAL
-    code[np.asarray(o.ff_need_sarj) == LOCK] |= NEEDS_LOCK
+    worst = np.array([[x.worst] for x in (P, L, S, E)], dtype=np.uint8)
     return _ArrayData(
         ff_code=code,
         ff_table=table,
-        bga_latch=np.asarray(o.ff_need_bga)[:, 0] == LOCK,
-        af=masked(o.af_legal, o.af_colours),
-        fa=masked(o.fa_legal, o.fa_colours),
-        aa=int(codec.colour_keys(o.aa_colours)) if o.aa_legal else INF,
+        bga_latch=row_red,
+        af=swept([x.col_worst for x in (P, L, S, E)]),
+        fa=swept([x.row_worst for x in (P, L, S, E)]),
+        aa=int(swept(list(worst))[0]),
     )
 
 

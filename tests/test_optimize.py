@@ -505,11 +505,9 @@ def test_array_data_agrees_with_array_options(seed: int) -> None:
         n = int(rng.integers(2, 30))
         p_red = float(rng.choice([0.0, 0.05, 0.3]))
 
-        def table():
-            cells = rng.choice(3, size=(n, n), p=[0.7 - p_red, 0.3, p_red]).astype(np.uint8)
-            return ReducedTable.from_cells(cells)
-
-        t = ArrayTables(table(), table(), table(), table())
+        t = ArrayTables(*(ReducedTable.from_cells(
+            rng.choice(3, size=(n, n), p=[0.7 - p_red, 0.3, p_red]).astype(np.uint8))
+            for _ in range(4)))
         for contingency in (False, True):
             a = _array_data(t, contingency, codec)
             code, latch, af, fa, aa = _array_data_from_options(t, contingency, codec)

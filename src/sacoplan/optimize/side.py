@@ -30,9 +30,9 @@ from sacoplan.model.joints import MODE_NAME, Target
 from sacoplan.model.joints import A as AUTO
 from sacoplan.model.joints import K as LOCK
 from sacoplan.model.joints import P as PARK
+from sacoplan.model.vocabulary import GREEN, RED, YELLOW
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
-from sacoplan.model.vocabulary import GREEN, RED, YELLOW
 from sacoplan.rules.colours import ArrayTables, colours
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 

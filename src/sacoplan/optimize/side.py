@@ -204,6 +204,26 @@ def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
     )
 
 
+def _tie_masks(a: _ArrayData, best: np.ndarray, alpha: np.ndarray, locked: np.ndarray,
+               c_park: int, c_lock: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For SARJ rows ``alpha`` (``locked``: the SARJ locked there), which BGA options are
+    keyed ``best`` (the row's least option key): autotrack (per row), park and latch at each
+    angle (rows × n). The options' legality is ``SideOptimum._option_keys``'s."""
+    code = a.ff_code[alpha]
+    rank = code & ILLEGAL
+    sarj_ok = locked | (code < NEEDS_LOCK)
+    sorted_keys = a.ff_table[:ILLEGAL]  # distinct colour keys ascending, then INF
+
+    def rank_of(want: np.ndarray) -> np.ndarray:
+        r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
+        return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[:, None]
+
+    tie_park = sarj_ok & ~a.bga_latch[alpha][:, None] & (rank == rank_of(best - c_park))
+    tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+    tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0
+    return tie_auto, tie_park, tie_lock
+
+
 def _circular(n: int, current: int | None) -> np.ndarray:
     """Distance of every state of the layout from ``current`` (autotrack and unknown: 0)."""
     d = np.zeros(2 * n + 1, dtype=np.int64)
@@ -369,17 +389,7 @@ class SideOptimum:
         option (layout index) among those keyed ``best`` at the least distance from
         ``current``, and that distance. The options' legality is ``_option_keys``'s."""
         n = self.n
-        code = a.ff_code[alpha]
-        rank = code & ILLEGAL
-        sarj_ok = locked | (code < NEEDS_LOCK)
-        sorted_keys = a.ff_table[:ILLEGAL]  # distinct colour keys ascending, then INF
-
-        def rank_of(want: np.ndarray) -> np.ndarray:
-            r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
-            return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[:, None]
-
-        tie_park = sarj_ok & ~a.bga_latch[alpha][:, None] & (rank == rank_of(best - c_park))
-        tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+        tie_auto, tie_park, tie_lock = _tie_masks(a, best, alpha, locked, c_park, c_lock)
         far = np.int16(32767)
         if current is None:
             ring = np.zeros(n, dtype=np.int16)
@@ -388,13 +398,39 @@ class SideOptimum:
             ring = np.minimum(diff, n - diff).astype(np.int16)
         d_park = np.where(tie_park, ring, far).min(axis=1)
         d_lock = np.where(tie_lock, ring, far).min(axis=1)
-        tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0, distance 0
         park_first = d_park <= d_lock
         p_park = 1 + (tie_park & (ring == d_park[:, None])).argmax(axis=1)
         p_lock = 1 + n + (tie_lock & (ring == d_lock[:, None])).argmax(axis=1)
         pick = np.where(tie_auto, 0, np.where(park_first, p_park, p_lock))
         dist = np.where(tie_auto, 0, np.minimum(d_park, d_lock)).astype(np.int64)
         return pick, dist
+
+    def optimal_options(self, i: int, states: np.ndarray) -> np.ndarray:
+        """Which options of BGA ``i`` (a bool per layout index) are optimal for it under some
+        SARJ state of ``states``: ``_option_keys(i, states)`` against its row minima, with
+        fixed-SARJ rows read off the byte codes as ``_fixed_ties`` does (the bounds project
+        every side optimum onto its joints, a few hundred SARJ states at a time)."""
+        n = self.n
+        out = np.zeros(2 * n + 1, dtype=bool)
+        auto = states == 0
+        if auto.any():
+            keys = self._option_keys(i, states[auto])
+            best = keys.min(axis=1, keepdims=True)
+            out |= ((keys == best) & (best < INF)).any(axis=0)
+        s_f = states[~auto]
+        if len(s_f):
+            best = self.best_bga[i, s_f]
+            feasible = best < INF
+            s_f, best = s_f[feasible], best[feasible]
+            alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
+            locked = (s_f > n)[:, None]
+            t_auto, t_park, t_lock = _tie_masks(self._arrays[i], best, alpha, locked,
+                                                self.codec.mode_key(PARK),
+                                                self.codec.mode_key(LOCK))
+            out[0] |= bool(t_auto.any())
+            out[1:n + 1] |= t_park.any(axis=0)
+            out[n + 1:] |= t_lock.any(axis=0)
+        return out
 
     def _materialise(self, s: int, options: Sequence[int], distance: int) -> SideChoice:
         n = self.n

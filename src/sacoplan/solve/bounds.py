@@ -72,9 +72,7 @@ def side_projections(opt: SideOptimum) -> list[list[Target]]:
     sarj = np.flatnonzero(opt.side_keys == opt.key)
     out = [_with_locks([state_of(int(s), n) for s in sarj])]
     for i in range(len(opt.tables)):
-        keys = opt._option_keys(i, sarj)
-        best = keys.min(axis=1, keepdims=True)
-        cols = np.flatnonzero(((keys == best) & (best < INF)).any(axis=0))
+        cols = np.flatnonzero(opt.optimal_options(i, sarj))
         out.append(_with_locks([state_of(int(c), n) for c in cols]))
     return out
 

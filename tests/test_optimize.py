@@ -514,3 +514,24 @@ def test_array_data_agrees_with_array_options(seed: int) -> None:
             assert (a.ff_code == code).all()
             assert (a.bga_latch == latch).all() and (a.af == af).all() and (a.fa == fa).all()
             assert a.aa == aa
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_optimal_options_match_the_option_rows(seed: int) -> None:
+    """``optimal_options`` reads the byte codes; the reference is every option's key."""
+    from sacoplan.optimize.keys import INF
+
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(3, 25))
+    tables = [ArrayTables(*(ReducedTable.from_cells(
+        rng.choice(3, size=(n, n), p=[0.6, 0.3, 0.1]).astype(np.uint8)) for _ in range(4)))
+        for _ in range(4)]
+    opt = optimize_side(tables, bool(seed % 2), DEFAULT)
+    legal = np.flatnonzero(opt.side_keys < INF)
+    for states in (legal, legal[:1], np.flatnonzero(opt.side_keys == opt.key),
+                   np.arange(2 * n + 1)):
+        for i in range(4):
+            keys = opt._option_keys(i, states)
+            best = keys.min(axis=1, keepdims=True)
+            ref = ((keys == best) & (best < INF)).any(axis=0)
+            assert (opt.optimal_options(i, states) == ref).all()

@@ -164,17 +164,30 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         c_scores = [cand_score(c) for c in cands]
         c_keys = [score_key.key(sc) for sc in c_scores]
         wd, wt, wl = plan_k
+        # edges that cannot be kept are not scheduled: an edge's key is at least its node's
+        # plus its candidate's (plan levels are never negative), and the nodes come in score
+        # order, so once a candidate and start hold a key that low, later nodes skip them.
+        # ``beaten[c_i, t]``: the key an edge must beat there — the slot's own (a tie goes
+        # to the earlier edge); with directions kept apart, the second best of the slots of
+        # that state and start (the frontier keeps two per state and start, the earlier
+        # ones on ties), and an edge must be strictly below it
+        beaten: dict[tuple[int, int], int] = {}
+        variants: dict[tuple[int, int], dict] = {}
         for n_i, node in enumerate(sources):
             n_key = score_key.key(node.score)
             moved = greedy or all(lab.last_dir for lab in node.labels)
             for t_i, t in enumerate(starts[ci]):
                 if ci and t < node.t + 60:
                     continue
+                skip = [beaten.get((c_i, t), n_key + c_k + 1) <= n_key + c_k - keep_directions
+                        for c_i, c_k in enumerate(c_keys)]
                 if moved:
-                    edges = [(c_i, 0, *e) for c_i, *e in stage.edges_from(n_i, t)]
+                    edges = [(c_i, 0, *e) for c_i, *e in stage.edges_from(n_i, t, skip)]
                 else:
                     edges = []
                     for c_i, cand in enumerate(cands):
+                        if skip[c_i]:
+                            continue
                         for f_i, first in enumerate(_first_directions(node.labels,
                                                                       cand.targets, greedy)):
                             e = stage.edge(n_i, c_i, t, first)
@@ -186,6 +199,13 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                     key = (c_i, t, dirs if keep_directions else None)
                     old = best.get(key)
                     if old is None or k < old[0]:
+                        if keep_directions:
+                            group = variants.setdefault((c_i, t), {})
+                            group[dirs] = k
+                            if len(group) >= 2:
+                                beaten[c_i, t] = sorted(group.values())[1]
+                        else:
+                            beaten[c_i, t] = k
                         cand = cands[c_i]
                         plan = stage.side_plan(dc, dist, locks, plans)
                         score = tuple(a + b + dc * pd + dist * pt + locks * pl

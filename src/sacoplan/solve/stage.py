@@ -101,15 +101,18 @@ class StagePlans:
         rows = [self._row(j, li[j], t, f[j]) for j in range(len(li))]
         return self._edge(li, f, rows, self.cand_ix[cand], t)
 
-    def edges_from(self, node: int, t: int
+    def edges_from(self, node: int, t: int, skip: Sequence[bool] | None = None
                    ) -> list[tuple[int, int, int, int, int, list[JointPlan]]]:
         """Every schedulable edge from ``node`` by ``t`` with the default first directions:
-        (candidate, ``edge``'s five values), in candidate order."""
+        (candidate, ``edge``'s five values), in candidate order; ``skip[c]``: leave
+        candidate c out (the search knows no edge to it can be kept)."""
         li = self.node_ix[node]
         f = (0,) * len(li)
         rows = [self._row(j, li[j], t, f[j]) for j in range(len(li))]
         out = []
         for c, ti in enumerate(self.cand_ix):
+            if skip is not None and skip[c]:
+                continue
             e = self._edge(li, f, rows, ti, t)
             if e is not None:
                 out.append((c, *e))

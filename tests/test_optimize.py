@@ -535,3 +535,18 @@ def test_optimal_options_match_the_option_rows(seed: int) -> None:
             best = keys.min(axis=1, keepdims=True)
             ref = ((keys == best) & (best < INF)).any(axis=0)
             assert (opt.optimal_options(i, states) == ref).all()
+
+
+def test_colours_of_agrees_with_the_rule_books_colours() -> None:
+    from sacoplan.model.joints import A, K, P
+    from sacoplan.optimize.side import _colours_of
+    from sacoplan.rules.colours import colours
+
+    rng = np.random.default_rng(7)
+    n = 9
+    t = ArrayTables(*(ReducedTable.from_cells(
+        rng.choice(3, size=(n, n)).astype(np.uint8)) for _ in range(4)))
+    for sm, bm in itertools.product((A, P, K), repeat=2):
+        for alpha, beta in itertools.product(range(n), repeat=2):
+            c = colours(t, sm, alpha, bm, beta)
+            assert _colours_of(t, sm, alpha, bm, beta) == (c["P"], c["L"], c["S"], c["E"])

@@ -33,7 +33,7 @@ from sacoplan.model.joints import P as PARK
 from sacoplan.model.vocabulary import GREEN, RED, YELLOW
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
-from sacoplan.rules.colours import ArrayTables, colours
+from sacoplan.rules.colours import ArrayTables
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 
 Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
@@ -163,27 +163,40 @@ def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
     return rank, table
 
 
-def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
-                codes: tuple[np.ndarray, np.ndarray] | None = None) -> _ArrayData:
-    """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
-    one lookup per cell: legality is a function of the cell's colour combination, so the
-    combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
-    locked" needs the rows and columns. One side's four arrays were most of an optimizer
-    run (hard-1 has 298 distinct sides, a year 1,068)."""
-    code_of, table = codes or _ff_codes(codec)
+ArrayCells = tuple[np.ndarray, np.ndarray]  # see ``array_cells``
+
+
+def array_cells(t: ArrayTables) -> ArrayCells:
+    """What of one array's cells does not depend on the preferences: each cell's colour
+    combination (uint8, 27·P + 9·L + 3·S + E) and NEEDS_LOCK where the loads rules want the
+    SARJ locked (the column has red, or the row has red and the cell is yellow,
+    ``rules.colours.required_fixed_modes``). Optimizer runs of one side under several
+    preference orders share them (``optimize_side(cells=...)``)."""
     P, L, S, E = t.P, t.L, t.S, t.E
     combo = P.cells * np.uint8(27)
     combo += L.cells * np.uint8(9)
     combo += S.cells * np.uint8(3)
     combo += E.cells
-    code = code_of[combo]
-    # loads: the SARJ must be locked where the column has red, or the row has red and the
-    # cell is yellow (rules.colours.required_fixed_modes); the BGA latched where the row has
-    row_red = L.row_worst == RED
     need_lock = (L.cells == YELLOW)
-    need_lock &= row_red[:, None]
+    need_lock &= (L.row_worst == RED)[:, None]
     need_lock |= (L.col_worst == RED)[None, :]
-    code |= need_lock.view(np.uint8) << np.uint8(7)
+    return combo, need_lock.view(np.uint8) << np.uint8(7)
+
+
+def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
+                codes: tuple[np.ndarray, np.ndarray] | None = None,
+                cells: ArrayCells | None = None) -> _ArrayData:
+    """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
+    one lookup per cell: legality is a function of the cell's colour combination, so the
+    combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
+    locked" needs the rows and columns (``array_cells``). One side's four arrays were most
+    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068)."""
+    code_of, table = codes or _ff_codes(codec)
+    P, L, S, E = t.P, t.L, t.S, t.E
+    combo, lock_bits = cells or array_cells(t)
+    code = code_of[combo]
+    code |= lock_bits
+    row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
     max_loads = YELLOW if contingency else GREEN
 
     def swept(c: list[np.ndarray]) -> np.ndarray:
@@ -222,6 +235,31 @@ def _tie_masks(a: _ArrayData, best: np.ndarray, alpha: np.ndarray, locked: np.nd
     tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
     tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0
     return tie_auto, tie_park, tie_lock
+
+
+def _colours_of(t: ArrayTables, sarj_mode: int, alpha: int, bga_mode: int, beta: int
+                ) -> tuple[int, int, int, int]:
+    """``rules.colours.colours`` as a (P, L, S, E) tuple (a test checks they agree): the
+    solver materialises thousands of choices, four arrays each."""
+    tabs = (t.P, t.L, t.S, t.E)
+    if sarj_mode == AUTO and bga_mode == AUTO:
+        return tuple(x.worst for x in tabs)  # type: ignore[return-value]
+    if sarj_mode == AUTO:
+        return tuple(int(x.col_worst[beta]) for x in tabs)  # type: ignore[return-value]
+    if bga_mode == AUTO:
+        return tuple(int(x.row_worst[alpha]) for x in tabs)  # type: ignore[return-value]
+    return tuple(int(x.cells[alpha, beta]) for x in tabs)  # type: ignore[return-value]
+
+
+_LEVELS_OF: dict[tuple[int, int, int, int], tuple[tuple[str, int], ...]] = {}
+
+
+def _colour_levels(cc: tuple[int, int, int, int]) -> tuple[tuple[str, int], ...]:
+    """``array_colour_levels`` of a colour combination, as items, memoised (81 of them)."""
+    hit = _LEVELS_OF.get(cc)
+    if hit is None:
+        hit = _LEVELS_OF[cc] = tuple(array_colour_levels(*cc).items())
+    return hit
 
 
 def _circular(n: int, current: int | None) -> np.ndarray:
@@ -438,11 +476,11 @@ class SideOptimum:
         levels = {name: 0 for name in CONFIG_LEVELS}
         levels["mode"] += MODE_COST[sarj[0]]
         bgas, cols = [], []
+        s_mode, alpha = sarj[0], sarj[1] or 0
         for t, o in zip(self.tables, options, strict=True):
             bga = state_of(int(o), n)
-            c = colours(t, sarj[0], sarj[1] or 0, bga[0], bga[1] or 0)
-            cc = (c["P"], c["L"], c["S"], c["E"])
-            for name, v in array_colour_levels(*cc).items():
+            cc = _colours_of(t, s_mode, alpha, bga[0], bga[1] or 0)
+            for name, v in _colour_levels(cc):
                 levels[name] += v
             levels["mode"] += MODE_COST[bga[0]]
             bgas.append(bga)
@@ -561,12 +599,14 @@ def _sarj_costs(n: int, codec: KeyCodec) -> np.ndarray:
 
 def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Preferences, *,
                   codec: KeyCodec | None = None, names: Sequence[str] | None = None,
-                  side: str | None = None) -> SideOptimum:
+                  side: str | None = None, cells: Sequence[ArrayCells] | None = None
+                  ) -> SideOptimum:
     """Exact best state of one side, for square tables of any size n.
 
     Never raises on infeasibility: the result then carries ``infeasible`` (a report naming
     the arrays and tables that rule every state out) and ``choose``/``k_best`` raise a
-    ``PlanningError`` with its message.
+    ``PlanningError`` with its message. ``cells``: ``array_cells`` of each table, when the
+    caller runs the same tables under several preference orders.
     """
     tables = list(tables)
     if len(tables) != 4:
@@ -580,7 +620,8 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
     codes = _ff_codes(codec)
-    arrays = [_array_data(t, contingency, codec, codes) for t in tables]
+    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c)
+              for t, c in zip(tables, cells or [None] * 4, strict=True)]
     best_bga = np.empty((4, 2 * n + 1), np.int64)
     for i in range(4):
         best_bga[i] = _best_option_keys(n, arrays[i], codec)

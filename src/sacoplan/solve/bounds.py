@@ -31,8 +31,8 @@ from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import MODE_CODE, A, K, P, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES
-from sacoplan.optimize.keys import INF
-from sacoplan.optimize.side import SideOptimum, optimize_side, state_of
+from sacoplan.optimize.keys import INF, KeyCodec
+from sacoplan.optimize.side import SideOptimum, array_cells, optimize_side, state_of
 from sacoplan.rules.colours import required_fixed_modes
 from sacoplan.rules.preferences import CONFIG_LEVELS, PLAN_LEVELS, Preferences
 from sacoplan.rules.timing import AUTOTRACK_MIN_SECONDS
@@ -406,21 +406,32 @@ class HorizonBounds:
 
     def _single_config_tier(self, t: int) -> int:
         """Σ over configurations of the least config part of tier t alone (valid whatever
-        the tiers above do)."""
+        the tiers above do). ``evaluate`` asks this for every tier with configuration levels
+        after the first one the plan misses, so they are computed together, in one pass
+        over the side optima sharing each array's cells (``array_cells``)."""
         if t not in self._single:
-            one = Preferences(tiers=(self.prefs.tiers[t],))
-            memo: dict[int, int] = {}
-            total = 0
+            later = [u for u in range(t, len(self.prefs.tiers)) if u not in self._single
+                     and u not in self.plan_tiers
+                     and any(n in CONFIG_LEVELS for n, _ in self.prefs.tiers[u])]
+            if t not in later:
+                later.insert(0, t)
+            ones = [Preferences(tiers=(self.prefs.tiers[u],)) for u in later]
+            codecs = [KeyCodec.build(one) for one in ones]
+            memo: dict[int, list[int]] = {}
+            totals = [0] * len(later)
             for cfg in self._inst.configurations:
                 for side in SIDES:
                     opt = self._optimum(cfg, side)
                     hit = memo.get(id(opt))
                     if hit is None:
-                        o1 = optimize_side(opt.tables, opt.contingency, one, names=opt.names,
-                                           side=side)
-                        hit = memo[id(opt)] = o1.score[0]
-                    total += hit
-            self._single[t] = total
+                        cells = [array_cells(x) for x in opt.tables]
+                        hit = memo[id(opt)] = [
+                            optimize_side(opt.tables, opt.contingency, one, codec=codec,
+                                          names=opt.names, side=side, cells=cells).score[0]
+                            for one, codec in zip(ones, codecs, strict=True)]
+                    totals = [a + b for a, b in zip(totals, hit, strict=True)]
+            for u, total in zip(later, totals, strict=True):
+                self._single[u] = total
         return int(self._single[t])
 
     def _single_plan_tier(self, t: int) -> int:

@@ -67,6 +67,9 @@ class SideSolution:
     starts: list[int] = field(default_factory=list)  # chosen start of each configuration
 
 
+_NEVER = float("inf")  # a margin no key reaches (int and float compare exactly)
+
+
 def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> dict[str, int]:
     out = dict(a)
     for k, v in (b.items() if isinstance(b, dict) else b):
@@ -167,20 +170,21 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         # edges that cannot be kept are not scheduled: an edge's key is at least its node's
         # plus its candidate's (plan levels are never negative), and the nodes come in score
         # order, so once a candidate and start hold a key that low, later nodes skip them.
-        # ``beaten[c_i, t]``: the key an edge must beat there — the slot's own (a tie goes
-        # to the earlier edge); with directions kept apart, the second best of the slots of
-        # that state and start (the frontier keeps two per state and start, the earlier
-        # ones on ties), and an edge must be strictly below it
-        beaten: dict[tuple[int, int], int] = {}
+        # The key an edge must beat there: the slot's own (a tie goes to the earlier edge);
+        # with directions kept apart, the second best of the slots of that state and start
+        # (the frontier keeps two per state and start, the earlier ones on ties), and an
+        # edge must be strictly below it. ``margin[t][c_i]``: that key less the candidate's,
+        # so that a node compares its own key
         variants: dict[tuple[int, int], dict] = {}
+        margin = {t: [_NEVER] * len(cands) for t in starts[ci]}
         for n_i, node in enumerate(sources):
             n_key = score_key.key(node.score)
             moved = greedy or all(lab.last_dir for lab in node.labels)
             for t_i, t in enumerate(starts[ci]):
                 if ci and t < node.t + 60:
                     continue
-                skip = [beaten.get((c_i, t), n_key + c_k + 1) <= n_key + c_k - keep_directions
-                        for c_i, c_k in enumerate(c_keys)]
+                below = n_key - keep_directions  # skip where margin <= n_key (<, kept apart)
+                skip = [m <= below for m in margin[t]]
                 if moved:
                     edges = [(c_i, 0, *e) for c_i, *e in stage.edges_from(n_i, t, skip)]
                 else:
@@ -203,9 +207,9 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                             group = variants.setdefault((c_i, t), {})
                             group[dirs] = k
                             if len(group) >= 2:
-                                beaten[c_i, t] = sorted(group.values())[1]
+                                margin[t][c_i] = sorted(group.values())[1] - c_keys[c_i]
                         else:
-                            beaten[c_i, t] = k
+                            margin[t][c_i] = k - c_keys[c_i]
                         cand = cands[c_i]
                         plan = stage.side_plan(dc, dist, locks, plans)
                         score = tuple(a + b + dc * pd + dist * pt + locks * pl
@@ -311,6 +315,7 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         carried = [Candidate(tuple(Target(lab.mode, None if lab.mode == 0 else lab.angle)
                                    for lab in n.labels), ()) for n in frontier[:max_states]]
         carried += prev
+    context = None
     for c in carried[:2 * max_states]:
         if c.targets in seen:
             continue
@@ -320,8 +325,11 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         else:
             # a carried state is judged again in every configuration it is carried into:
             # configurations of one context and restriction judge it alike
-            key = (tuple(cfg.table(a, t).file for a in SIDES[side] for t in TABLE_TYPES),
-                   cfg.context.contingency, stuck_on(inst, cfg, side), c.targets)
+            if context is None:
+                context = (tuple(cfg.table(a, t).file for a in SIDES[side]
+                                 for t in TABLE_TYPES),
+                           cfg.context.contingency, stuck_on(inst, cfg, side))
+            key = (*context, c.targets)
             if key not in judged:
                 judged[key] = side_levels(inst, cfg, side, list(c.targets))
             levels = judged[key]

@@ -28,7 +28,7 @@ from sacoplan.rules.preferences import LEVELS, Preferences
 from sacoplan.solve.evaluate import side_levels
 from sacoplan.solve.restrict import stuck_on
 from sacoplan.solve.stage import ScoreKey, StagePlans
-from sacoplan.solve.transition import JointLabel, close_autotracks
+from sacoplan.solve.transition import JointLabel, JointPlan, close_autotracks
 from sacoplan.timefmt import format_seconds
 
 
@@ -40,16 +40,18 @@ class Candidate:
     levels: tuple[tuple[str, int], ...]  # configuration-level preference levels
 
 
-@dataclass
+@dataclass(eq=False)
 class Node:
-    """A search node: a candidate reached, the joints' labels there, the levels and score so far."""
+    """A search node: a candidate reached, the joints' labels there, the score so far (as its
+    ``ScoreKey`` integer) and the edge that reached it. The levels and the actions of a path
+    are put together only for the one plan returned (``_path``): most nodes are dropped."""
 
     cand: Candidate
     labels: list[JointLabel]
-    levels: dict[str, int]
-    score: tuple[int, ...]
+    key: int
     parent: Node | None
-    actions: list[Action] = field(default_factory=list)
+    plans: list[JointPlan] = field(default_factory=list)  # the edge's joint plans
+    step: tuple[int, int, int] = (0, 0, 0)  # the edge's direction changes, distance, locks
     t: int = 0  # start of this node's configuration, as chosen (flexible events move)
 
 
@@ -144,10 +146,11 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     rank = {name: t for t, tier in enumerate(prefs.tiers) for name, _ in tier}
     distance_first = rank.get("turn-distance", 99) < rank.get("direction-changes", 99)
     zero = dict.fromkeys(LEVELS, 0)
-    frontier: list[Node] = [Node(Candidate((), ()), start_labels, zero, prefs.score(zero), None)]
+    score_key = ScoreKey(len(prefs.tiers))
+    frontier: list[Node] = [Node(Candidate((), ()), start_labels,
+                                 score_key.key(prefs.score(zero)), None)]
     prev_cands: list[Candidate] = []
     judged: dict = {}  # side_levels of carried states (_stage_candidates)
-    score_key = ScoreKey(len(prefs.tiers))
     plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
     for ci, cfg in enumerate(configs):
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
@@ -160,7 +163,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         # looked up once for all candidates), the order keeps its result that of visiting
         # candidates outermost (ties go to the earliest edge, and to the earliest slot)
         best: dict[tuple, list] = {}
-        sources = [min(frontier, key=lambda n: n.score)] if greedy else frontier
+        sources = [min(frontier, key=lambda n: n.key)] if greedy else frontier
         ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
         stage = StagePlans(joints, rates, windows, ride, distance_first,
                            [(n.labels, n.t) for n in sources], [c.targets for c in cands])
@@ -178,7 +181,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         variants: dict[tuple[int, int], dict] = {}
         margin = {t: [_NEVER] * len(cands) for t in starts[ci]}
         for n_i, node in enumerate(sources):
-            n_key = score_key.key(node.score)
+            n_key = node.key
             moved = greedy or all(lab.last_dir for lab in node.labels)
             for t_i, t in enumerate(starts[ci]):
                 if ci and t < node.t + 60:
@@ -210,17 +213,9 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                                 margin[t][c_i] = sorted(group.values())[1] - c_keys[c_i]
                         else:
                             margin[t][c_i] = k - c_keys[c_i]
-                        cand = cands[c_i]
-                        plan = stage.side_plan(dc, dist, locks, plans)
-                        score = tuple(a + b + dc * pd + dist * pt + locks * pl
-                                      for a, b, pd, pt, pl in zip(
-                                          node.score, c_scores[c_i], *plan_w, strict=True))
-                        levels = _add(_add(node.levels, cand.levels),
-                                      {"direction-changes": dc, "turn-distance": dist,
-                                       "lock-cycles": locks})
                         best[key] = [k, (c_i, t_i, n_i, f_i) if old is None else old[1],
-                                     Node(cand, plan.labels, levels, score, node,
-                                          plan.actions, t)]
+                                     Node(cands[c_i], [p.label for p in plans], k, node,
+                                          plans, (dc, dist, locks), t)]
         if greedy and best:
             # the first feasible state in score order, as SACE does
             first_cand = min(order[0] for _, order, _ in best.values())
@@ -247,24 +242,28 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     for node in frontier:
         tail = close_autotracks(joints, node.labels, end, rates)
         if tail is not None:
-            finals.append((node.score, node, tail))
+            finals.append((node.key, node, tail))
     if not finals:
         raise PlanningError(f"{side} side: every plan ends with an autotrack shorter than "
                             "90 minutes")
     _, node, tail = min(finals, key=lambda f: f[0])
-    levels = node.levels
-    actions = list(tail)
-    states, times = [], []
+    path = []
     n: Node | None = node
     while n is not None and n.parent is not None:
-        actions.extend(n.actions)
-        states.append(n.cand)
-        times.append(n.t)
+        path.append(n)
         n = n.parent
-    states.reverse()
-    times.reverse()
-    return SideSolution(side=side, actions=actions, levels=levels, states=states,
-                        starts=times)
+    levels = zero
+    for n in reversed(path):  # as the search added them, stage by stage
+        dc, dist, locks = n.step
+        levels = _add(_add(levels, n.cand.levels), {"direction-changes": dc,
+                                                     "turn-distance": dist,
+                                                     "lock-cycles": locks})
+    actions = list(tail)
+    for n in path:
+        actions.extend(StagePlans.side_plan(*n.step, n.plans).actions)
+    path.reverse()
+    return SideSolution(side=side, actions=actions, levels=levels,
+                        states=[n.cand for n in path], starts=[n.t for n in path])
 
 
 def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool

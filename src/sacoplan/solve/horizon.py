@@ -44,7 +44,8 @@ class Candidate:
 class Node:
     """A search node: a candidate reached, the joints' labels there, the score so far (as its
     ``ScoreKey`` integer) and the edge that reached it. The levels and the actions of a path
-    are put together only for the one plan returned (``_path``): most nodes are dropped."""
+    are put together for the returned plan only (at the end of ``solve_side``): most nodes are
+    dropped a stage later."""
 
     cand: Candidate
     labels: list[JointLabel]

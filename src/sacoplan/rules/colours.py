@@ -130,7 +130,8 @@ class ArrayOptions:
 
 
 def array_options(t: ArrayTables, contingency: bool) -> ArrayOptions:
-    """Every state of one array judged at once: what the optimizer searches."""
+    """Every state of one array judged at once, the rules written out plainly: the reference
+    that the optimizer's fused per-cell lookup (``optimize/side.py``) is tested against."""
     tabs = [t.P, t.L, t.S, t.E]
     ff_col = np.stack([x.cells for x in tabs])
     af_col = np.stack([x.col_worst for x in tabs])

@@ -114,6 +114,17 @@ def test_narrowed_window_is_a_sub_problem_that_reaches_every_target(name, index)
             if ways(before, j, b):
                 assert len(ways(after, j, b)) == 1, (j, b)
         assert sa.get(j), j
+    # TAMER started a lock inside the stop that parks its joint: over-all conditions on facts
+    # actions change are asked at the start too (a turn's parked, idle-track, may-turn)
+    import unified_planning.model as m
+
+    during, start = m.OpenTimeInterval(m.StartTiming(), m.EndTiming()), m.TimePointInterval(
+        m.StartTiming())
+    turn = after.action("turn-neg")
+    for c in ("parked(j, from)", "idle-track(j)", "may-turn(j)"):
+        assert c in map(str, turn.conditions[during]) and c in map(str, turn.conditions[start])
+    assert "turn-allowed" not in map(str, turn.conditions[start])  # a timed literal's fact
+    assert took.conditions > 0
 
 
 @pytest.mark.parametrize("name,index", HARD)

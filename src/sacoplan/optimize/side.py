@@ -30,9 +30,10 @@ from sacoplan.model.joints import MODE_NAME, Target
 from sacoplan.model.joints import A as AUTO
 from sacoplan.model.joints import K as LOCK
 from sacoplan.model.joints import P as PARK
+from sacoplan.model.vocabulary import GREEN, RED, YELLOW
 from sacoplan.optimize.keys import INF, KeyCodec
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
-from sacoplan.rules.colours import ArrayTables, array_options, colours
+from sacoplan.rules.colours import ArrayTables
 from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
 
 Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
@@ -147,41 +148,118 @@ class _ArrayData:
 
 
 def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
-    """The rank of each of the 81 colour combinations' keys (uint8), and the key of each
-    ``ff_code`` (256 entries)."""
+    """The ``ff_code`` of each of the 81 colour combinations (uint8: the rank of its key,
+    ILLEGAL where power, loads or shadowing is red; NEEDS_LOCK is the caller's), and the key
+    of each ``ff_code`` (256 entries)."""
     keys = codec.colour_table
     distinct = np.unique(keys)
     rank = np.searchsorted(distinct, keys).astype(np.uint8)
+    combos = np.arange(81)
+    red = ((combos // 27 == RED) | (combos // 9 % 3 == RED) | (combos // 3 % 3 == RED))
+    rank[red] = ILLEGAL
     table = np.full(256, INF, dtype=np.int64)
     table[:len(distinct)] = distinct
     table[NEEDS_LOCK:NEEDS_LOCK + len(distinct)] = distinct
     return rank, table
 
 
+ArrayCells = tuple[np.ndarray, np.ndarray]  # see ``array_cells``
+
+
+def array_cells(t: ArrayTables) -> ArrayCells:
+    """What of one array's cells does not depend on the preferences: each cell's colour
+    combination (uint8, 27·P + 9·L + 3·S + E) and NEEDS_LOCK where the loads rules want the
+    SARJ locked (the column has red, or the row has red and the cell is yellow,
+    ``rules.colours.required_fixed_modes``). Optimizer runs of one side under several
+    preference orders share them (``optimize_side(cells=...)``)."""
+    P, L, S, E = t.P, t.L, t.S, t.E
+    combo = P.cells * np.uint8(27)
+    combo += L.cells * np.uint8(9)
+    combo += S.cells * np.uint8(3)
+    combo += E.cells
+    need_lock = (L.cells == YELLOW)
+    need_lock &= (L.row_worst == RED)[:, None]
+    need_lock |= (L.col_worst == RED)[None, :]
+    return combo, need_lock.view(np.uint8) << np.uint8(7)
+
+
 def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
-                codes: tuple[np.ndarray, np.ndarray] | None = None) -> _ArrayData:
-    o = array_options(t, contingency)
-    rank, table = codes or _ff_codes(codec)
+                codes: tuple[np.ndarray, np.ndarray] | None = None,
+                cells: ArrayCells | None = None) -> _ArrayData:
+    """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
+    one lookup per cell: legality is a function of the cell's colour combination, so the
+    combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
+    locked" needs the rows and columns (``array_cells``). One side's four arrays were most
+    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068)."""
+    code_of, table = codes or _ff_codes(codec)
+    P, L, S, E = t.P, t.L, t.S, t.E
+    combo, lock_bits = cells or array_cells(t)
+    code = code_of[combo]
+    code |= lock_bits
+    row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
+    max_loads = YELLOW if contingency else GREEN
 
-    def masked(legal: np.ndarray, c: np.ndarray) -> np.ndarray:
-        return np.where(legal, codec.colour_keys(c), INF).astype(np.int64)
+    def swept(c: list[np.ndarray]) -> np.ndarray:
+        # a tracking joint sweeps a row or column: its worst colours, the sweep rules too
+        ok = (c[0] != RED) & (c[1] != RED) & (c[2] != RED) & (c[1] <= max_loads)
+        if not contingency:
+            ok &= c[3] != RED
+        return np.where(ok, codec.colour_keys(np.stack(c)), INF).astype(np.int64)
 
-    c = o.ff_colours  # (4, n, n) uint8, colours 0 .. 2: combination as in colour_keys
-    combo = c[0] * np.uint8(27)
-    combo += c[1] * np.uint8(9)
-    combo += c[2] * np.uint8(3)
-    combo += c[3]
-    code = rank[combo]
-    code[~o.ff_legal] = ILLEGAL
-    code[np.asarray(o.ff_need_sarj) == LOCK] |= NEEDS_LOCK
+    worst = np.array([[x.worst] for x in (P, L, S, E)], dtype=np.uint8)
     return _ArrayData(
         ff_code=code,
         ff_table=table,
-        bga_latch=np.asarray(o.ff_need_bga)[:, 0] == LOCK,
-        af=masked(o.af_legal, o.af_colours),
-        fa=masked(o.fa_legal, o.fa_colours),
-        aa=int(codec.colour_keys(o.aa_colours)) if o.aa_legal else INF,
+        bga_latch=row_red,
+        af=swept([x.col_worst for x in (P, L, S, E)]),
+        fa=swept([x.row_worst for x in (P, L, S, E)]),
+        aa=int(swept(list(worst))[0]),
     )
+
+
+def _tie_masks(a: _ArrayData, best: np.ndarray, alpha: np.ndarray, locked: np.ndarray,
+               c_park: int, c_lock: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For SARJ rows ``alpha`` (``locked``: the SARJ locked there), which BGA options are
+    keyed ``best`` (the row's least option key): autotrack (per row), park and latch at each
+    angle (rows × n). The options' legality is ``SideOptimum._option_keys``'s."""
+    code = a.ff_code[alpha]
+    rank = code & ILLEGAL
+    sarj_ok = locked | (code < NEEDS_LOCK)
+    sorted_keys = a.ff_table[:ILLEGAL]  # distinct colour keys ascending, then INF
+
+    def rank_of(want: np.ndarray) -> np.ndarray:
+        r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
+        return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[:, None]
+
+    tie_park = sarj_ok & ~a.bga_latch[alpha][:, None] & (rank == rank_of(best - c_park))
+    tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+    tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0
+    return tie_auto, tie_park, tie_lock
+
+
+def _colours_of(t: ArrayTables, sarj_mode: int, alpha: int, bga_mode: int, beta: int
+                ) -> tuple[int, int, int, int]:
+    """``rules.colours.colours`` as a (P, L, S, E) tuple (a test checks they agree): the
+    solver materialises thousands of choices, four arrays each."""
+    tabs = (t.P, t.L, t.S, t.E)
+    if sarj_mode == AUTO and bga_mode == AUTO:
+        return tuple(x.worst for x in tabs)  # type: ignore[return-value]
+    if sarj_mode == AUTO:
+        return tuple(int(x.col_worst[beta]) for x in tabs)  # type: ignore[return-value]
+    if bga_mode == AUTO:
+        return tuple(int(x.row_worst[alpha]) for x in tabs)  # type: ignore[return-value]
+    return tuple(int(x.cells[alpha, beta]) for x in tabs)  # type: ignore[return-value]
+
+
+_LEVELS_OF: dict[tuple[int, int, int, int], tuple[tuple[str, int], ...]] = {}
+
+
+def _colour_levels(cc: tuple[int, int, int, int]) -> tuple[tuple[str, int], ...]:
+    """``array_colour_levels`` of a colour combination, as items, memoised (81 of them)."""
+    hit = _LEVELS_OF.get(cc)
+    if hit is None:
+        hit = _LEVELS_OF[cc] = tuple(array_colour_levels(*cc).items())
+    return hit
 
 
 def _circular(n: int, current: int | None) -> np.ndarray:
@@ -349,17 +427,7 @@ class SideOptimum:
         option (layout index) among those keyed ``best`` at the least distance from
         ``current``, and that distance. The options' legality is ``_option_keys``'s."""
         n = self.n
-        code = a.ff_code[alpha]
-        rank = code & ILLEGAL
-        sarj_ok = locked | (code < NEEDS_LOCK)
-        sorted_keys = a.ff_table[:ILLEGAL]  # distinct colour keys ascending, then INF
-
-        def rank_of(want: np.ndarray) -> np.ndarray:
-            r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
-            return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[:, None]
-
-        tie_park = sarj_ok & ~a.bga_latch[alpha][:, None] & (rank == rank_of(best - c_park))
-        tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+        tie_auto, tie_park, tie_lock = _tie_masks(a, best, alpha, locked, c_park, c_lock)
         far = np.int16(32767)
         if current is None:
             ring = np.zeros(n, dtype=np.int16)
@@ -368,7 +436,6 @@ class SideOptimum:
             ring = np.minimum(diff, n - diff).astype(np.int16)
         d_park = np.where(tie_park, ring, far).min(axis=1)
         d_lock = np.where(tie_lock, ring, far).min(axis=1)
-        tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0, distance 0
         park_first = d_park <= d_lock
         p_park = 1 + (tie_park & (ring == d_park[:, None])).argmax(axis=1)
         p_lock = 1 + n + (tie_lock & (ring == d_lock[:, None])).argmax(axis=1)
@@ -376,17 +443,44 @@ class SideOptimum:
         dist = np.where(tie_auto, 0, np.minimum(d_park, d_lock)).astype(np.int64)
         return pick, dist
 
+    def optimal_options(self, i: int, states: np.ndarray) -> np.ndarray:
+        """Which options of BGA ``i`` (a bool per layout index) are optimal for it under some
+        SARJ state of ``states``: ``_option_keys(i, states)`` against its row minima, with
+        fixed-SARJ rows read off the byte codes as ``_fixed_ties`` does (the bounds project
+        every side optimum onto its joints, a few hundred SARJ states at a time)."""
+        n = self.n
+        out = np.zeros(2 * n + 1, dtype=bool)
+        auto = states == 0
+        if auto.any():
+            keys = self._option_keys(i, states[auto])
+            best = keys.min(axis=1, keepdims=True)
+            out |= ((keys == best) & (best < INF)).any(axis=0)
+        s_f = states[~auto]
+        if len(s_f):
+            best = self.best_bga[i, s_f]
+            feasible = best < INF
+            s_f, best = s_f[feasible], best[feasible]
+            alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
+            locked = (s_f > n)[:, None]
+            t_auto, t_park, t_lock = _tie_masks(self._arrays[i], best, alpha, locked,
+                                                self.codec.mode_key(PARK),
+                                                self.codec.mode_key(LOCK))
+            out[0] |= bool(t_auto.any())
+            out[1:n + 1] |= t_park.any(axis=0)
+            out[n + 1:] |= t_lock.any(axis=0)
+        return out
+
     def _materialise(self, s: int, options: Sequence[int], distance: int) -> SideChoice:
         n = self.n
         sarj = state_of(int(s), n)
         levels = {name: 0 for name in CONFIG_LEVELS}
         levels["mode"] += MODE_COST[sarj[0]]
         bgas, cols = [], []
+        s_mode, alpha = sarj[0], sarj[1] or 0
         for t, o in zip(self.tables, options, strict=True):
             bga = state_of(int(o), n)
-            c = colours(t, sarj[0], sarj[1] or 0, bga[0], bga[1] or 0)
-            cc = (c["P"], c["L"], c["S"], c["E"])
-            for name, v in array_colour_levels(*cc).items():
+            cc = _colours_of(t, s_mode, alpha, bga[0], bga[1] or 0)
+            for name, v in _colour_levels(cc):
                 levels[name] += v
             levels["mode"] += MODE_COST[bga[0]]
             bgas.append(bga)
@@ -505,12 +599,14 @@ def _sarj_costs(n: int, codec: KeyCodec) -> np.ndarray:
 
 def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Preferences, *,
                   codec: KeyCodec | None = None, names: Sequence[str] | None = None,
-                  side: str | None = None) -> SideOptimum:
+                  side: str | None = None, cells: Sequence[ArrayCells] | None = None
+                  ) -> SideOptimum:
     """Exact best state of one side, for square tables of any size n.
 
     Never raises on infeasibility: the result then carries ``infeasible`` (a report naming
     the arrays and tables that rule every state out) and ``choose``/``k_best`` raise a
-    ``PlanningError`` with its message.
+    ``PlanningError`` with its message. ``cells``: ``array_cells`` of each table, when the
+    caller runs the same tables under several preference orders.
     """
     tables = list(tables)
     if len(tables) != 4:
@@ -524,7 +620,8 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
     codes = _ff_codes(codec)
-    arrays = [_array_data(t, contingency, codec, codes) for t in tables]
+    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c)
+              for t, c in zip(tables, cells or [None] * 4, strict=True)]
     best_bga = np.empty((4, 2 * n + 1), np.int64)
     for i in range(4):
         best_bga[i] = _best_option_keys(n, arrays[i], codec)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import random
 import sys
 from pathlib import Path
 
@@ -24,3 +25,16 @@ def load(name: str):
     if name not in _loaded:
         _loaded[name] = load_instance(INSTANCES / name)
     return _loaded[name]
+
+
+def damaged_entries(good: bytes, marker: bytes, replacement: int, seed: int):
+    """(kind, blob): a sealed cache entry damaged four ways — one content byte changed in place
+    (the byte after ``marker``, the checksum left as it was), cut in half, random bytes of the
+    same length, empty — for the tests that every cache rejects each of them."""
+    rng = random.Random(seed)
+    flip = bytearray(good)
+    flip[good.index(marker, 30) + 1] = replacement
+    yield "flip", bytes(flip)
+    yield "truncate", good[:len(good) // 2]
+    yield "garbage", rng.randbytes(len(good))
+    yield "empty", b""

@@ -6,13 +6,12 @@ cached at all."""
 from __future__ import annotations
 
 import datetime
-import random
 import shutil
 from pathlib import Path
 
 import openpyxl
 import pytest
-from support import INSTANCES
+from support import INSTANCES, damaged_entries
 
 from sacoplan.errors import InputError
 from sacoplan.parse.headers_cache import decode, encode
@@ -38,20 +37,9 @@ def test_damaged_entry_is_ignored_and_rewritten(tmp_path: Path) -> None:
     fresh = read_headers(xlsx, tmp_path)
     e = entry(tmp_path)
     good = e.read_bytes()
-    rng = random.Random(5)
-    for damage in ("flip", "truncate", "garbage", "empty"):
-        blob = bytearray(good)
-        if damage == "flip":  # a cell changed in place, the checksum left as it was
-            i = good.index(b'"S', 30) + 1
-            blob[i] = ord("P")
-        elif damage == "truncate":
-            blob = blob[:len(blob) // 2]
-        elif damage == "garbage":
-            blob = bytearray(rng.randbytes(len(blob)))
-        else:
-            blob = bytearray()
-        e.write_bytes(bytes(blob))
-        assert decode(bytes(blob), good[8:24]) is None, damage
+    for damage, blob in damaged_entries(good, b'"S', ord("P"), seed=5):  # a cell: S -> P
+        e.write_bytes(blob)
+        assert decode(blob, good[8:24]) is None, damage
         assert read_headers(xlsx, tmp_path) == fresh, damage
         assert e.read_bytes() == good, damage  # rewritten from the workbook
 

@@ -4,11 +4,10 @@ rewritten, and a changed PDF is read again."""
 
 from __future__ import annotations
 
-import random
 import shutil
 from pathlib import Path
 
-from support import INSTANCES
+from support import INSTANCES, damaged_entries
 
 from sacoplan.instance import TIMELINE_FILE, load_instance
 from sacoplan.parse.timeline_cache import decode, timeline_rows
@@ -38,21 +37,9 @@ def test_damaged_entry_is_ignored_and_rewritten(tmp_path: Path) -> None:
     fresh = timeline_rows(pdf, tmp_path)
     e = entry(tmp_path)
     good = e.read_bytes()
-    rng = random.Random(3)
-    for damage in ("flip", "truncate", "garbage", "empty"):
-        blob = bytearray(good)
-        if damage == "flip":  # a cell changed in place: "1" -> "2" somewhere in the content
-            i = good.index(b'"1', 30) + 1
-            blob[i] = ord("2")
-        elif damage == "truncate":
-            blob = blob[:len(blob) // 2]
-        elif damage == "garbage":
-            blob = bytearray(rng.randbytes(len(blob)))
-        else:
-            blob = bytearray()
-        e.write_bytes(bytes(blob))
-        digest = good[8:24]
-        assert decode(bytes(blob), digest) is None, damage
+    for damage, blob in damaged_entries(good, b'"1', ord("2"), seed=3):  # a cell: 1 -> 2
+        e.write_bytes(blob)
+        assert decode(blob, good[8:24]) is None, damage
         assert timeline_rows(pdf, tmp_path) == fresh, damage
         assert e.read_bytes() == good, damage  # rewritten from the PDF
 

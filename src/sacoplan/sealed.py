@@ -1,14 +1,16 @@
 """Cache entries that cannot lie: a magic, the digest of the file they came from, a CRC-32.
 
-One module because the table cache (``reduce/cache.py``) and the timeline rows cache
-(``parse/timeline_cache.py``) share a folder and must reject a damaged or stale entry the
-same way. The CRC guards against damage (disk, truncation, a killed writer), the digest
-against an entry of another version of the file; neither against a forger.
+One module because the table cache (``reduce/cache.py``) and the timeline rows and header
+cells caches (``parse/timeline_cache.py``, ``parse/headers_cache.py``) share a folder and
+must reject a damaged or stale entry the same way. The CRC guards against damage (disk,
+truncation, a killed writer), the digest against an entry of another version of the file;
+neither against a forger.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import zlib
 
 DIGEST_SIZE = 16  # bytes of a source file's BLAKE2b digest
@@ -42,3 +44,26 @@ def unseal(blob: bytes, magic: bytes, digest: bytes | None) -> memoryview | None
     if view[head - CHECK_SIZE:head] != _check(content):
         return None
     return content
+
+
+def seal_json(magic: bytes, digest: bytes, data: dict) -> bytes:
+    """``data`` sealed as compact JSON: the parsed-file caches keep plain cells, not pickles
+    (an entry must never run code when read)."""
+    content = json.dumps(data, separators=(",", ":"), ensure_ascii=False,
+                         allow_nan=False).encode()
+    return seal(magic, digest, content)
+
+
+def unseal_json(blob: bytes, magic: bytes, digest: bytes, keys: set[str]) -> dict | None:
+    """The JSON object of a sealed entry, or None unless the seal verifies and the object has
+    exactly ``keys``; the caller checks the shape under each key."""
+    content = unseal(blob, magic, digest)
+    if content is None:
+        return None
+    try:
+        data = json.loads(bytes(content))
+    except ValueError:
+        return None
+    if not isinstance(data, dict) or set(data) != keys:
+        return None
+    return data

@@ -15,7 +15,6 @@ written only costs speed.
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 from pathlib import Path
@@ -23,7 +22,7 @@ from pathlib import Path
 import openpyxl
 
 from sacoplan.atomic import write_bytes
-from sacoplan.sealed import seal, source_digest, unseal
+from sacoplan.sealed import seal_json, source_digest, unseal_json
 
 _MAGIC = b"SCPHEAD1"
 MAX_XLSX_BYTES = 64 << 20  # larger workbooks are read from the file every time
@@ -50,21 +49,13 @@ def encode(values: Values, digest: bytes) -> bytes | None:
     header, rows = values
     if not _plain(header) or not all(_plain(cells) for _, cells in rows):
         return None
-    content = json.dumps({"header": header, "rows": rows}, separators=(",", ":"),
-                         ensure_ascii=False, allow_nan=False).encode()
-    return seal(_MAGIC, digest, content)
+    return seal_json(_MAGIC, digest, {"header": header, "rows": rows})
 
 
 def decode(blob: bytes, digest: bytes) -> Values | None:
     """The cells of an entry, or None unless it verifies (magic, digest, checksum, shape)."""
-    content = unseal(blob, _MAGIC, digest)
-    if content is None:
-        return None
-    try:
-        data = json.loads(bytes(content))
-    except ValueError:
-        return None
-    if not isinstance(data, dict) or set(data) != {"header", "rows"}:
+    data = unseal_json(blob, _MAGIC, digest, {"header", "rows"})
+    if data is None:
         return None
     header, rows = data["header"], data["rows"]
     if not isinstance(header, list) or not _plain(header) or not isinstance(rows, list):

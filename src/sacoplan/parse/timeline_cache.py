@@ -14,13 +14,12 @@ written only costs speed.
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 
 from sacoplan.atomic import write_bytes
 from sacoplan.parse.timeline_pdf import MAX_PDF_BYTES, Rows, extract_rows
-from sacoplan.sealed import seal, source_digest, unseal
+from sacoplan.sealed import seal_json, source_digest, unseal_json
 
 _MAGIC = b"SCPTIME1"
 log = logging.getLogger("sacoplan.cache")
@@ -33,20 +32,13 @@ def entry_path(directory: Path, digest: bytes) -> Path:
 
 def encode(rows: Rows, digest: bytes) -> bytes:
     """magic, the PDF's digest, CRC-32 of the rest; the rows as JSON (strings stay strings)."""
-    content = json.dumps(rows, separators=(",", ":"), ensure_ascii=False).encode()
-    return seal(_MAGIC, digest, content)
+    return seal_json(_MAGIC, digest, rows)
 
 
 def decode(blob: bytes, digest: bytes) -> Rows | None:
     """The rows of an entry, or None unless it verifies (magic, digest, checksum, shape)."""
-    content = unseal(blob, _MAGIC, digest)
-    if content is None:
-        return None
-    try:
-        data = json.loads(bytes(content))
-    except ValueError:
-        return None
-    if not isinstance(data, dict) or set(data) != {"events", "thrusters"}:
+    data = unseal_json(blob, _MAGIC, digest, {"events", "thrusters"})
+    if data is None:
         return None
     out: Rows = {}
     for name, rows in data.items():

@@ -21,14 +21,29 @@ MAX_TABLE_BYTES = 16 << 20  # far above any 360 × 360 PNG (16-bit RGBA raw is 1
 
 
 def read_file(path: Path, named_by: str) -> bytes:
-    """The file's bytes; a file too large to be a table is refused before it is read."""
+    """The file's bytes; a file too large to be a table is refused before it is read.
+
+    Plain ``os`` calls, not a buffered file object: a warm load is thousands of reads of
+    ~1 KB files, and the file object's set-up was a third of each (0.12 → 0.08 s on hard-1).
+    """
     try:
-        with path.open("rb") as fh:
-            size = os.fstat(fh.fileno()).st_size
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+        try:
+            size = os.fstat(fd).st_size
             if size > MAX_TABLE_BYTES:
                 raise InputError(f"{size} bytes, too large for a 360 × 360 table (named by "
                                  f"{named_by})", file=str(path))
-            return fh.read(MAX_TABLE_BYTES + 1)
+            parts: list[bytes] = []
+            total = 0
+            while total <= MAX_TABLE_BYTES:  # a read may return less than asked
+                part = os.read(fd, MAX_TABLE_BYTES + 1 - total)
+                if not part:
+                    break
+                parts.append(part)
+                total += len(part)
+            return parts[0] if len(parts) == 1 else b"".join(parts)
+        finally:
+            os.close(fd)
     except FileNotFoundError:
         raise InputError(f"file not found (named by {named_by})", file=str(path)) from None
     except OSError as exc:

@@ -41,7 +41,7 @@ def read_file(path: Path, named_by: str) -> bytes:
                     break
                 parts.append(part)
                 total += len(part)
-            return parts[0] if len(parts) == 1 else b"".join(parts)
+            return b"".join(parts)  # one part (the usual case) is returned as it is
         finally:
             os.close(fd)
     except FileNotFoundError:

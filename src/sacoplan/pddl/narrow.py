@@ -176,3 +176,105 @@ def _drop_stops(pb: unified_planning.model.Problem, dropped: set[tuple[str, str]
     pb.clear_timed_effects()
     for t, e in keep:
         pb.add_timed_effect(t, e.fluent, e.value)
+
+
+QUIET = "quiet"
+CHECK_SLOT = "check-slot"
+UNHELD = "unheld"
+# how long after a configuration start its checks may happen and no joint may act: plan
+# actions happen on whole seconds, a configuration starts SETTLE (0.1 s) after one, so the
+# first whole second after it is 0.9 s away
+QUIET_SLOT = Fraction(2, 5)
+
+
+def quiet_horizon(pb: unified_planning.model.Problem) -> int:
+    """A stricter copy of a whole-horizon problem, in place: no fact is changed both by
+    actions and by timed literals for the checks (docs/planners.md, "A quiet copy of the
+    horizon"). How many timed literals it took away (0: not a horizon it knows; unchanged).
+
+    - Where an action needs ``(released j)`` it needs ``(quiet)`` instead: true except for
+      ``QUIET_SLOT`` after each configuration start (only timed literals change it).
+    - A check of ``c`` needs ``(check-slot c)`` (those ``QUIET_SLOT`` seconds) and
+      ``(unheld j c)`` (true initially, taken away by the check) instead of ``(due j)``, and
+      gives no ``released``.
+
+    Every plan of the copy is a plan of the written horizon: every joint is checked once in
+    each configuration (the goals), within its slot, and no joint acts during a slot or
+    across one, so ``released`` holds wherever the copy has ``quiet``, and each check finds
+    ``due`` as the configuration start left it.
+    """
+    import unified_planning.model as m
+
+    env = pb.environment
+    em, tm = env.expression_manager, env.type_manager
+    names = {f.name for f in pb.fluents}
+    if not {"released", "due", "current", "held"} <= names:
+        return 0
+    released, due, current = pb.fluent("released"), pb.fluent("due"), pb.fluent("current")
+    joint_t, config_t = released.signature[0].type, current.signature[0].type
+    initially = {k for k, v in pb.explicit_initial_values.items() if v.is_true()}
+    joints = list(pb.objects(joint_t))
+    if any(released(j) not in initially for j in joints):
+        return 0
+    starts: dict[object, Fraction] = {}
+    for t, effs in pb.timed_effects.items():
+        for e in effs:
+            if e.fluent.fluent() == current and e.value.is_true():
+                starts[e.fluent.args[0].object()] = Fraction(t.delay)
+    quiet = m.Fluent(QUIET, tm.BoolType(), environment=env)
+    slot = m.Fluent(CHECK_SLOT, tm.BoolType(), c=config_t, environment=env)
+    unheld = m.Fluent(UNHELD, tm.BoolType(), j=joint_t, c=config_t, environment=env)
+    for f in (quiet, slot, unheld):
+        pb.add_fluent(f, default_initial_value=False)
+    pb.set_initial_value(quiet(), True)
+    for j in joints:
+        for c in starts:
+            pb.set_initial_value(unheld(j, c), True)
+    actions = [_quiet_action(a, released, due, quiet, slot, unheld) for a in pb.actions]
+    pb.clear_actions()
+    for a in actions:
+        pb.add_action(a)
+    kept = [(t, e) for t, effs in pb.timed_effects.items() for e in effs
+            if e.fluent.fluent() not in (released, due)]
+    dropped = sum(len(effs) for effs in pb.timed_effects.values()) - len(kept)
+    pb.clear_timed_effects()
+    for t, e in kept:
+        pb.add_timed_effect(t, e.fluent, e.value)
+    for c, t in starts.items():
+        pb.add_timed_effect(m.GlobalStartTiming(t), quiet(), em.FALSE())
+        pb.add_timed_effect(m.GlobalStartTiming(t + QUIET_SLOT), quiet(), em.TRUE())
+        pb.add_timed_effect(m.GlobalStartTiming(t), slot(c), em.TRUE())
+        pb.add_timed_effect(m.GlobalStartTiming(t + QUIET_SLOT), slot(c), em.FALSE())
+    return dropped
+
+
+def _quiet_action(a, released, due, quiet, slot, unheld):  # noqa: ANN001, ANN202
+    """``a`` as ``quiet_horizon`` reads it (a new action of the same name and parameters)."""
+    import unified_planning.model as m
+
+    check = next((p for p in a.parameters if p.type == slot.signature[0].type), None)
+    na = m.DurativeAction(a.name, {p.name: p.type for p in a.parameters}, a.environment)
+    na.set_duration_constraint(a.duration)
+    for interval, conds in a.conditions.items():
+        for c in conds:
+            if c.is_fluent_exp() and c.fluent() == released:
+                na.add_condition(interval, quiet())
+            elif c.is_fluent_exp() and c.fluent() == due and check is not None:
+                na.add_condition(interval, unheld(c.args[0], check))
+                na.add_condition(interval, slot(check))
+            else:
+                na.add_condition(interval, c)
+    for timing, effs in a.effects.items():
+        for e in effs:
+            f = e.fluent.fluent()
+            if f == released:
+                continue
+            if f == due and check is not None:
+                na.add_effect(timing, unheld(e.fluent.args[0], check), e.value, e.condition)
+            elif e.is_increase():
+                na.add_increase_effect(timing, e.fluent, e.value, e.condition)
+            elif e.is_decrease():
+                na.add_decrease_effect(timing, e.fluent, e.value, e.condition)
+            else:
+                na.add_effect(timing, e.fluent, e.value, e.condition)
+    return na

@@ -80,6 +80,14 @@ def narrow_window(pb: Any) -> Any:
     return narrow_window(pb)
 
 
+def quiet_horizon(pb: Any) -> int:
+    """``pddl.narrow.quiet_horizon`` on an engine's copy of a horizon problem (in place);
+    how many timed literals it took away."""
+    from sacoplan.pddl.narrow import quiet_horizon
+
+    return quiet_horizon(pb)
+
+
 def engine_env(problem: Any) -> dict[str, str]:
     """Environment variables an engine process needs for ``problem`` (Aries' planning
     horizon)."""

@@ -56,13 +56,13 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
     PlanningError with the window and the reason when there is no valid plan. ``fallback``
     takes the built-in plan's actions (``builtin_actions``) for a window the engine cannot
     solve. ``k``: optimizer candidates per configuration and side (default: the engine's
-    ``EngineSpec.candidates``)."""
+    ``EngineSpec.candidates_for`` the mode)."""
     from sacoplan.validate import validate_plan
 
     if engine not in ENGINES:
         raise PlanningError(f"unknown planner {engine!r}")
     if k is None:
-        k = ENGINES[engine].candidates
+        k = ENGINES[engine].candidates_for(horizon=not windows)
     t0 = time.perf_counter()
     mode = "windows" if windows else "horizon"
     fallbacks: list[int] = []

@@ -25,6 +25,10 @@ class UpReading:
     # window problems: a stricter copy with fewer turns and stops (``pddl.narrow``; TAMER:
     # medium-1 window 7 from no plan in 90 s of CPU to 4 s)
     narrow: bool = False
+    # horizon problems: a stricter copy in which no fact the checks need is changed both by
+    # actions and by timed literals (``pddl.narrow.quiet_horizon``; Kairos: easy-2's horizon
+    # from no plan in 60 s to 16 s)
+    quiet_horizon: bool = False
 
 
 @dataclass(frozen=True)
@@ -56,3 +60,17 @@ class EngineSpec:
     # UP engines: the engine's parameters (``params`` of UP's factory) unless the caller's
     # options say otherwise
     params: tuple[tuple[str, object], ...] = ()
+    # whole-horizon problems: the reading and the candidates when they differ from
+    # ``reading`` and ``candidates`` (windows keep those)
+    horizon_reading: UpReading | None = None
+    horizon_candidates: int | None = None
+
+    def reading_for(self, horizon: bool) -> UpReading | None:
+        """The reading of a horizon problem (``horizon``) or of a window problem."""
+        return self.horizon_reading if horizon and self.horizon_reading else self.reading
+
+    def candidates_for(self, horizon: bool) -> int:
+        """The optimizer candidates of a horizon problem (``horizon``) or of a window."""
+        if horizon and self.horizon_candidates is not None:
+            return self.horizon_candidates
+        return self.candidates

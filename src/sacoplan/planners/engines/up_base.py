@@ -42,18 +42,24 @@ def build_up_problem(spec: EngineSpec, problem: EngineProblem) -> tuple[object, 
     with _ENVIRON_LOCK:
         saved = dict(os.environ)
         try:
-            if spec.reading is None:
+            window = getattr(problem, "is_window", False)
+            # a compiled horizon (a problem that is only text is neither)
+            horizon = getattr(problem, "is_window", True) is False
+            reading = spec.reading_for(horizon)
+            if reading is None:
                 from unified_planning.io import PDDLReader
 
                 pb = PDDLReader().parse_problem_string(problem.domain_text,
                                                        problem.problem_text)
                 env: dict[str, str] = {}
             else:
-                pb = compiler.to_up_problem(problem, integer=spec.reading.integer,
-                                            metric=spec.reading.metric,
-                                            closed_end=spec.reading.closed_end)
-                if spec.reading.narrow and getattr(problem, "is_window", False):
+                pb = compiler.to_up_problem(problem, integer=reading.integer,
+                                            metric=reading.metric,
+                                            closed_end=reading.closed_end)
+                if reading.narrow and window:
                     compiler.narrow_window(pb)
+                if reading.quiet_horizon and horizon:
+                    compiler.quiet_horizon(pb)
                 env = {k: saved.get(k, v) for k, v in compiler.engine_env(problem).items()}
         finally:  # key by key: another thread may be copying os.environ
             for k in [k for k in os.environ if k not in saved]:
@@ -140,8 +146,8 @@ class UpAdapter(EngineAdapter):
         """Pickle the UP problem for the worker, so that the worker need not build it."""
         pb, env = build_up_problem(spec, problem)
         dump_up_problem(pb, workdir / PICKLE_FILE)
-        reading = spec.reading
         horizon = not getattr(problem, "is_window", True)
+        reading = spec.reading_for(horizon)
         if reading is not None and (reading.ground or (reading.ground_horizon and horizon)):
             (workdir / GROUND_FILE).write_text("", encoding="utf-8")
         return env

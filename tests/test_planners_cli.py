@@ -152,13 +152,15 @@ def test_aries_solves_a_compiled_window_through_the_integer_problem():
 
 
 @pytest.mark.parametrize("engine,name", [("lpg", "easy-1"), ("aries", "easy-1"),
-                                         ("aries", "easy-2")])
+                                         ("aries", "easy-2"), ("kairos", "easy-1"),
+                                         ("kairos", "easy-2")])
 def test_engines_solve_a_horizon_as_one_problem_val_accepts(engine, name):
     """The whole horizon as one problem (no windows): the plan as the engine gave it is valid
     under PDDL 2.1's semantics (VAL) for the problem text we write, and the stitched plan under
     our validator. LPG crashed here until its copy of the problem added back the timed
     literals it cannot count (``lpg_input``) and spans lost their arity-4 fact; it finds no
-    plan for easy-2's horizon (docs/planners.md, open issue 3)."""
+    plan for easy-2's horizon (docs/planners.md, open issue 3). Kairos plans the quiet copy
+    (``pddl.narrow.quiet_horizon``); VAL judges its plan against the written problem."""
     from sacoplan.instance import load_instance
     from sacoplan.pddl.val import val_binary, validate_plan_text
     from sacoplan.planners import plan_external

@@ -63,13 +63,14 @@ ENGINES: dict[str, EngineSpec] = {
                    module="up_lpg"),
         # Kairos re-writes the UP problem as PDDL for its own parser, which rejected the
         # rebuilt one (domain.pddl:244: error in durative action; first model); windows keep
-        # the plain reading. Horizons: the quiet copy, no metric, the embedded plan's states
-        # only (easy-2: 16 s; as written no plan in 60 s; at k = 1 no plan in 80 s)
+        # the plain reading. Horizons: the quiet copy, no metric, one candidate per side and
+        # Kairos' "goals" search (easy-2: 3.0 s; as written no plan in 40 s; the default
+        # search took 16 s at k = 0 and longer the longer its timeout: its phases share it)
         EngineSpec("kairos", "up-oneshot", "Kairos (up-kairos / kairos-planner): temporal and "
                    "numeric planner, anytime with a metric", module="up_kairos",
                    up_name="kairos", up_register="up_kairos",
                    horizon_reading=UpReading(integer=True, metric=False, quiet_horizon=True),
-                   horizon_candidates=0),
+                   horizon_candidates=1, horizon_params=(("search", "goals"),)),
         EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
                    executables=("optic-clp", "optic")),
         EngineSpec("popf", "command", "POPF (popf on PATH), through UP's PDDLPlanner",

@@ -39,7 +39,8 @@ def run_engine(name: str, problem: EngineProblem, timeout: float, *,
     """Run engine ``name`` on ``problem`` (a ``CompiledProblem``, or ``PddlText``); return
     within ``timeout`` + ``KILL_GRACE_S`` seconds whatever the engine does (the time to
     build its input included). Never raises for an engine failure: that is a status.
-    ``options`` go to the engine (UP ``params``; LPG ``seed`` and ``quality``).
+    ``options`` go to the engine (UP ``params``; LPG ``seed`` and ``quality``), over the
+    engine's ``horizon_params`` for a horizon problem.
     ``until_first_plan``: stop the engine as soon as its ``result.json`` holds a plan (an
     anytime engine writes each plan as it finds it) — a stopping condition that does not
     depend on the machine's speed."""
@@ -56,7 +57,9 @@ def run_engine(name: str, problem: EngineProblem, timeout: float, *,
         except Exception as exc:  # a problem the engine's reading rejects: a status
             return EngineResult(name, EngineStatus.ERROR, seconds=time.monotonic() - t0,
                                 message=_first_line(f"{type(exc).__name__}: {exc}"))
-        return _run_in_child(spec, folder, env, t0, timeout, options or {}, until_first_plan)
+        horizon = getattr(problem, "is_window", True) is False
+        options = {**dict(spec.horizon_params if horizon else ()), **(options or {})}
+        return _run_in_child(spec, folder, env, t0, timeout, options, until_first_plan)
 
 
 def _run_in_child(spec: EngineSpec, folder: Path, engine_env: dict[str, str], t0: float,

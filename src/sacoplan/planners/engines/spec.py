@@ -26,8 +26,8 @@ class UpReading:
     # medium-1 window 7 from no plan in 90 s of CPU to 4 s)
     narrow: bool = False
     # horizon problems: a stricter copy in which no fact the checks need is changed both by
-    # actions and by timed literals (``pddl.narrow.quiet_horizon``; Kairos: easy-2's horizon
-    # from no plan in 60 s to 16 s)
+    # actions and by timed literals (``pddl.narrow.quiet_horizon``; Kairos, k = 1: easy-2's
+    # horizon from no plan in 40 s to 3 s)
     quiet_horizon: bool = False
 
 
@@ -60,10 +60,11 @@ class EngineSpec:
     # UP engines: the engine's parameters (``params`` of UP's factory) unless the caller's
     # options say otherwise
     params: tuple[tuple[str, object], ...] = ()
-    # whole-horizon problems: the reading and the candidates when they differ from
-    # ``reading`` and ``candidates`` (windows keep those)
+    # whole-horizon problems: the reading, the candidates and more parameters when they
+    # differ from ``reading``, ``candidates`` and ``params`` (windows keep those)
     horizon_reading: UpReading | None = None
     horizon_candidates: int | None = None
+    horizon_params: tuple[tuple[str, object], ...] = ()
 
     def reading_for(self, horizon: bool) -> UpReading | None:
         """The reading of a horizon problem (``horizon``) or of a window problem."""

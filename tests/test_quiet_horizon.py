@@ -98,3 +98,16 @@ def test_the_quiet_copy_is_stricter_than_the_written_horizon():
     late = [*items[:k], (start + 2 * QUIET_SLOT, name, args, dur), *items[k + 1:]]
     assert validate_plan_text(horizon.domain_text, horizon.problem_text, plan_text(late)).ok
     assert not validate_plan_text(domain, problem, plan_text(late)).ok
+
+
+def test_the_quiet_copy_keeps_the_action_costs():
+    """A reading with the metric (UP action costs, which name the actions) keeps each
+    action's cost on the copy's action of the same name."""
+    _, horizon, _, _, _, _ = quiet("easy-2")
+    pb = to_up_problem(horizon, integer=True, metric=True)
+    (before,) = pb.quality_metrics
+    costs = {a.name: str(before.get_action_cost(a)) for a in pb.actions}
+    assert quiet_horizon(pb) > 0
+    (after,) = pb.quality_metrics
+    assert {a.name: str(after.get_action_cost(a)) for a in pb.actions} == costs
+    assert any(c != "0" for c in costs.values())

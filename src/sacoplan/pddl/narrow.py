@@ -43,7 +43,7 @@ from sacoplan.pddl.domain import SETTLE
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
 
-__all__ = ["Narrowing", "narrow_window"]
+__all__ = ["Narrowing", "narrow_window", "quiet_horizon"]
 
 TURNS = ("pos", "neg")
 TARGET_FACTS = ("cand-park", "cand-lock-free", "cand-lock-req")
@@ -230,10 +230,19 @@ def quiet_horizon(pb: unified_planning.model.Problem) -> int:
     for j in joints:
         for c in starts:
             pb.set_initial_value(unheld(j, c), True)
-    actions = [_quiet_action(a, released, due, quiet, slot, unheld) for a in pb.actions]
+    old = list(pb.actions)
+    actions = [_quiet_action(a, released, due, quiet, slot, unheld) for a in old]
     pb.clear_actions()
     for a in actions:
         pb.add_action(a)
+    metrics = list(pb.quality_metrics)  # action costs name the actions: the new ones
+    pb.clear_quality_metrics()
+    for q in metrics:
+        if isinstance(q, m.metrics.MinimizeActionCosts):
+            q = m.metrics.MinimizeActionCosts(
+                {na: q.get_action_cost(a) for a, na in zip(old, actions, strict=True)},
+                default=q.default, environment=env)
+        pb.add_quality_metric(q)
     kept = [(t, e) for t, effs in pb.timed_effects.items() for e in effs
             if e.fluent.fluent() not in (released, due)]
     dropped = sum(len(effs) for effs in pb.timed_effects.values()) - len(kept)

@@ -550,3 +550,42 @@ def test_colours_of_agrees_with_the_rule_books_colours() -> None:
         for alpha, beta in itertools.product(range(n), repeat=2):
             c = colours(t, sm, alpha, bm, beta)
             assert _colours_of(t, sm, alpha, bm, beta) == (c["P"], c["L"], c["S"], c["E"])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_nearest_first_keeps_the_k_least_of_every_state(seed: int) -> None:
+    """``k_best`` judges distances for a bounded batch of the tied states only; the reference
+    judges every state: the ``k`` least by (key, distance, state) and their picks agree, and
+    ``k_best`` per SARJ lists exactly those states."""
+    from sacoplan.optimize.keys import INF
+
+    rng = np.random.default_rng(300 + seed)
+    n = int(rng.integers(40, 90))
+    # mostly green: many SARJ states tie on the key, as on the bundled instances (the
+    # greener, the nearer the distances come to the SARJ's own, which is the bound)
+    greens = [25, 400][seed % 2]
+    side = [{t: rng.choice([G] * greens + [Y], size=(n, n)).astype(np.uint8)
+             for t in "PLSE"} for _ in range(4)]
+    opt = optimize_side(to_tables(side), seed >= 2, [DEFAULT, MERGED][seed // 2])
+    pruned = 0
+    for tied in (True, False):
+        states = np.flatnonzero(opt.side_keys == opt.key if tied else opt.side_keys < INF)
+        for _ in range(10):
+            cur = [None if rng.random() < 0.1 else int(rng.integers(n)) for _ in range(5)]
+            k = int(rng.choice([1, 2, 6, 20]))
+            total, picks = opt._tie_distances_uncached(states, cur)
+            keys = opt.side_keys[states]
+            want = np.lexsort((states, total, keys))[:k]
+            for batch in (1, 3, None):  # small batches: many a stop is put to the test
+                got_states, got_total, got_picks = opt._nearest_first(states, cur, k, batch)
+                pruned += len(got_states) < len(states)
+                got = np.lexsort((got_states, got_total, opt.side_keys[got_states]))[:k]
+                assert list(got_states[got]) == list(states[want])
+                assert list(got_total[got]) == list(total[want])
+                for i in range(4):
+                    assert list(got_picks[i][got]) == list(picks[i][want])
+            if not tied:
+                listed = opt.k_best(k, cur, per_sarj=True)
+                assert [(c.key, c.distance) for c in listed] == [
+                    (int(keys[j]), int(total[j])) for j in want]
+    assert pruned  # the batches stopped early somewhere: the bound was put to the test

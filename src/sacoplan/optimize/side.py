@@ -194,7 +194,7 @@ def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
     code_of, table = codes or _ff_codes(codec)
     P, L, S, E = t.P, t.L, t.S, t.E
     combo, lock_bits = cells or array_cells(t)
-    code = code_of[combo]
+    code = code_of.take(combo)  # as code_of[combo], in half the time
     code |= lock_bits
     row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
     max_loads = YELLOW if contingency else GREEN
@@ -388,6 +388,41 @@ class SideOptimum:
                 self._tie_memo.pop(next(iter(self._tie_memo)))
         return hit
 
+    def _nearest_first(self, states: np.ndarray, cur: list[int | None], k: int,
+                       batch: int | None = None
+                       ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+        """``_tie_distances`` of enough of ``states`` that the ``k`` least by (key, distance,
+        state) are among them: those states, their distances and picks.
+
+        Why: hundreds of SARJ states often tie on the key, and the distances of all of them
+        were most of a ``k_best``. A state's distance is at least its SARJ's own
+        (``_circular``; the BGAs' add to it), so the states are taken in order of (key, SARJ
+        distance, state), a batch at a time, until the ``k``-th least (key, distance, state)
+        found is below the next state's (key, SARJ distance, state): no later state can come
+        before it. Rows are independent, so every distance is the one of the whole set.
+        ``batch``: the first batch's size (doubling after), default ``max(2k, 16)``."""
+        keys = self.side_keys[states]
+        lb = _circular(self.n, cur[0])[states]
+        order = np.lexsort((states, lb, keys))
+        states, keys, lb = states[order], keys[order], lb[order]
+        done = 0
+        size = batch or max(2 * k, 16)
+        parts: list[tuple[np.ndarray, list[np.ndarray]]] = []
+        while done < len(states):
+            part = states[done:done + size]
+            parts.append(self._tie_distances(part, cur))
+            done += len(part)
+            size *= 2
+            if done >= k and done < len(states):
+                total = np.concatenate([p[0] for p in parts])
+                kth = np.lexsort((states[:done], total, keys[:done]))[k - 1]
+                if ((int(keys[kth]), int(total[kth]), int(states[kth]))
+                        < (int(keys[done]), int(lb[done]), int(states[done]))):
+                    break
+        total = np.concatenate([p[0] for p in parts])
+        picks = [np.concatenate([p[1][i] for p in parts]) for i in range(len(parts[0][1]))]
+        return states[:done], total, picks
+
     def _tie_distances_uncached(self, states: np.ndarray, cur: list[int | None]
                                 ) -> tuple[np.ndarray, list[np.ndarray]]:
         """Per array, the least distance among the options keyed ``best_bga`` and the first
@@ -532,7 +567,7 @@ class SideOptimum:
             # only states keyed no worse than the k-th best can be among the first k
             kth = np.partition(self.side_keys[feasible], k - 1)[k - 1]
             feasible = feasible[self.side_keys[feasible] <= kth]
-        total, picks = self._tie_distances(feasible, cur)
+        feasible, total, picks = self._nearest_first(feasible, cur, k)
         order = np.lexsort((feasible, total, self.side_keys[feasible]))
         if per_sarj:
             return [self._materialise(int(feasible[j]), [int(p[j]) for p in picks],

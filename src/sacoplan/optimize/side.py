@@ -163,22 +163,26 @@ def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
     return rank, table
 
 
-ArrayCells = tuple[np.ndarray, np.ndarray]  # see ``array_cells``
+ArrayCells = tuple[np.ndarray, np.ndarray | None]  # see ``array_cells``
 
 
 def array_cells(t: ArrayTables) -> ArrayCells:
     """What of one array's cells does not depend on the preferences: each cell's colour
     combination (uint8, 27·P + 9·L + 3·S + E) and NEEDS_LOCK where the loads rules want the
     SARJ locked (the column has red, or the row has red and the cell is yellow,
-    ``rules.colours.required_fixed_modes``). Optimizer runs of one side under several
-    preference orders share them (``optimize_side(cells=...)``)."""
+    ``rules.colours.required_fixed_modes``), None where no cell does (no red in the loads
+    table: most arrays). Optimizer runs of one side under several preference orders share
+    them (``optimize_side(cells=...)``)."""
     P, L, S, E = t.P, t.L, t.S, t.E
     combo = P.cells * np.uint8(27)
     combo += L.cells * np.uint8(9)
     combo += S.cells * np.uint8(3)
     combo += E.cells
+    row_red = L.row_worst == RED
+    if not row_red.any():  # no red row: no red column either
+        return combo, None
     need_lock = (L.cells == YELLOW)
-    need_lock &= (L.row_worst == RED)[:, None]
+    need_lock &= row_red[:, None]
     need_lock |= (L.col_worst == RED)[None, :]
     return combo, need_lock.view(np.uint8) << np.uint8(7)
 
@@ -195,7 +199,8 @@ def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
     P, L, S, E = t.P, t.L, t.S, t.E
     combo, lock_bits = cells or array_cells(t)
     code = code_of.take(combo)  # as code_of[combo], in half the time
-    code |= lock_bits
+    if lock_bits is not None:
+        code |= lock_bits
     row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
     max_loads = YELLOW if contingency else GREEN
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -267,16 +267,28 @@ def _colour_levels(cc: tuple[int, int, int, int]) -> tuple[tuple[str, int], ...]
     return hit
 
 
+@lru_cache(maxsize=4096)
 def _circular(n: int, current: int | None) -> np.ndarray:
-    """Distance of every state of the layout from ``current`` (autotrack and unknown: 0)."""
+    """Distance of every state of the layout from ``current`` (autotrack and unknown: 0).
+    Memoised (read-only): every tie distance of a solve asks it, from a few hundred angles."""
     d = np.zeros(2 * n + 1, dtype=np.int64)
     if current is not None:
-        a = np.arange(n)
-        diff = np.abs(a - (current % n))
-        ring = np.minimum(diff, n - diff)
-        d[1:n + 1] = ring
-        d[n + 1:] = ring
+        d[1:n + 1] = d[n + 1:] = _ring(n, current)
+    d.flags.writeable = False
     return d
+
+
+@lru_cache(maxsize=4096)
+def _ring(n: int, current: int | None) -> np.ndarray:
+    """Circular distance (table steps) of each of the n angles from ``current`` (None: 0),
+    as int16, read-only."""
+    if current is None:
+        ring = np.zeros(n, dtype=np.int16)
+    else:
+        diff = np.abs(np.arange(n) - (current % n))
+        ring = np.minimum(diff, n - diff).astype(np.int16)
+    ring.flags.writeable = False
+    return ring
 
 
 @dataclass(frozen=True)
@@ -469,11 +481,7 @@ class SideOptimum:
         n = self.n
         tie_auto, tie_park, tie_lock = _tie_masks(a, best, alpha, locked, c_park, c_lock)
         far = np.int16(32767)
-        if current is None:
-            ring = np.zeros(n, dtype=np.int16)
-        else:
-            diff = np.abs(np.arange(n) - (current % n))
-            ring = np.minimum(diff, n - diff).astype(np.int16)
+        ring = _ring(n, current)
         d_park = np.where(tie_park, ring, far).min(axis=1)
         d_lock = np.where(tie_lock, ring, far).min(axis=1)
         park_first = d_park <= d_lock

@@ -189,16 +189,20 @@ def array_cells(t: ArrayTables) -> ArrayCells:
 
 def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
                 codes: tuple[np.ndarray, np.ndarray] | None = None,
-                cells: ArrayCells | None = None) -> _ArrayData:
+                cells: ArrayCells | None = None, out: np.ndarray | None = None
+                ) -> _ArrayData:
     """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
     one lookup per cell: legality is a function of the cell's colour combination, so the
     combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
     locked" needs the rows and columns (``array_cells``). One side's four arrays were most
-    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068)."""
+    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068). ``out``: an (n, n)
+    uint8 array the codes are written to (a side's four are one (4, n, n) block)."""
     code_of, table = codes or _ff_codes(codec)
     P, L, S, E = t.P, t.L, t.S, t.E
     combo, lock_bits = cells or array_cells(t)
-    code = code_of.take(combo)  # as code_of[combo], in half the time
+    # as code_of[combo], in half the time (combo < 81: 'clip' clips nothing, and with
+    # ``out`` it spares the buffer 'raise' takes)
+    code = code_of.take(combo, out=out, mode="clip")
     if lock_bits is not None:
         code |= lock_bits
     row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
@@ -313,6 +317,11 @@ class SideOptimum:
     infeasible: SideInfeasibility | None
     _arrays: list[_ArrayData] = field(repr=False)
     _tie_memo: dict = field(default_factory=dict, repr=False)
+    # the four arrays' ff_code as one (4, n, n) block (each array's is a view of it), their
+    # bga_latch (4, n) and fa (4, n): ``_fixed_ties`` judges the four BGAs in one pass
+    _codes: np.ndarray | None = field(default=None, repr=False)
+    _latch: np.ndarray | None = field(default=None, repr=False)
+    _fa: np.ndarray | None = field(default=None, repr=False)
 
     # --- the optimum -------------------------------------------------------------------
     @property
@@ -454,8 +463,12 @@ class SideOptimum:
         alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
         locked = (s_f > n)[:, None]
         c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
+        fixed = None
+        if len(s_f):
+            fixed = self._fixed_ties(s_f, alpha, locked, c_park, c_lock, cur[1:])
+            total[~auto] += fixed[1].sum(axis=0)
         picks = []
-        for i, a in enumerate(self._arrays):
+        for i in range(len(self._arrays)):
             pick = np.zeros(len(states), dtype=np.intp)
             if auto.any():
                 keys = self._option_keys(i, states[auto])
@@ -464,29 +477,41 @@ class SideOptimum:
                 dist = np.where(keys == best, d[None, :], np.iinfo(np.int64).max)
                 pick[auto] = dist.argmin(axis=1)
                 total[auto] += dist[np.arange(len(keys)), pick[auto]]
-            if len(s_f):
-                p, d = self._fixed_ties(a, self.best_bga[i, s_f], alpha, locked, c_park,
-                                        c_lock, cur[1 + i])
-                pick[~auto] = p
-                total[~auto] += d
+            if fixed is not None:
+                pick[~auto] = fixed[0][i]
             picks.append(pick)
         return total, picks
 
-    def _fixed_ties(self, a: _ArrayData, best: np.ndarray, alpha: np.ndarray,
-                    locked: np.ndarray, c_park: int, c_lock: int, current: int | None
+    def _fixed_ties(self, s_f: np.ndarray, alpha: np.ndarray, locked: np.ndarray,
+                    c_park: int, c_lock: int, current: Sequence[int | None]
                     ) -> tuple[np.ndarray, np.ndarray]:
-        """For SARJ rows ``alpha`` (``locked``: the SARJ locked there), each row's first
-        option (layout index) among those keyed ``best`` at the least distance from
-        ``current``, and that distance. The options' legality is ``_option_keys``'s."""
+        """For SARJ states ``s_f`` (rows ``alpha``; ``locked``: the SARJ locked there), each
+        BGA's first option (layout index) among those keyed ``best_bga`` at the least
+        distance from its ``current`` angle, and that distance: (4, rows) each. The four
+        BGAs in one pass over the (4, n, n) block (``_tie_masks``'s rules, a test checks
+        them against the full option rows): most calls are for a few rows, where the
+        numpy calls, not the cells, were the cost."""
         n = self.n
-        tie_auto, tie_park, tie_lock = _tie_masks(a, best, alpha, locked, c_park, c_lock)
+        best = self.best_bga[:, s_f]  # (4, rows)
+        code = self._codes[:, alpha]  # (4, rows, n)
+        rank = code & ILLEGAL
+        sarj_ok = locked[None] | (code < NEEDS_LOCK)
+        sorted_keys = self._arrays[0].ff_table[:ILLEGAL]  # one codec: one table
+
+        def rank_of(want: np.ndarray) -> np.ndarray:
+            r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
+            return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[..., None]
+
+        tie_park = sarj_ok & ~self._latch[:, alpha][..., None] & (rank == rank_of(best - c_park))
+        tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+        tie_auto = self._fa[:, alpha] == best
         far = np.int16(32767)
-        ring = _ring(n, current)
-        d_park = np.where(tie_park, ring, far).min(axis=1)
-        d_lock = np.where(tie_lock, ring, far).min(axis=1)
+        ring = np.stack([_ring(n, c) for c in current])[:, None, :]  # (4, 1, n)
+        d_park = np.where(tie_park, ring, far).min(axis=2)
+        d_lock = np.where(tie_lock, ring, far).min(axis=2)
         park_first = d_park <= d_lock
-        p_park = 1 + (tie_park & (ring == d_park[:, None])).argmax(axis=1)
-        p_lock = 1 + n + (tie_lock & (ring == d_lock[:, None])).argmax(axis=1)
+        p_park = 1 + (tie_park & (ring == d_park[..., None])).argmax(axis=2)
+        p_lock = 1 + n + (tie_lock & (ring == d_lock[..., None])).argmax(axis=2)
         pick = np.where(tie_auto, 0, np.where(park_first, p_park, p_lock))
         dist = np.where(tie_auto, 0, np.minimum(d_park, d_lock)).astype(np.int64)
         return pick, dist
@@ -668,8 +693,10 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
     codes = _ff_codes(codec)
-    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c)
-              for t, c in zip(tables, cells or [None] * 4, strict=True)]
+    block = np.empty((4, n, n), dtype=np.uint8)
+    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c,
+                          out=block[i])
+              for i, (t, c) in enumerate(zip(tables, cells or [None] * 4, strict=True))]
     best_bga = np.empty((4, 2 * n + 1), np.int64)
     for i in range(4):
         best_bga[i] = _best_option_keys(n, arrays[i], codec)
@@ -679,4 +706,6 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     infeasible = diagnose_side(tables, best_bga, names, side) if key >= INF else None
     return SideOptimum(n=n, contingency=contingency, prefs=prefs, codec=codec, tables=tables,
                        names=names, side=side, best_bga=best_bga, side_keys=side_keys,
-                       key=key, infeasible=infeasible, _arrays=arrays)
+                       key=key, infeasible=infeasible, _arrays=arrays, _codes=block,
+                       _latch=np.stack([a.bga_latch for a in arrays]),
+                       _fa=np.stack([a.fa for a in arrays]))

@@ -45,9 +45,11 @@ from sacoplan.solve.bounds import (
     PlanCodec,
     _arrays,
     _stage_costs,
+    _stage_costs_many,
     edge_column,
     edge_keys,
     joint_path,
+    joint_paths,
 )
 from sacoplan.solve.solver import solve
 from sacoplan.validate import validate_plan
@@ -445,3 +447,52 @@ def test_solve_shows_value_bound_gap_per_tier_and_exact_keeps_a_valid_plan(tmp_p
     assert exact["valid"] and exact["planner"] == "builtin-exact"
     assert exact["score_vector"] <= data["score_vector"]
     assert main(["solve", str(INSTANCES / "easy-1"), "-o", str(ex), "--time-limit", "3"]) == 2
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_stage_costs_many_equal_stage_costs_joint_by_joint(seed: int) -> None:
+    """Several joints' stages in one set of numpy calls give each joint's ``_stage_costs``
+    exactly (INF entries, a repeated previous state, joints with one state or no fixed one)."""
+    rng = random.Random(50 + seed)
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 6)
+    assert codec is not None
+    for _ in range(15):
+        joints = rng.randint(1, 6)
+        per = []
+        for _ in range(joints):
+            xs = _random_states(rng, 30) if rng.random() < 0.8 else [(A, None)]
+            if rng.random() < 0.2:
+                xs = xs + [xs[0]]  # the same state twice
+            ys = _random_states(rng, 30)
+            cost = np.array([[rng.choice([1 << 60, rng.randrange(10 ** 6)])
+                              for _ in range(3)] for _ in xs], dtype=np.int64)
+            per.append((xs, ys, cost))
+        ride = rng.random() < 0.4
+        pm, pa = _arrays([x for xs, _, _ in per for x in xs])
+        ym, ya = _arrays([y for _, ys, _ in per for y in ys])
+        jx = np.repeat(np.arange(joints), [len(xs) for xs, _, _ in per])
+        jy = np.repeat(np.arange(joints), [len(ys) for _, ys, _ in per])
+        cost = np.concatenate([c for _, _, c in per])
+        many = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, ride, codec)
+        at = 0
+        for xs, ys, c in per:
+            one = _stage_costs(c, *_arrays(xs), *_arrays(ys), ride, codec)
+            assert (many[at:at + len(ys)] == one).all()
+            at += len(ys)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_joint_paths_equal_joint_path(seed: int) -> None:
+    rng = random.Random(80 + seed)
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 8)
+    assert codec is not None
+    n_stages = rng.randint(0, 6)
+    rides = [rng.random() < 0.3 for _ in range(n_stages)]
+    initials, stages = [], []
+    for _ in range(rng.randint(1, 5)):
+        initials.append(rng.choice([(A, None), (P, rng.randrange(360)),
+                                    (K, rng.randrange(5))]))
+        stages.append([_random_states(rng, 8) for _ in range(n_stages)])
+    many = joint_paths(initials, stages, rides, codec)
+    for (key, path_of), initial, st in zip(many, initials, stages, strict=True):
+        assert (key, path_of()) == joint_path(initial, st, rides, codec)

@@ -319,6 +319,118 @@ def _stage_costs(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, ym: np.ndarra
     return np.minimum(new, big)
 
 
+_K3 = np.arange(3)
+
+
+def _stage_costs_many(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, jx: np.ndarray,
+                      ym: np.ndarray, ya: np.ndarray, jy: np.ndarray, joints: int,
+                      ride: bool, codec: PlanCodec) -> np.ndarray:
+    """``_stage_costs`` of several joints' stages at once, their states stacked: ``jx``,
+    ``jy`` the joint of each previous and next state (0 … ``joints`` - 1). The same numbers,
+    element by element (a test checks them against ``_stage_costs`` joint by joint): the
+    stage is a few dozen numpy calls, and ten joints in one set of calls instead of ten
+    cost less (a 52-week solve makes 25,000 joint stages)."""
+    c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
+    big = INF
+    new = np.full((len(ym), 3), big, dtype=np.int64)
+    fixed_prev = pm != _A
+    y_fixed = ym != _A
+    lock = np.where(ym == _K, c_lc, 0)[:, None]
+    b = np.where(y_fixed, ya, 0)[:, None]
+    jc = jy[:, None]
+    auto = ~fixed_prev
+    auto_prev = np.full((joints, 3), big, dtype=np.int64)
+    if auto.any():
+        np.minimum.at(auto_prev, jx[auto], cost[auto])
+    least = np.full(joints, big, dtype=np.int64)
+    np.minimum.at(least, jx, cost.min(axis=1))
+    new[~y_fixed, 1] = least[jy[~y_fixed]]  # any previous state, then an autotrack
+    g = np.full((joints, 2, 3, 360), big, dtype=np.int64)  # [joint, park / lock, k, angle]
+    sel = np.flatnonzero(fixed_prev)
+    if len(sel):
+        js, mi, at = jx[sel], (pm[sel] == _K).astype(np.intp), pa[sel]
+        slot = (js * 2 + mi) * 360 + at
+        if len(slot) == 1 or bool((np.diff(slot) > 0).all()):  # distinct states
+            g[js, mi, :, at] = cost[sel]
+        else:
+            for k in range(3):
+                np.minimum.at(g[:, :, k, :], (js, mi, at), cost[sel, k])
+    g_all = g.min(axis=1)  # (joints, 3, 360)
+    h = np.empty((joints, 6, 720), dtype=np.int64)  # rows 0-2 positive turns, 3-5 negative
+    h[:, :3, :360] = g_all
+    h[:, 3:, :360] = g_all[:, :, ::-1]
+    h[:, :, 360:] = h[:, :, :360]
+    ramp = _RAMP * c_td
+    shifted = np.where(h < big, h - ramp, big)
+    run = np.minimum.accumulate(shifted, axis=2)[:, :, 359:719]  # strictly before b
+    turns = np.minimum(np.where(run < big, run + ramp[360:], big), big)
+    pos = turns[jc, _K3, b]  # (states, 3)
+    neg = turns[:, 3:, ::-1][jc, _K3, b]
+    hold = np.minimum(g[jc, 0, _K3, b] + lock, g[jc, 1, _K3, b])  # keeps direction k
+    circ = np.minimum(np.minimum(pos, neg), g_all[jc, _K3, b])
+    least_auto = np.minimum(auto_prev, g_all.min(axis=2)) if ride else auto_prev
+    rides = (least_auto[jy] + lock).min(axis=1)
+    one = np.minimum((pos + _CH_POS[:, 0] * c_dc + lock).min(axis=1),
+                     (circ + (_CH_NEG[:, 0] + 1) * c_dc + lock).min(axis=1))
+    two = np.minimum((neg + _CH_NEG[:, 0] * c_dc + lock).min(axis=1),
+                     (circ + (_CH_POS[:, 0] + 1) * c_dc + lock).min(axis=1))
+    for ke, m in ((0, hold[:, 0]),
+                  (1, np.minimum(np.minimum(one, rides), hold[:, 1])),
+                  (2, np.minimum(np.minimum(two, rides + c_dc), hold[:, 2]))):
+        new[:, ke] = np.minimum(new[:, ke], np.where(y_fixed, m, big))
+    return np.minimum(new, big)
+
+
+def joint_paths(initials: list[Target], stages: list[list[list[Target]]], rides: list[bool],
+                codec: PlanCodec) -> list[tuple[int, Callable[[], list[Target]]]]:
+    """``joint_path`` of several joints over the same configurations, the forward passes
+    in step (``_stage_costs_many``): per joint its least key and a function giving one
+    least sequence (the backtrack, run only when asked)."""
+    joints = len(initials)
+    pm, pa = _arrays(initials)
+    every = np.arange(joints)
+    jx = every
+    cost = np.full((joints, 3), INF, dtype=np.int64)
+    cost[every, [1 if m == A else 0 for m, _ in initials]] = 0
+    history = [(pm, pa, cost, np.arange(joints + 1))]
+    for i in range(len(stages[0]) if stages else 0):
+        row = [st[i] for st in stages]
+        ym, ya = _arrays([x for r in row for x in r])
+        sizes = [len(r) for r in row]
+        jy = np.repeat(every, sizes)
+        cost = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, rides[i], codec)
+        pm, pa, jx = ym, ya, jy
+        history.append((pm, pa, cost, np.concatenate([[0], np.cumsum(sizes)])))
+    def own(j: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        return [(m[off[j]:off[j + 1]], a[off[j]:off[j + 1]], c[off[j]:off[j + 1]])
+                for m, a, c, off in history]
+
+    def path_of(j: int, best: int) -> Callable[[], list[Target]]:
+        return lambda: [] if best >= INF else _backtrack(own(j), stages[j], rides, codec)
+
+    last, off = history[-1][2], history[-1][3]
+    bests = [int(last[off[j]:off[j + 1]].min()) for j in range(joints)]
+    return [(best, path_of(j, best)) for j, best in enumerate(bests)]
+
+
+def _backtrack(history: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+               stages: list[list[Target]], rides: list[bool], codec: PlanCodec
+               ) -> list[Target]:
+    """One least sequence of a joint from its forward pass (``edge_column`` back)."""
+    y, e = divmod(int(history[-1][2].argmin()), 3)
+    seq: list[Target] = []
+    for i in range(len(stages), 0, -1):
+        seq.append(stages[i - 1][y])
+        xm, xa, xcost = history[i - 1]
+        edge = edge_column(xm, xa, stages[i - 1][y], rides[i - 1], codec, e)  # (3, nx)
+        tot = np.where(edge < INF, xcost.T + edge, INF)
+        k, x = divmod(int(tot.argmin()), tot.shape[1])
+        assert tot[k, x] == history[i][2][y, e], "backtrack disagrees with the forward pass"
+        y, e = x, k
+    seq.reverse()
+    return seq
+
+
 def joint_path(initial: Target, stages: list[list[Target]], rides: list[bool],
                codec: PlanCodec, *, path: bool = True) -> tuple[int, list[Target]]:
     """Least plan-tier key of one joint over sequences x_0 = ``initial``, x_i ∈ stages[i-1],
@@ -326,6 +438,7 @@ def joint_path(initial: Target, stages: list[list[Target]], rides: list[bool],
 
     ``rides[i-1]``: an autotrack may run between stage i-1 and stage i (``ride_possible``).
     Forward by per-angle running minima (linear in the angles), back by ``edge_keys``.
+    One joint at a time: the reference for ``joint_paths``, which the bounds use.
     """
     pm, pa = _arrays([initial])
     cost = np.full((1, 3), INF, dtype=np.int64)
@@ -339,18 +452,7 @@ def joint_path(initial: Target, stages: list[list[Target]], rides: list[bool],
     best = int(cost.min())
     if best >= INF or not path:
         return best, []
-    y, e = divmod(int(cost.argmin()), 3)
-    seq: list[Target] = []
-    for i in range(len(stages), 0, -1):
-        seq.append(stages[i - 1][y])
-        xm, xa, xcost = history[i - 1]
-        edge = edge_column(xm, xa, stages[i - 1][y], rides[i - 1], codec, e)  # (3, nx)
-        tot = np.where(edge < INF, xcost.T + edge, INF)
-        k, x = divmod(int(tot.argmin()), tot.shape[1])
-        assert tot[k, x] == history[i][2][y, e], "backtrack disagrees with the forward pass"
-        y, e = x, k
-    seq.reverse()
-    return best, seq
+    return best, _backtrack(history, stages, rides, codec)
 
 
 # ---------------------------------------------------------------- the bounds of an instance
@@ -441,9 +543,10 @@ class HorizonBounds:
             if codec is None:
                 self._single[key] = 0
             else:
+                names = list(self._stages)
                 total = 0
-                for j, stages in self._stages.items():
-                    k, _ = joint_path(self._initial[j], stages, self._rides, codec)
+                for k, _ in joint_paths([self._initial[j] for j in names],
+                                        [self._stages[j] for j in names], self._rides, codec):
                     total += codec.decode(k)[0] if k < INF else 0
                 self._single[key] = total
         return int(self._single[key] or 0)
@@ -514,12 +617,14 @@ def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> Ho
     codec = PlanCodec.build(prefs, plan_tiers, len(configs)) if plan_tiers else None
     if codec is not None:
         plan_bound = [0] * len(plan_tiers)
-        for j, st in later.items():
-            k, path = joint_path(initial[j], st, rides, codec)
+        names = list(later)
+        paths = joint_paths([initial[j] for j in names], [later[j] for j in names], rides,
+                            codec)
+        for j, (k, path_of) in zip(names, paths, strict=True):
             if k >= INF:
                 plan_bound = None  # no sequence of optimal states at all: no plan meets the
                 break  # configuration bound, and its tiers are judged without this bound
-            guides[j] = [initial[j], *path]
+            guides[j] = [initial[j], *path_of()]
             plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
     return HorizonBounds(prefs=prefs, config_levels=levels, plan_tiers=plan_tiers,
                          plan_bound=plan_bound, guides=guides, _stages=later, _rides=rides,

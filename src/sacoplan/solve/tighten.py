@@ -33,7 +33,7 @@ from sacoplan.solve.bounds import (
     OptimumFn,
     PlanCodec,
     _with_locks,
-    joint_path,
+    joint_paths,
 )
 
 
@@ -212,8 +212,9 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
         codec = PlanCodec.build(prefs, hb.plan_tiers, len(configs))
         if codec is not None:
             plan_bound = [0] * len(hb.plan_tiers)
-            for j, st in stages.items():
-                k, _ = joint_path(hb._initial[j], st, hb._rides, codec, path=False)
+            names = list(stages)
+            for k, _ in joint_paths([hb._initial[j] for j in names],
+                                    [stages[j] for j in names], hb._rides, codec):
                 if k >= INF:
                     plan_bound = None
                     break

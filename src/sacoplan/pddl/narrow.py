@@ -23,6 +23,9 @@ What is kept, and why no window loses all its plans by it:
   built to reach its target in time by itself.
 - Turns from an angle the joint can no longer reach are dead and left out too.
 
+One fact is added, that no condition reads (``mark_headings``): where a running turn ends, for
+TAMER's search guide (``pddl.guide``; medium-2 window 12).
+
 One condition is added, for a TAMER fault: a condition an action needs ``over all`` on a fact
 that actions change (``parked``, ``idle-track``, …) is also needed ``at start``. TAMER's plan
 for medium-2 window 10 started a SARJ's ``lock`` at 11 399.92 while the joint was still
@@ -43,11 +46,13 @@ from sacoplan.pddl.domain import SETTLE
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
 
-__all__ = ["Narrowing", "narrow_window"]
+__all__ = ["HEADING", "Narrowing", "mark_headings", "narrow_window"]
 
 TURNS = ("pos", "neg")
 TARGET_FACTS = ("cand-park", "cand-lock-free", "cand-lock-req")
 STOP = "stop-open"
+# an effect-only fact of the copy: where a running turn ends (``mark_headings``)
+HEADING = "sc-heading"
 
 
 @dataclass(frozen=True)
@@ -95,8 +100,29 @@ def narrow_window(pb: unified_planning.model.Problem) -> Narrowing:
         pb.set_initial_value(turns[key], em.FALSE())
     if dropped_stops:
         _drop_stops(pb, dropped_stops)
+    conditions = hold_at_start(pb)
+    mark_headings(pb)
     return Narrowing(turns=len(dropped_turns), stops=len(dropped_stops),
-                     conditions=hold_at_start(pb))
+                     conditions=conditions)
+
+
+def mark_headings(pb: unified_planning.model.Problem) -> None:
+    """A fact ``(sc-heading ?j ?to)`` true while a turn of ``?j`` to ``?to`` runs (made at its
+    start, taken away at its end), for TAMER's guide (``pddl.guide``): the search state says
+    that ``?j`` is turning, not where to. No condition reads it, so the copy's plans are the
+    same as without it."""
+    import unified_planning.model as m
+
+    env = pb.environment
+    tm = env.type_manager
+    heading = m.Fluent(HEADING, tm.BoolType(), j=tm.UserType("joint"),
+                       a=tm.UserType("angle"), environment=env)
+    pb.add_fluent(heading, default_initial_value=False)
+    for sign in TURNS:
+        a = pb.action(f"turn-{sign}")
+        j, to = a.parameter("j"), a.parameter("to")
+        a.add_effect(m.StartTiming(), heading(j, to), True)
+        a.add_effect(m.EndTiming(), heading(j, to), False)
 
 
 def hold_at_start(pb: unified_planning.model.Problem) -> int:

@@ -80,6 +80,14 @@ def narrow_window(pb: Any) -> Any:
     return narrow_window(pb)
 
 
+def window_guide(pb: Any) -> Any:
+    """``pddl.guide.window_guide``: the search heuristic for an engine's copy of a window
+    problem."""
+    from sacoplan.pddl.guide import window_guide
+
+    return window_guide(pb)
+
+
 def engine_env(problem: Any) -> dict[str, str]:
     """Environment variables an engine process needs for ``problem`` (Aries' planning
     horizon)."""

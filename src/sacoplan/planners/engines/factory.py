@@ -32,7 +32,7 @@ ENGINES: dict[str, EngineSpec] = {
                    "TAMER (up-tamer): temporal forward search; ignores timeouts",
                    module="up_tamer", up_name="tamer",
                    reading=UpReading(integer=True, metric=False, ground_horizon=True,
-                                     closed_end=True, narrow=True),
+                                     closed_end=True, narrow=True, guide=True),
                    candidates=1,
                    # greedy best-first (weight 1: f = h): easy-2 window 3 2.6 s of CPU
                    # against 17 s with TAMER's default weight; medium-1 window 1 28 s

@@ -25,6 +25,9 @@ class UpReading:
     # window problems: a stricter copy with fewer turns and stops (``pddl.narrow``; TAMER:
     # medium-1 window 7 from no plan in 90 s of CPU to 4 s)
     narrow: bool = False
+    # window problems: the engine's search guided by our heuristic (``pddl.guide``; TAMER:
+    # medium-2 window 12 from no plan in 300 s to a few seconds)
+    guide: bool = False
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 PICKLE_FILE = "problem.pkl"
 GROUND_FILE = "ground"  # present: the worker grounds the problem (``UpReading``)
+GUIDE_FILE = "guide"  # present: the engine's search gets ``pddl.guide``'s heuristic
 
 # the parent builds problems for several engines at once (the portfolio's threads) and must
 # not keep one problem's environment values for the next (``to_up_problem`` once set them in
@@ -144,7 +145,18 @@ class UpAdapter(EngineAdapter):
         horizon = not getattr(problem, "is_window", True)
         if reading is not None and (reading.ground or (reading.ground_horizon and horizon)):
             (workdir / GROUND_FILE).write_text("", encoding="utf-8")
+        if reading is not None and reading.guide and not horizon:
+            (workdir / GUIDE_FILE).write_text("", encoding="utf-8")
         return env
+
+    def guide(self, workdir: Path, pb: object) -> object:
+        """Worker side: the heuristic for the engine's search when the parent asked for it
+        (``GUIDE_FILE``), else None."""
+        if not (workdir / GUIDE_FILE).exists():
+            return None
+        from sacoplan.planners import compiler
+
+        return compiler.window_guide(pb)
 
     def problem_and_time(self, spec: EngineSpec, workdir: Path, seconds: float,
                          margin: float) -> tuple[object, object, float]:

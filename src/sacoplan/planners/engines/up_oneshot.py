@@ -22,9 +22,13 @@ class UpOneshotAdapter(UpAdapter):
         pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
         factory = pb.environment.factory  # type: ignore[attr-defined]
         params = {**dict(spec.params), **options}
+        guide = self.guide(workdir, pb)
         with factory.OneshotPlanner(name=spec.up_name, params=params or None) as planner:
             planner.skip_checks = True  # engines under-declare TILs (UP #670); we validate
-            res = planner.solve(pb, timeout=left)
+            if guide is None:
+                res = planner.solve(pb, timeout=left)
+            else:
+                res = planner.solve(pb, heuristic=guide, timeout=left)
         plan = res.plan
         if plan is not None and back is not None:
             plan = plan.replace_action_instances(back)

@@ -1,0 +1,125 @@
+"""A search guide for TAMER on window problems: a heuristic of our own (up-tamer's ``solve``
+takes a Python function of the search state) that counts what each joint still has to do to
+reach the state its side's candidate plans at the window's end.
+
+Why (issue 9, item 3; docs/planners.md): medium-2 window 12 had no plan from TAMER's own
+``hadd`` (nor ``hmax``, ``hff``, other weights) in 300 s. Read off the search with this
+guide in its first form (it then only saw ``turning-neg ?j``): every turn it had started that
+was running toward the *other* candidate's angle looked as good as one toward the chosen
+candidate's, and TAMER went round a plateau of tens of thousands of states of such turns,
+none of which could end in a goal state. The narrowed copy therefore marks where a running
+turn is heading (``narrow.mark_headings``: an effect-only fact no action reads), and this
+guide counts a turn as progress only when it heads to the chosen candidate's angle. With it
+TAMER solves the window in a few hundred heuristic calls (docs/planners.md).
+
+The guide is a heuristic, not a pruning rule of the problem: TAMER still finds every action
+itself and the problem is unchanged. Its one ``None`` (a dead end to TAMER) is sound: once
+``window-open`` is false (``to_up_problem``'s ``closed_end``) no action that moves, locks or
+stops a joint can start, so a joint that is not where its candidate wants it never will be.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+from sacoplan.pddl.narrow import HEADING
+
+if TYPE_CHECKING:  # pragma: no cover
+    import unified_planning.model
+
+__all__ = ["window_guide"]
+
+# steps counted for a joint that is not yet where its candidate wants it: each bookkeeping
+# action and each physical action is one step (the check at the window's end included)
+CHECK = 1
+WINDOW_OPEN = "window-open"
+
+
+def window_guide(pb: unified_planning.model.Problem
+                 ) -> Callable[[unified_planning.model.State], int | None]:
+    """The heuristic for window problem ``pb``: per side, the chosen candidate's (or the
+    cheapest candidate's, plus one to choose it) sum over the joints with a ``held`` goal of
+    the steps each still needs; ``None`` once the window is closed and a joint is not in its
+    candidate's state."""
+    facts = [(k.fluent().name, tuple(str(a) for a in k.args))
+             for k, v in pb.explicit_initial_values.items()
+             if v.is_bool_constant() and v.bool_constant_value()]
+    held = [g for g in pb.goals if g.is_fluent_exp() and g.fluent().name == "held"]
+    goals = {str(g.arg(0)): str(g.arg(1)) for g in held}
+    cands: dict[str, list[str]] = {}
+    for name, args in facts:
+        if name in ("cand-port", "cand-stbd") and args[1] in goals.values():
+            cands.setdefault(name, []).append(args[0])
+    wants: dict[str, dict[str, tuple[str, str | None]]] = {}
+    for name, args in facts:
+        if name == "cand-park":
+            wants.setdefault(args[0], {})[args[1]] = ("park", args[2])
+        elif name in ("cand-lock-free", "cand-lock-req"):
+            wants.setdefault(args[0], {})[args[1]] = ("lock", args[2])
+        elif name == "cand-track":
+            wants.setdefault(args[0], {})[args[1]] = ("track", None)
+    fluents = {f.name for f in pb.fluents}
+    exprs: dict[tuple[str, tuple[str, ...]], object] = {}
+
+    def fact(state, name: str, *args: str) -> bool:  # noqa: ANN001
+        if name not in fluents:
+            return False
+        key = (name, args)
+        if key not in exprs:
+            exprs[key] = pb.fluent(name)(*(pb.object(a) for a in args))
+        return state.get_value(exprs[key]).bool_constant_value()
+
+    def steps(state, j: str, want: tuple[str, str | None]) -> int:  # noqa: ANN001
+        """Steps joint ``j`` still needs to be in state ``want`` (checked included)."""
+        kind, a = want
+        if kind == "park":
+            assert a is not None
+            if fact(state, "parked", j, a):
+                return CHECK + (0 if fact(state, "idle-turn", j) else 1)
+            if fact(state, "locked", j, a):
+                return CHECK + 1  # unlock
+            for sign in ("neg", "pos"):
+                if fact(state, f"turning-{sign}", j):
+                    if fact(state, HEADING, j, a):  # the turn ends there (+ its direction)
+                        return CHECK + 1 + (0 if fact(state, f"dir-{sign}", j) else 1)
+                    return CHECK + 6  # heading elsewhere: end it, turn again
+            if fact(state, "tracking", j):
+                return CHECK + (1 if fact(state, "carry", j) else 4)  # its stop
+            # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA
+            return CHECK + 3 + (0 if fact(state, "may-turn", j) else 1)
+        if kind == "lock":
+            assert a is not None
+            if fact(state, "locked", j, a):
+                return CHECK + (0 if fact(state, "idle-lock", j) else 1)
+            if fact(state, "parked", j, a):
+                return CHECK + (2 if fact(state, "idle-lock", j) else 1)  # its lock
+            return CHECK + 5
+        if fact(state, "tracking", j):
+            return CHECK
+        return CHECK + 2
+
+    def guide(state) -> int | None:  # noqa: ANN001
+        closed = WINDOW_OPEN in fluents and not fact(state, WINDOW_OPEN)
+        total = 0
+        for ks in cands.values():
+            chosen = [k for k in ks if fact(state, "chosen", k)]
+            best = None
+            for k in chosen or ks:
+                cost: int | None = 0
+                for j, want in wants.get(k, {}).items():
+                    if j not in goals or fact(state, "held", j, goals[j]):
+                        continue
+                    n = steps(state, j, want)
+                    if closed and n > CHECK:  # closed: nothing but the check can happen
+                        cost = None
+                        break
+                    cost += n
+                if cost is not None and (best is None or cost < best):
+                    best = cost
+            if best is None:
+                return None
+            total += best + (0 if chosen else 1)
+        return total
+
+    return guide

@@ -2,6 +2,7 @@
 
     python bench/planners.py [--instances easy-1,medium-1] [--engines aries,lpg]
                              [--modes windows,horizon] [--timeout S] [--markdown]
+                             [--from-window N]
 
 Prints per row: windows solved / total, seconds (compile + engines + validation), the plan's
 score vector, the built-in plan's, and — where the external plan is worse — the first tier
@@ -12,7 +13,9 @@ VAL (``Validate -t 0.001``) accepts for the problem the engine was given. "CPU" 
 CPU seconds of the engine processes (``getrusage`` of waited-for children; Aries' server
 binary is not counted), the row's total and its largest window's, with the window. Windows
 are solved in order, each from the engine's own state, so the first unsolved window ends the
-row (the windows after it count as unsolved). Target
+row (the windows after it count as unsolved). ``--from-window N``
+takes windows 1..N-1 from the built-in plan (not counted as solved) and chains the engine from
+the state they leave, to look at one late window without re-planning the ones before. Target
 (issue 4): at least two UP engines solve every window of easy-* and medium-*.
 """
 
@@ -86,22 +89,23 @@ class CpuMeter:
         return f"{total:.1f} (max {most:.1f}, {place.split(' (')[0]})"
 
 
-def run_row(inst, engine: str, mode: str, timeout: float, builtin) -> dict:
+def run_row(inst, engine: str, mode: str, timeout: float, builtin, first: int = 1) -> dict:
     t0 = time.perf_counter()
     meter = CpuMeter()
-    row = _run_row(inst, engine, mode, timeout, builtin, meter, t0)
+    row = _run_row(inst, engine, mode, timeout, builtin, meter, t0, first)
     row["cpu"] = meter.text()
     return row
 
 
-def _run_row(inst, engine: str, mode: str, timeout: float, builtin, meter, t0) -> dict:
+def _run_row(inst, engine: str, mode: str, timeout: float, builtin, meter, t0,
+             first: int) -> dict:
     try:
         sol = plan_external(inst, engine, DEFAULT, windows=(mode == "windows"),
                             timeout=timeout, builtin_actions=builtin.actions,
-                            progress=meter)
+                            progress=meter, first_window=first if mode == "windows" else 1)
     except ExternalPlanningError as exc:
         outs = exc.outcomes
-        solved = sum(1 for w in outs if w.solved)
+        solved = sum(1 for w in outs if w.solved and not w.fallback)
         first = str(exc).splitlines()[1].strip() if len(str(exc).splitlines()) > 1 else ""
         # chained windows stop at the first failure: count against every window
         return {"solved": f"{solved}/{exc.total}", "seconds": time.perf_counter() - t0,
@@ -123,7 +127,8 @@ def _run_row(inst, engine: str, mode: str, timeout: float, builtin, meter, t0) -
         note = "equal"
     for eng, ws in sol.seconded.items():
         note += f"; {eng} solved window(s) {','.join(map(str, ws))}"
-    return {"solved": f"{sol.windows_solved}/{len(sol.windows)}", "seconds": sol.seconds,
+    taken = f" ({len(sol.fallbacks)} built-in)" if sol.fallbacks else ""
+    return {"solved": f"{sol.windows_solved}/{len(sol.windows)}{taken}", "seconds": sol.seconds,
             "score": short(sol.score), "val": val_column(sol.windows), "note": note}
 
 
@@ -134,6 +139,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--modes", default="windows,horizon")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds per engine run")
     ap.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    ap.add_argument("--from-window", type=int, default=1, metavar="N",
+                    help="windows before N from the built-in plan, the engine's chain from N")
     args = ap.parse_args(argv)
     have = set(available_engines())
     engines = [e for e in args.engines.split(",") if e]
@@ -154,7 +161,7 @@ def main(argv: list[str]) -> int:
         builtin = solve(inst, DEFAULT)
         for engine in engines:
             for mode in args.modes.split(","):
-                r = run_row(inst, engine, mode, args.timeout, builtin)
+                r = run_row(inst, engine, mode, args.timeout, builtin, args.from_window)
                 if args.markdown:
                     print(f"| {name} | {engine} | {mode} | {r['solved']} | "
                           f"{r['seconds']:.1f} | {r['cpu']} | {r['val']} | {r['score']} | "

@@ -1,6 +1,7 @@
 """TAMER's engine profile on the windows it used to fail (issue 9, item 3): the narrowed copy
 of a window problem (``pddl.narrow``) is a sub-problem of the written one that still reaches
-every target, and TAMER solves those windows with plans VAL accepts for the written problem."""
+every target, its search guide (``pddl.guide``) counts a turn as progress only toward the chosen
+candidate, and TAMER solves those windows with plans VAL accepts for the written problem."""
 
 from __future__ import annotations
 
@@ -17,12 +18,13 @@ from sacoplan.pddl.up import to_up_problem
 from sacoplan.rules.preferences import DEFAULT
 
 INSTANCES = Path(__file__).resolve().parents[1] / "instances"
-# generous: TAMER took 1.6–4.6 s of CPU on these windows (docs/planners.md); the limit only
+# generous: TAMER took 1.6–6 s of CPU on these windows (docs/planners.md); the limit only
 # stops a run that has lost its way
 TIMEOUT_S = 300
 # (instance, window): medium-2 window 1 had no plan in TAMER's closed reading (the stop at the
-# window's end did not fit), medium-1 window 7 none within 90 s of CPU (both ways round)
-HARD = [("medium-2", 1), ("medium-1", 7)]
+# window's end did not fit), medium-1 window 7 none within 90 s of CPU (both ways round),
+# medium-2 window 12 none in 300 s without the guide (turns toward the other candidate)
+HARD = [("medium-2", 1), ("medium-1", 7), ("medium-2", 12)]
 _cache: dict[tuple[str, int], object] = {}
 
 
@@ -145,3 +147,51 @@ def test_tamer_solves_the_windows_it_used_to_fail_val_accepts(name, index):
     r = validate_plan_text(problem.domain_text, problem.problem_text,
                            "\n".join(out.result.plan_lines) + "\n")
     assert r.ok, (r.problems(), out.result.plan_lines)
+
+
+def test_guide_counts_a_turn_toward_the_chosen_candidate_and_ends_at_the_closed_window():
+    """medium-2 window 12 (the port side chooses between BGA angles a248 and a188 for bga-p1):
+    a turn heading to the chosen candidate's angle is progress, one heading to the other's is
+    not; choosing a candidate and its joint's arrival are progress too; once the window is
+    closed a joint that is not where its candidate wants it is a dead end (None), and a state
+    where every goal is held is 0."""
+    from unified_planning.model import UPState
+
+    from sacoplan.pddl.guide import window_guide
+    from sacoplan.pddl.narrow import HEADING
+
+    pb = to_up_problem(window("medium-2", 12), metric=False, closed_end=True)
+    narrow_window(pb)
+    em = pb.environment.expression_manager
+    fl, ob = pb.fluent, pb.object
+    guide = window_guide(pb)
+    init = dict(pb.initial_values)
+    fp0 = {str(k.arg(1)): str(k.arg(2)) for k, v in init.items()
+           if v.is_true() and k.fluent().name == "cand-park" and str(k.arg(0)) == "k012p0"}
+    fp1 = {str(k.arg(1)): str(k.arg(2)) for k, v in init.items()
+           if v.is_true() and k.fluent().name == "cand-park" and str(k.arg(0)) == "k012p1"}
+    assert fp0["bga-p1"] != fp1["bga-p1"]
+
+    def h(**changes) -> int | None:  # noqa: ANN003
+        vals = dict(init)
+        for key, v in changes.items():
+            name, *args = key.split("__")
+            vals[fl(name.replace("_", "-"))(*(ob(a.replace("_", "-")) for a in args))] = (
+                em.TRUE() if v else em.FALSE())
+        return guide(UPState(vals, pb))
+
+    start = h()
+    chosen = h(chosen__k012p0=True)
+    assert start is not None and chosen is not None and chosen < start
+    p1 = "bga_p1"
+    turning = {"chosen__k012p0": True, f"turning_neg__{p1}": True,
+               f"idle_turn__{p1}": False}
+    toward = h(**turning, **{f"{HEADING.replace('-', '_')}__{p1}__{fp0['bga-p1']}": True})
+    away = h(**turning, **{f"{HEADING.replace('-', '_')}__{p1}__{fp1['bga-p1']}": True})
+    assert toward is not None and away is not None and toward < chosen < away
+    arrived = h(chosen__k012p0=True, **{f"parked__{p1}__a290": False,
+                                         f"parked__{p1}__{fp0['bga-p1']}": True})
+    assert arrived is not None and arrived < toward
+    assert h(chosen__k012p0=True, window_open=False) is None
+    every = {f"held__{str(g.arg(0)).replace('-', '_')}__c012": True for g in pb.goals}
+    assert h(window_open=False, **every) == 0

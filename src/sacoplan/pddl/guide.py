@@ -13,9 +13,14 @@ guide counts a turn as progress only when it heads to the chosen candidate's ang
 TAMER solves the window in a few hundred heuristic calls (docs/planners.md).
 
 The guide is a heuristic, not a pruning rule of the problem: TAMER still finds every action
-itself and the problem is unchanged. Its one ``None`` (a dead end to TAMER) is sound: once
+itself and the problem is unchanged. Its ``None`` (a dead end to TAMER) is sound, in two cases: once
 ``window-open`` is false (``to_up_problem``'s ``closed_end``) no action that moves, locks or
-stops a joint can start, so a joint that is not where its candidate wants it never will be.
+stops a joint can start, so a joint that is not where its candidate wants it never will be;
+and a joint that must turn when its side's turns have passed on (SARJ-BEFORE-BGA: the SARJ
+after ``sc-bga-turns-*``, a BGA when neither it nor its SARJ holds ``may-turn``) never can,
+no timed literal of a window gives them back. Without the second, medium-2 window 4 (its port
+SARJ turns, then its BGAs) went round a plateau of states where the BGAs had taken the turns
+before the SARJ had turned.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+from sacoplan.model.joints import SIDE_JOINTS
 from sacoplan.pddl.narrow import HEADING
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -60,6 +66,11 @@ def window_guide(pb: unified_planning.model.Problem
         elif name == "cand-track":
             wants.setdefault(args[0], {})[args[1]] = ("track", None)
     fluents = {f.name for f in pb.fluents}
+    # SARJ-BEFORE-BGA: a side's turns pass from its SARJ to its BGAs once (sc-bga-turns-*);
+    # only a timed literal gives them back (none in a window; checked)
+    sarj_of = {j: joints[0] for joints in SIDE_JOINTS.values() for j in joints}
+    regained = {str(e.fluent.arg(0)) for es in pb.timed_effects.values() for e in es
+                if e.fluent.fluent().name == "may-turn" and e.value.is_true()}
     exprs: dict[tuple[str, tuple[str, ...]], object] = {}
 
     def fact(state, name: str, *args: str) -> bool:  # noqa: ANN001
@@ -70,8 +81,17 @@ def window_guide(pb: unified_planning.model.Problem
             exprs[key] = pb.fluent(name)(*(pb.object(a) for a in args))
         return state.get_value(exprs[key]).bool_constant_value()
 
-    def steps(state, j: str, want: tuple[str, str | None]) -> int:  # noqa: ANN001
-        """Steps joint ``j`` still needs to be in state ``want`` (checked included)."""
+    def may_turn(state, j: str) -> bool:  # noqa: ANN001
+        """Can ``j`` still turn in this window: it holds the side's turns, or (a BGA) its
+        SARJ still does and will pass them on."""
+        if j in regained or fact(state, "may-turn", j):
+            return True
+        sarj = sarj_of.get(j, j)
+        return sarj != j and sarj not in regained and fact(state, "may-turn", sarj)
+
+    def steps(state, j: str, want: tuple[str, str | None]) -> int | None:  # noqa: ANN001
+        """Steps joint ``j`` still needs to be in state ``want`` (checked included); None
+        when it needs a turn it can no longer make."""
         kind, a = want
         if kind == "park":
             assert a is not None
@@ -83,9 +103,12 @@ def window_guide(pb: unified_planning.model.Problem
                 if fact(state, f"turning-{sign}", j):
                     if fact(state, HEADING, j, a):  # the turn ends there (+ its direction)
                         return CHECK + 1 + (0 if fact(state, f"dir-{sign}", j) else 1)
-                    return CHECK + 6  # heading elsewhere: end it, turn again
+                    # heading elsewhere: end it, turn again
+                    return CHECK + 6 if may_turn(state, j) else None
             if fact(state, "tracking", j):
                 return CHECK + (1 if fact(state, "carry", j) else 4)  # its stop
+            if not may_turn(state, j):
+                return None
             # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA
             return CHECK + 3 + (0 if fact(state, "may-turn", j) else 1)
         if kind == "lock":
@@ -111,7 +134,7 @@ def window_guide(pb: unified_planning.model.Problem
                     if j not in goals or fact(state, "held", j, goals[j]):
                         continue
                     n = steps(state, j, want)
-                    if closed and n > CHECK:  # closed: nothing but the check can happen
+                    if n is None or closed and n > CHECK:  # closed: only checks are left
                         cost = None
                         break
                     cost += n
@@ -119,7 +142,7 @@ def window_guide(pb: unified_planning.model.Problem
                     best = cost
             if best is None:
                 return None
-            total += best + (0 if chosen else 1)
+            total += best + (1 if best and not chosen else 0)  # choosing it
         return total
 
     return guide

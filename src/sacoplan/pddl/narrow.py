@@ -119,6 +119,8 @@ def mark_headings(pb: unified_planning.model.Problem) -> None:
                        a=tm.UserType("angle"), environment=env)
     pb.add_fluent(heading, default_initial_value=False)
     for sign in TURNS:
+        if not pb.has_action(f"turn-{sign}"):  # a window without turns one way round
+            continue
         a = pb.action(f"turn-{sign}")
         j, to = a.parameter("j"), a.parameter("to")
         a.add_effect(m.StartTiming(), heading(j, to), True)

@@ -50,13 +50,14 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
                   windows: bool = False, timeout: float = DEFAULT_TIMEOUT_S,
                   fallback: bool = False, builtin_actions: list[Action] | None = None,
                   k: int | None = None, progress: Progress = quiet,
-                  options: dict | None = None) -> ExternalSolution:
+                  options: dict | None = None, first_window: int = 1) -> ExternalSolution:
     """Plan ``inst`` with one engine (``ENGINES``), the whole horizon as one problem or
     window by window (``plan_windows``: in order, chained on the engine's own states); raises
     PlanningError with the window and the reason when there is no valid plan. ``fallback``
     takes the built-in plan's actions (``builtin_actions``) for a window the engine cannot
     solve. ``k``: optimizer candidates per configuration and side (default: the engine's
-    ``EngineSpec.candidates``)."""
+    ``EngineSpec.candidates``); ``first_window``: windows before it are the built-in plan's
+    (``plan_windows``' ``first``)."""
     from sacoplan.validate import validate_plan
 
     if engine not in ENGINES:
@@ -70,7 +71,8 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
     if windows:
         outcomes, extra, fallbacks = plan_windows(
             inst, engine, prefs, timeout=timeout, fallback=fallback,
-            builtin_actions=builtin_actions, k=k, progress=progress, options=options)
+            builtin_actions=builtin_actions, k=k, progress=progress, options=options,
+            first=first_window)
     else:
         plans = [builtin_actions] if builtin_actions is not None else None
         problem = compiler.compile_horizon(inst, prefs, k, plans=plans)

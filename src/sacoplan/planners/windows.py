@@ -87,7 +87,7 @@ def _why_no_fallback(fallback: bool, start: dict, ref: dict | None) -> str:
 
 def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: float,
                  fallback: bool, builtin_actions: list[Action] | None, k: int,
-                 progress: Progress, options: dict | None
+                 progress: Progress, options: dict | None, first: int = 1
                  ) -> tuple[list[WindowOutcome], list[Action], list[int]]:
     """Windows in order, each compiled (``compile_window``) from the state the engine's plan
     of the previous windows leaves (``chain.chained_start``). Returns the outcomes, the
@@ -95,7 +95,13 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
     windows taken from the built-in plan. A window without a plan stops the chain (the next
     window has no start state) unless ``fallback`` can take the built-in plan's actions,
     which it can only where the chained state is the built-in plan's; a randomised engine
-    (``RETRIES``) first goes back to plan the previous window again with other seeds."""
+    (``RETRIES``) first goes back to plan the previous window again with other seeds.
+    ``first`` > 1 (a benchmark's way to look at one late window): the windows before it are
+    the built-in plan's (``builtin_actions``, counted as ``fallback`` windows), the engine's
+    chain starts from the state they leave."""
+    if first > 1 and builtin_actions is None:
+        raise ExternalPlanningError(f"planning from window {first} needs the built-in plan "
+                                    "for the windows before it")
     plans = [builtin_actions] if builtin_actions is not None else None
     model = compiler.build_model(inst, prefs, k, plans=plans)
     C = len(inst.configurations)
@@ -118,6 +124,16 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
         start = chained_start(inst, model, done, open_tracks, ci - 1)
         problem = compiler.compile_window(inst, ci, start, prefs, k, model=model)
         lo, hi = int(problem.offset_s), inst.configurations[ci].start_s
+        if ci < first:
+            acts, open_tracks = fallback_window(builtin_actions or [], lo, hi,
+                                                dict(getattr(problem, "carried", {}) or {}))
+            by_window[ci] = WindowOutcome(problem.name, problem.window, problem.configuration,
+                                          lo, None, actions=tuple(acts), fallback=True,
+                                          problem=problem)
+            done += acts
+            fallbacks.append(ci)
+            ci += 1
+            continue
         out = _solve_window(engine, problem, lo, hi, timeout, progress, options,
                             rounds.get(ci, 0))
         by_window[ci] = out

@@ -29,7 +29,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from sacoplan.model.joints import SIDE_JOINTS
-from sacoplan.pddl.narrow import HEADING
+from sacoplan.pddl.narrow import HEADING, PAST, STOP
 
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
@@ -69,6 +69,14 @@ def window_guide(pb: unified_planning.model.Problem
     # SARJ-BEFORE-BGA: a side's turns pass from its SARJ to its BGAs once (sc-bga-turns-*);
     # only a timed literal gives them back (none in a window; checked)
     sarj_of = {j: joints[0] for joints in SIDE_JOINTS.values() for j in joints}
+    # a carried autotrack's stops (joint -> angles) and the turns between angles
+    stops: dict[str, set[str]] = {}
+    for es in pb.timed_effects.values():
+        for e in es:
+            if e.fluent.fluent().name == STOP and e.value.is_true():
+                stops.setdefault(str(e.fluent.arg(0)), set()).add(str(e.fluent.arg(1)))
+    turns = {(args[0], args[1], args[2]) for name, args in facts
+             if name in ("can-turn-pos", "can-turn-neg")}
     regained = {str(e.fluent.arg(0)) for es in pb.timed_effects.values() for e in es
                 if e.fluent.fluent().name == "may-turn" and e.value.is_true()}
     exprs: dict[tuple[str, tuple[str, ...]], object] = {}
@@ -106,7 +114,13 @@ def window_guide(pb: unified_planning.model.Problem
                     # heading elsewhere: end it, turn again
                     return CHECK + 6 if may_turn(state, j) else None
             if fact(state, "tracking", j):
-                return CHECK + (1 if fact(state, "carry", j) else 4)  # its stop
+                if not fact(state, "carry", j):
+                    return CHECK + 4
+                # its stop (then a turn when the stop is not at the target); None when every
+                # stop that leads to the target has passed
+                ways = [1 if x == a else 1 + 3 for x in stops.get(j, ())
+                        if (x == a or (j, x, a) in turns) and not fact(state, PAST, j, x)]
+                return CHECK + min(ways) if ways else None
             if not may_turn(state, j):
                 return None
             # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA

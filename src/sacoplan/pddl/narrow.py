@@ -23,8 +23,9 @@ What is kept, and why no window loses all its plans by it:
   built to reach its target in time by itself.
 - Turns from an angle the joint can no longer reach are dead and left out too.
 
-One fact is added, that no condition reads (``mark_headings``): where a running turn ends, for
-TAMER's search guide (``pddl.guide``; medium-2 window 12).
+Two facts are added that no condition reads, for TAMER's search guide (``pddl.guide``): where
+a running turn ends (``mark_headings``; medium-2 window 12) and which stops have passed
+(``mark_past_stops``; medium-1 window 1).
 
 One condition is added, for a TAMER fault: a condition an action needs ``over all`` on a fact
 that actions change (``parked``, ``idle-track``, …) is also needed ``at start``. TAMER's plan
@@ -46,13 +47,15 @@ from sacoplan.pddl.domain import SETTLE
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
 
-__all__ = ["HEADING", "Narrowing", "mark_headings", "narrow_window"]
+__all__ = ["HEADING", "PAST", "Narrowing", "mark_headings", "mark_past_stops", "narrow_window"]
 
 TURNS = ("pos", "neg")
 TARGET_FACTS = ("cand-park", "cand-lock-free", "cand-lock-req")
 STOP = "stop-open"
 # an effect-only fact of the copy: where a running turn ends (``mark_headings``)
 HEADING = "sc-heading"
+# another: a carried autotrack's stop whose window has closed (``mark_past_stops``)
+PAST = "sc-stop-past"
 
 
 @dataclass(frozen=True)
@@ -102,6 +105,7 @@ def narrow_window(pb: unified_planning.model.Problem) -> Narrowing:
         _drop_stops(pb, dropped_stops)
     conditions = hold_at_start(pb)
     mark_headings(pb)
+    mark_past_stops(pb)
     return Narrowing(turns=len(dropped_turns), stops=len(dropped_stops),
                      conditions=conditions)
 
@@ -125,6 +129,26 @@ def mark_headings(pb: unified_planning.model.Problem) -> None:
         j, to = a.parameter("j"), a.parameter("to")
         a.add_effect(m.StartTiming(), heading(j, to), True)
         a.add_effect(m.EndTiming(), heading(j, to), False)
+
+
+def mark_past_stops(pb: unified_planning.model.Problem) -> None:
+    """A fact ``(sc-stop-past ?j ?a)`` made true by a timed literal where the stop's
+    ``stop-open`` window closes, for TAMER's guide (``pddl.guide``): ``stop-open`` is false
+    before its window and after it alike, and a joint whose stops are all past can never stop
+    (medium-1 window 1: eleven joints' stops, one after the other). No condition reads it."""
+    import unified_planning.model as m
+
+    env = pb.environment
+    tm = env.type_manager
+    closes = [(t, e.fluent.args) for t, effs in pb.timed_effects.items() for e in effs
+              if e.fluent.fluent().name == STOP and e.value.is_false()]
+    if not closes:
+        return
+    past = m.Fluent(PAST, tm.BoolType(), j=tm.UserType("joint"), a=tm.UserType("angle"),
+                    environment=env)
+    pb.add_fluent(past, default_initial_value=False)
+    for t, args in closes:
+        pb.add_timed_effect(t, past(*args), True)
 
 
 def hold_at_start(pb: unified_planning.model.Problem) -> int:

@@ -99,7 +99,16 @@ def test_narrowed_window_is_a_sub_problem_that_reaches_every_target(name, index)
     before = to_up_problem(problem, metric=False, closed_end=True)
     after = to_up_problem(problem, metric=False, closed_end=True)
     took = narrow_window(after)
-    assert facts(after) <= facts(before) and timed(after) <= timed(before)
+    # the guide's markers are the only additions, and no condition reads them
+    from sacoplan.pddl.narrow import HEADING, PAST
+
+    marks = {(t, f, v) for t, f, v in timed(after) if f.startswith(PAST)}
+    assert facts(after) <= facts(before) and timed(after) - marks <= timed(before)
+    assert {f for _, f, _ in marks} == {f.replace("stop-open", PAST) for _, f, v in
+                                        timed(after) if f.startswith("stop-open")}
+    read = {fx.fluent().name for a in after.actions for cs in a.conditions.values()
+            for c in cs for fx in after.environment.free_vars_extractor.get(c)}
+    assert after.has_fluent(HEADING) and not read & {HEADING, PAST}
     assert took.turns > 0
     secs = seconds(before)
     tb, ta = turns(facts(before)), turns(facts(after))
@@ -195,3 +204,31 @@ def test_guide_counts_a_turn_toward_the_chosen_candidate_and_ends_at_the_closed_
     assert h(chosen__k012p0=True, window_open=False) is None
     every = {f"held__{str(g.arg(0)).replace('-', '_')}__c012": True for g in pb.goals}
     assert h(window_open=False, **every) == 0
+
+
+def test_guide_calls_a_carried_autotrack_whose_stops_have_passed_a_dead_end():
+    """medium-1 window 1: every joint carries an autotrack and stops at a timed instant. A
+    joint whose stop toward its candidate's angle has passed (``sc-stop-past``, made by the
+    timed literal that closes the stop) can never stop there: None; before that it is a step
+    from its target."""
+    from unified_planning.model import UPState
+
+    from sacoplan.pddl.guide import window_guide
+    from sacoplan.pddl.narrow import PAST
+
+    pb = to_up_problem(window("medium-1", 1), metric=False, closed_end=True)
+    narrow_window(pb)
+    em = pb.environment.expression_manager
+    guide = window_guide(pb)
+    init = dict(pb.initial_values)
+    carried = [str(k.arg(0)) for k, v in init.items()
+               if v.is_true() and k.fluent().name == "carry"]
+    wants = {(str(k.arg(0)), str(k.arg(1))): str(k.arg(2)) for k, v in init.items()
+             if v.is_true() and k.fluent().name == "cand-park"}
+    (k, j), a = next(((k, j), a) for (k, j), a in sorted(wants.items())
+                     if j in carried and a in stops(pb).get(j, ()))
+    chosen = pb.fluent("chosen")(pb.object(k))
+    live = guide(UPState({**init, chosen: em.TRUE()}, pb))
+    gone = guide(UPState({**init, chosen: em.TRUE(),
+                          pb.fluent(PAST)(pb.object(j), pb.object(a)): em.TRUE()}, pb))
+    assert live is not None and gone is None

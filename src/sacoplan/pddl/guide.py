@@ -13,14 +13,18 @@ guide counts a turn as progress only when it heads to the chosen candidate's ang
 TAMER solves the window in a few hundred heuristic calls (docs/planners.md).
 
 The guide is a heuristic, not a pruning rule of the problem: TAMER still finds every action
-itself and the problem is unchanged. Its ``None`` (a dead end to TAMER) is sound, in two cases: once
-``window-open`` is false (``to_up_problem``'s ``closed_end``) no action that moves, locks or
-stops a joint can start, so a joint that is not where its candidate wants it never will be;
-and a joint that must turn when its side's turns have passed on (SARJ-BEFORE-BGA: the SARJ
-after ``sc-bga-turns-*``, a BGA when neither it nor its SARJ holds ``may-turn``) never can,
-no timed literal of a window gives them back. Without the second, medium-2 window 4 (its port
-SARJ turns, then its BGAs) went round a plateau of states where the BGAs had taken the turns
-before the SARJ had turned.
+itself and the problem is unchanged. Its ``None`` (a dead end to TAMER) is sound, in three
+cases:
+
+- ``window-open`` is false (``to_up_problem``'s ``closed_end``): no action that moves, locks
+  or stops a joint can start, so a joint that is not where its candidate wants it never will
+  be;
+- a joint must turn when its side's turns have passed on (SARJ-BEFORE-BGA: the SARJ after
+  ``sc-bga-turns-*``, a BGA when neither it nor its SARJ holds ``may-turn``): no timed
+  literal of a window gives them back (medium-2 window 4, its port SARJ turns, then its BGAs:
+  without this the search went round states where the BGAs had taken the turns first);
+- a carried autotrack whose every stop that leads to its candidate's angle (at it, or turns
+  away) has passed (``narrow.mark_past_stops``; medium-1 window 1, eleven stops in turn).
 """
 
 from __future__ import annotations
@@ -75,8 +79,8 @@ def window_guide(pb: unified_planning.model.Problem
         for e in es:
             if e.fluent.fluent().name == STOP and e.value.is_true():
                 stops.setdefault(str(e.fluent.arg(0)), set()).add(str(e.fluent.arg(1)))
-    turns = {(args[0], args[1], args[2]) for name, args in facts
-             if name in ("can-turn-pos", "can-turn-neg")}
+    leads = _turn_closure({(args[0], args[1], args[2]) for name, args in facts
+                           if name in ("can-turn-pos", "can-turn-neg")})
     regained = {str(e.fluent.arg(0)) for es in pb.timed_effects.values() for e in es
                 if e.fluent.fluent().name == "may-turn" and e.value.is_true()}
     exprs: dict[tuple[str, tuple[str, ...]], object] = {}
@@ -119,7 +123,7 @@ def window_guide(pb: unified_planning.model.Problem
                 # its stop (then a turn when the stop is not at the target); None when every
                 # stop that leads to the target has passed
                 ways = [1 if x == a else 1 + 3 for x in stops.get(j, ())
-                        if (x == a or (j, x, a) in turns) and not fact(state, PAST, j, x)]
+                        if (x == a or (j, x, a) in leads) and not fact(state, PAST, j, x)]
                 return CHECK + min(ways) if ways else None
             if not may_turn(state, j):
                 return None
@@ -160,3 +164,15 @@ def window_guide(pb: unified_planning.model.Problem
         return total
 
     return guide
+
+
+def _turn_closure(turns: set[tuple[str, str, str]]) -> set[tuple[str, str, str]]:
+    """(joint, from, to) for every angle reached from ``from`` by one turn or several."""
+    out = set(turns)
+    grown = True
+    while grown:
+        extra = {(j, a, c) for j, a, b in out for j2, b2, c in out
+                 if j2 == j and b2 == b and a != c} - out
+        out |= extra
+        grown = bool(extra)
+    return out

@@ -232,3 +232,25 @@ def test_guide_calls_a_carried_autotrack_whose_stops_have_passed_a_dead_end():
     gone = guide(UPState({**init, chosen: em.TRUE(),
                           pb.fluent(PAST)(pb.object(j), pb.object(a)): em.TRUE()}, pb))
     assert live is not None and gone is None
+
+
+def test_chain_from_a_late_window_takes_the_windows_before_it_from_the_built_in_plan():
+    """``plan_external(first_window=N)`` (the benchmark's ``--from-window``): windows before N
+    are the built-in plan's (fallbacks, not counted as solved), TAMER chains from the state
+    they leave, and the stitched plan is valid; without a built-in plan it is refused."""
+    from sacoplan.errors import PlanningError
+    from sacoplan.planners import available_engines, plan_external
+    from sacoplan.solve.solver import solve
+
+    if "tamer" not in available_engines():
+        pytest.skip("up-tamer is not installed")
+    inst = load_instance(INSTANCES / "easy-1")
+    last = len(inst.configurations) - 1
+    builtin = solve(inst, DEFAULT)
+    sol = plan_external(inst, "tamer", DEFAULT, windows=True, timeout=TIMEOUT_S,
+                        builtin_actions=builtin.actions, first_window=last)
+    assert sol.fallbacks == list(range(1, last))
+    assert sol.windows_solved == 1 and not sol.report.violations
+    with pytest.raises(PlanningError, match="built-in plan"):
+        plan_external(inst, "tamer", DEFAULT, windows=True, timeout=TIMEOUT_S,
+                      first_window=last)

@@ -3,14 +3,14 @@ takes a Python function of the search state) that counts what each joint still h
 reach the state its side's candidate plans at the window's end.
 
 Why (issue 9, item 3; docs/planners.md): medium-2 window 12 had no plan from TAMER's own
-``hadd`` (nor ``hmax``, ``hff``, other weights) in 300 s. Read off the search with this
-guide in its first form (it then only saw ``turning-neg ?j``): every turn it had started that
-was running toward the *other* candidate's angle looked as good as one toward the chosen
-candidate's, and TAMER went round a plateau of tens of thousands of states of such turns,
-none of which could end in a goal state. The narrowed copy therefore marks where a running
-turn is heading (``narrow.mark_headings``: an effect-only fact no action reads), and this
-guide counts a turn as progress only when it heads to the chosen candidate's angle. With it
-TAMER solves the window in a few hundred heuristic calls (docs/planners.md).
+``hadd`` (nor ``hmax``, ``hff``, other weights) in 300 s. With this guide in its first form,
+which saw only that a joint was turning (``turning-neg ?j``), not where to, TAMER still found
+none: tens of thousands of states sat at one value with a BGA's turn running that never
+ended. A turn toward the other candidate's angle (bga-p1: 340 s to a188 instead of 140 s to
+a248) counted as much as one toward the chosen candidate's. The narrowed copy therefore marks
+where a running turn heads (``narrow.mark_headings``: a fact no condition reads), and the
+guide counts a turn as progress only when it heads to the chosen candidate's angle: 784
+heuristic calls, 3.2 s of CPU.
 
 The guide is a heuristic, not a pruning rule of the problem: TAMER still finds every action
 itself and the problem is unchanged. Its ``None`` (a dead end to TAMER) is sound, in three
@@ -50,8 +50,7 @@ def window_guide(pb: unified_planning.model.Problem
                  ) -> Callable[[unified_planning.model.State], int | None]:
     """The heuristic for window problem ``pb``: per side, the chosen candidate's (or the
     cheapest candidate's, plus one to choose it) sum over the joints with a ``held`` goal of
-    the steps each still needs; ``None`` once the window is closed and a joint is not in its
-    candidate's state."""
+    the steps each still needs; ``None`` in a dead end (the module docstring's three)."""
     facts = [(k.fluent().name, tuple(str(a) for a in k.args))
              for k, v in pb.explicit_initial_values.items()
              if v.is_bool_constant() and v.bool_constant_value()]

@@ -100,41 +100,46 @@ def window_guide(pb: unified_planning.model.Problem
         sarj = sarj_of.get(j, j)
         return sarj != j and sarj not in regained and fact(state, "may-turn", sarj)
 
+    def parked_at(state, j: str, a: str) -> int | None:  # noqa: ANN001
+        """Steps until ``j`` is parked at ``a`` and checked; None when it can no longer."""
+        if fact(state, "parked", j, a):
+            return CHECK + (0 if fact(state, "idle-turn", j) else 1)
+        if fact(state, "locked", j, a):
+            return CHECK + 1  # unlock
+        for sign in ("neg", "pos"):
+            if fact(state, f"turning-{sign}", j):
+                if fact(state, HEADING, j, a):  # the turn ends there (+ its direction)
+                    return CHECK + 1 + (0 if fact(state, f"dir-{sign}", j) else 1)
+                # heading elsewhere: end it, turn again
+                return CHECK + 6 if may_turn(state, j) else None
+        if fact(state, "tracking", j):
+            if not fact(state, "carry", j):
+                return CHECK + 4
+            # its stop (then a turn when the stop is not at the target); None when every
+            # stop that leads to the target has passed
+            ways = [1 if x == a else 1 + 3 for x in stops.get(j, ())
+                    if (x == a or (j, x, a) in leads) and not fact(state, PAST, j, x)]
+            return CHECK + min(ways) if ways else None
+        if not may_turn(state, j):
+            return None
+        # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA
+        return CHECK + 3 + (0 if fact(state, "may-turn", j) else 1)
+
     def steps(state, j: str, want: tuple[str, str | None]) -> int | None:  # noqa: ANN001
         """Steps joint ``j`` still needs to be in state ``want`` (checked included); None
-        when it needs a turn it can no longer make."""
+        when it can no longer get there."""
         kind, a = want
         if kind == "park":
             assert a is not None
-            if fact(state, "parked", j, a):
-                return CHECK + (0 if fact(state, "idle-turn", j) else 1)
-            if fact(state, "locked", j, a):
-                return CHECK + 1  # unlock
-            for sign in ("neg", "pos"):
-                if fact(state, f"turning-{sign}", j):
-                    if fact(state, HEADING, j, a):  # the turn ends there (+ its direction)
-                        return CHECK + 1 + (0 if fact(state, f"dir-{sign}", j) else 1)
-                    # heading elsewhere: end it, turn again
-                    return CHECK + 6 if may_turn(state, j) else None
-            if fact(state, "tracking", j):
-                if not fact(state, "carry", j):
-                    return CHECK + 4
-                # its stop (then a turn when the stop is not at the target); None when every
-                # stop that leads to the target has passed
-                ways = [1 if x == a else 1 + 3 for x in stops.get(j, ())
-                        if (x == a or (j, x, a) in leads) and not fact(state, PAST, j, x)]
-                return CHECK + min(ways) if ways else None
-            if not may_turn(state, j):
-                return None
-            # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA
-            return CHECK + 3 + (0 if fact(state, "may-turn", j) else 1)
+            return parked_at(state, j, a)
         if kind == "lock":
             assert a is not None
             if fact(state, "locked", j, a):
                 return CHECK + (0 if fact(state, "idle-lock", j) else 1)
             if fact(state, "parked", j, a):
                 return CHECK + (2 if fact(state, "idle-lock", j) else 1)  # its lock
-            return CHECK + 5
+            there = parked_at(state, j, a)  # there first (a turn heading there counts)
+            return None if there is None else there + 1
         if fact(state, "tracking", j):
             return CHECK
         return CHECK + 2

@@ -254,3 +254,35 @@ def test_chain_from_a_late_window_takes_the_windows_before_it_from_the_built_in_
     with pytest.raises(PlanningError, match="built-in plan"):
         plan_external(inst, "tamer", DEFAULT, windows=True, timeout=TIMEOUT_S,
                       first_window=last)
+
+
+def test_guide_counts_a_turn_toward_a_lock_target_as_progress():
+    """medium-2 window 10: the port SARJ's candidate locks it at an angle it is not at. A turn
+    heading there is closer than one heading elsewhere, and being parked there (the lock still
+    to come) closer again (hard-1 window 42: TAMER found no plan in 60 s while every way
+    to a lock target looked alike; 1.2 s since)."""
+    from unified_planning.model import UPState
+
+    from sacoplan.pddl.guide import window_guide
+    from sacoplan.pddl.narrow import HEADING
+
+    pb = to_up_problem(window("medium-2", 10), metric=False, closed_end=True)
+    narrow_window(pb)
+    em = pb.environment.expression_manager
+    guide = window_guide(pb)
+    init = dict(pb.initial_values)
+    k, j, a = next(tuple(map(str, f.args)) for f, v in init.items()
+                   if v.is_true() and f.fluent().name == "cand-lock-req"
+                   and str(f.arg(1)) == "sarj-port")
+    other = next(str(o) for o in pb.all_objects if o.type.name == "angle" and str(o) != a)
+    fl, ob = pb.fluent, pb.object
+    base = {**init, fl("chosen")(ob(k)): em.TRUE(), fl("tracking")(ob(j)): em.FALSE(),
+            fl("carry")(ob(j)): em.FALSE(), fl("parked")(ob(j), ob(other)): em.TRUE(),
+            fl("may-turn")(ob(j)): em.TRUE()}
+    turning = {**base, fl("turning-neg")(ob(j)): em.TRUE(), fl("idle-turn")(ob(j)): em.FALSE(),
+               fl("dir-neg")(ob(j)): em.TRUE()}
+    toward = guide(UPState({**turning, fl(HEADING)(ob(j), ob(a)): em.TRUE()}, pb))
+    away = guide(UPState({**turning, fl(HEADING)(ob(j), ob(other)): em.TRUE()}, pb))
+    there = guide(UPState({**base, fl("parked")(ob(j), ob(other)): em.FALSE(),
+                           fl("parked")(ob(j), ob(a)): em.TRUE()}, pb))
+    assert None not in (toward, away, there) and there < toward < away

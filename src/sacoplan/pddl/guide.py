@@ -138,8 +138,9 @@ def window_guide(pb: unified_planning.model.Problem
                 return CHECK + (0 if fact(state, "idle-lock", j) else 1)
             if fact(state, "parked", j, a):
                 return CHECK + (2 if fact(state, "idle-lock", j) else 1)  # its lock
-            there = parked_at(state, j, a)  # there first (a turn heading there counts)
-            return None if there is None else there + 1
+            # there first (a turn heading there counts), then the lock: started, ended
+            there = parked_at(state, j, a)
+            return None if there is None else there + 2
         if fact(state, "tracking", j):
             return CHECK
         return CHECK + 2

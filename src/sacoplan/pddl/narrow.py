@@ -23,6 +23,10 @@ What is kept, and why no window loses all its plans by it:
   built to reach its target in time by itself.
 - Turns from an angle the joint can no longer reach are dead and left out too.
 
+Two facts are added that no condition reads, for TAMER's search guide (``pddl.guide``): where
+a running turn ends (``mark_headings``; medium-2 window 12) and which stops have passed
+(``mark_past_stops``; medium-1 window 1).
+
 One condition is added, for a TAMER fault: a condition an action needs ``over all`` on a fact
 that actions change (``parked``, ``idle-track``, …) is also needed ``at start``. TAMER's plan
 for medium-2 window 10 started a SARJ's ``lock`` at 11 399.92 while the joint was still
@@ -43,11 +47,15 @@ from sacoplan.pddl.domain import SETTLE
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
 
-__all__ = ["Narrowing", "narrow_window"]
+__all__ = ["HEADING", "PAST", "Narrowing", "mark_headings", "mark_past_stops", "narrow_window"]
 
 TURNS = ("pos", "neg")
 TARGET_FACTS = ("cand-park", "cand-lock-free", "cand-lock-req")
 STOP = "stop-open"
+# an effect-only fact of the copy: where a running turn ends (``mark_headings``)
+HEADING = "sc-heading"
+# another: a carried autotrack's stop whose window has closed (``mark_past_stops``)
+PAST = "sc-stop-past"
 
 
 @dataclass(frozen=True)
@@ -95,8 +103,52 @@ def narrow_window(pb: unified_planning.model.Problem) -> Narrowing:
         pb.set_initial_value(turns[key], em.FALSE())
     if dropped_stops:
         _drop_stops(pb, dropped_stops)
+    conditions = hold_at_start(pb)
+    mark_headings(pb)
+    mark_past_stops(pb)
     return Narrowing(turns=len(dropped_turns), stops=len(dropped_stops),
-                     conditions=hold_at_start(pb))
+                     conditions=conditions)
+
+
+def mark_headings(pb: unified_planning.model.Problem) -> None:
+    """A fact ``(sc-heading ?j ?to)`` true while a turn of ``?j`` to ``?to`` runs (made at its
+    start, taken away at its end), for TAMER's guide (``pddl.guide``): the search state says
+    that ``?j`` is turning, not where to. No condition reads it, so the copy's plans are the
+    same as without it."""
+    import unified_planning.model as m
+
+    env = pb.environment
+    tm = env.type_manager
+    heading = m.Fluent(HEADING, tm.BoolType(), j=tm.UserType("joint"),
+                       a=tm.UserType("angle"), environment=env)
+    pb.add_fluent(heading, default_initial_value=False)
+    for sign in TURNS:
+        if not pb.has_action(f"turn-{sign}"):  # a window without turns one way round
+            continue
+        a = pb.action(f"turn-{sign}")
+        j, to = a.parameter("j"), a.parameter("to")
+        a.add_effect(m.StartTiming(), heading(j, to), True)
+        a.add_effect(m.EndTiming(), heading(j, to), False)
+
+
+def mark_past_stops(pb: unified_planning.model.Problem) -> None:
+    """A fact ``(sc-stop-past ?j ?a)`` made true by a timed literal where the stop's
+    ``stop-open`` window closes, for TAMER's guide (``pddl.guide``): ``stop-open`` is false
+    before its window and after it alike, and a joint whose stops are all past can never stop
+    (medium-1 window 1: eleven joints' stops, one after the other). No condition reads it."""
+    import unified_planning.model as m
+
+    env = pb.environment
+    tm = env.type_manager
+    closes = [(t, e.fluent.args) for t, effs in pb.timed_effects.items() for e in effs
+              if e.fluent.fluent().name == STOP and e.value.is_false()]
+    if not closes:
+        return
+    past = m.Fluent(PAST, tm.BoolType(), j=tm.UserType("joint"), a=tm.UserType("angle"),
+                    environment=env)
+    pb.add_fluent(past, default_initial_value=False)
+    for t, args in closes:
+        pb.add_timed_effect(t, past(*args), True)
 
 
 def hold_at_start(pb: unified_planning.model.Problem) -> int:

@@ -1,6 +1,7 @@
 """TAMER's engine profile on the windows it used to fail (issue 9, item 3): the narrowed copy
 of a window problem (``pddl.narrow``) is a sub-problem of the written one that still reaches
-every target, and TAMER solves those windows with plans VAL accepts for the written problem."""
+every target, its search guide (``pddl.guide``) counts a turn as progress only toward the chosen
+candidate, and TAMER solves those windows with plans VAL accepts for the written problem."""
 
 from __future__ import annotations
 
@@ -17,12 +18,13 @@ from sacoplan.pddl.up import to_up_problem
 from sacoplan.rules.preferences import DEFAULT
 
 INSTANCES = Path(__file__).resolve().parents[1] / "instances"
-# generous: TAMER took 1.6–4.6 s of CPU on these windows (docs/planners.md); the limit only
+# generous: TAMER took 1.6–6 s of CPU on these windows (docs/planners.md); the limit only
 # stops a run that has lost its way
 TIMEOUT_S = 300
 # (instance, window): medium-2 window 1 had no plan in TAMER's closed reading (the stop at the
-# window's end did not fit), medium-1 window 7 none within 90 s of CPU (both ways round)
-HARD = [("medium-2", 1), ("medium-1", 7)]
+# window's end did not fit), medium-1 window 7 none within 90 s of CPU (both ways round),
+# medium-2 window 12 none in 300 s without the guide (turns toward the other candidate)
+HARD = [("medium-2", 1), ("medium-1", 7), ("medium-2", 12)]
 _cache: dict[tuple[str, int], object] = {}
 
 
@@ -97,7 +99,16 @@ def test_narrowed_window_is_a_sub_problem_that_reaches_every_target(name, index)
     before = to_up_problem(problem, metric=False, closed_end=True)
     after = to_up_problem(problem, metric=False, closed_end=True)
     took = narrow_window(after)
-    assert facts(after) <= facts(before) and timed(after) <= timed(before)
+    # the guide's markers are the only additions, and no condition reads them
+    from sacoplan.pddl.narrow import HEADING, PAST
+
+    marks = {(t, f, v) for t, f, v in timed(after) if f.startswith(PAST)}
+    assert facts(after) <= facts(before) and timed(after) - marks <= timed(before)
+    assert {f for _, f, _ in marks} == {f.replace("stop-open", PAST) for _, f, v in
+                                        timed(after) if f.startswith("stop-open")}
+    read = {fx.fluent().name for a in after.actions for cs in a.conditions.values()
+            for c in cs for fx in after.environment.free_vars_extractor.get(c)}
+    assert after.has_fluent(HEADING) and not read & {HEADING, PAST}
     assert took.turns > 0
     secs = seconds(before)
     tb, ta = turns(facts(before)), turns(facts(after))
@@ -145,3 +156,133 @@ def test_tamer_solves_the_windows_it_used_to_fail_val_accepts(name, index):
     r = validate_plan_text(problem.domain_text, problem.problem_text,
                            "\n".join(out.result.plan_lines) + "\n")
     assert r.ok, (r.problems(), out.result.plan_lines)
+
+
+def test_guide_counts_a_turn_toward_the_chosen_candidate_and_ends_at_the_closed_window():
+    """medium-2 window 12 (the port side chooses between BGA angles a248 and a188 for bga-p1):
+    a turn heading to the chosen candidate's angle is progress, one heading to the other's is
+    not; choosing a candidate and its joint's arrival are progress too; once the window is
+    closed a joint that is not where its candidate wants it is a dead end (None), and a state
+    where every goal is held is 0."""
+    from unified_planning.model import UPState
+
+    from sacoplan.pddl.guide import window_guide
+    from sacoplan.pddl.narrow import HEADING
+
+    pb = to_up_problem(window("medium-2", 12), metric=False, closed_end=True)
+    narrow_window(pb)
+    em = pb.environment.expression_manager
+    fl, ob = pb.fluent, pb.object
+    guide = window_guide(pb)
+    init = dict(pb.initial_values)
+    fp0 = {str(k.arg(1)): str(k.arg(2)) for k, v in init.items()
+           if v.is_true() and k.fluent().name == "cand-park" and str(k.arg(0)) == "k012p0"}
+    fp1 = {str(k.arg(1)): str(k.arg(2)) for k, v in init.items()
+           if v.is_true() and k.fluent().name == "cand-park" and str(k.arg(0)) == "k012p1"}
+    assert fp0["bga-p1"] != fp1["bga-p1"]
+
+    def h(**changes) -> int | None:  # noqa: ANN003
+        vals = dict(init)
+        for key, v in changes.items():
+            name, *args = key.split("__")
+            vals[fl(name.replace("_", "-"))(*(ob(a.replace("_", "-")) for a in args))] = (
+                em.TRUE() if v else em.FALSE())
+        return guide(UPState(vals, pb))
+
+    start = h()
+    chosen = h(chosen__k012p0=True)
+    assert start is not None and chosen is not None and chosen < start
+    p1 = "bga_p1"
+    turning = {"chosen__k012p0": True, f"turning_neg__{p1}": True,
+               f"idle_turn__{p1}": False}
+    toward = h(**turning, **{f"{HEADING.replace('-', '_')}__{p1}__{fp0['bga-p1']}": True})
+    away = h(**turning, **{f"{HEADING.replace('-', '_')}__{p1}__{fp1['bga-p1']}": True})
+    assert toward is not None and away is not None and toward < chosen < away
+    arrived = h(chosen__k012p0=True, **{f"parked__{p1}__a290": False,
+                                         f"parked__{p1}__{fp0['bga-p1']}": True})
+    assert arrived is not None and arrived < toward
+    assert h(chosen__k012p0=True, window_open=False) is None
+    every = {f"held__{str(g.arg(0)).replace('-', '_')}__c012": True for g in pb.goals}
+    assert h(window_open=False, **every) == 0
+
+
+def test_guide_calls_a_carried_autotrack_whose_stops_have_passed_a_dead_end():
+    """medium-1 window 1: every joint carries an autotrack and stops at a timed instant. A
+    joint whose stop toward its candidate's angle has passed (``sc-stop-past``, made by the
+    timed literal that closes the stop) can never stop there: None; before that it is a step
+    from its target."""
+    from unified_planning.model import UPState
+
+    from sacoplan.pddl.guide import window_guide
+    from sacoplan.pddl.narrow import PAST
+
+    pb = to_up_problem(window("medium-1", 1), metric=False, closed_end=True)
+    narrow_window(pb)
+    em = pb.environment.expression_manager
+    guide = window_guide(pb)
+    init = dict(pb.initial_values)
+    carried = [str(k.arg(0)) for k, v in init.items()
+               if v.is_true() and k.fluent().name == "carry"]
+    wants = {(str(k.arg(0)), str(k.arg(1))): str(k.arg(2)) for k, v in init.items()
+             if v.is_true() and k.fluent().name == "cand-park"}
+    (k, j), a = next(((k, j), a) for (k, j), a in sorted(wants.items())
+                     if j in carried and a in stops(pb).get(j, ()))
+    chosen = pb.fluent("chosen")(pb.object(k))
+    live = guide(UPState({**init, chosen: em.TRUE()}, pb))
+    gone = guide(UPState({**init, chosen: em.TRUE(),
+                          pb.fluent(PAST)(pb.object(j), pb.object(a)): em.TRUE()}, pb))
+    assert live is not None and gone is None
+
+
+def test_chain_from_a_late_window_takes_the_windows_before_it_from_the_built_in_plan():
+    """``plan_external(first_window=N)`` (the benchmark's ``--from-window``): windows before N
+    are the built-in plan's (fallbacks, not counted as solved), TAMER chains from the state
+    they leave, and the stitched plan is valid; without a built-in plan it is refused."""
+    from sacoplan.errors import PlanningError
+    from sacoplan.planners import available_engines, plan_external
+    from sacoplan.solve.solver import solve
+
+    if "tamer" not in available_engines():
+        pytest.skip("up-tamer is not installed")
+    inst = load_instance(INSTANCES / "easy-1")
+    last = len(inst.configurations) - 1
+    builtin = solve(inst, DEFAULT)
+    sol = plan_external(inst, "tamer", DEFAULT, windows=True, timeout=TIMEOUT_S,
+                        builtin_actions=builtin.actions, first_window=last)
+    assert sol.fallbacks == list(range(1, last))
+    assert sol.windows_solved == 1 and not sol.report.violations
+    with pytest.raises(PlanningError, match="built-in plan"):
+        plan_external(inst, "tamer", DEFAULT, windows=True, timeout=TIMEOUT_S,
+                      first_window=last)
+
+
+def test_guide_counts_a_turn_toward_a_lock_target_as_progress():
+    """medium-2 window 10: the port SARJ's candidate locks it at an angle it is not at. A turn
+    heading there is closer than one heading elsewhere, and being parked there (the lock still
+    to come) closer again (hard-1 window 42: TAMER found no plan in 60 s while every way
+    to a lock target looked alike; 1.2 s since)."""
+    from unified_planning.model import UPState
+
+    from sacoplan.pddl.guide import window_guide
+    from sacoplan.pddl.narrow import HEADING
+
+    pb = to_up_problem(window("medium-2", 10), metric=False, closed_end=True)
+    narrow_window(pb)
+    em = pb.environment.expression_manager
+    guide = window_guide(pb)
+    init = dict(pb.initial_values)
+    k, j, a = next(tuple(map(str, f.args)) for f, v in init.items()
+                   if v.is_true() and f.fluent().name == "cand-lock-req"
+                   and str(f.arg(1)) == "sarj-port")
+    other = next(str(o) for o in pb.all_objects if o.type.name == "angle" and str(o) != a)
+    fl, ob = pb.fluent, pb.object
+    base = {**init, fl("chosen")(ob(k)): em.TRUE(), fl("tracking")(ob(j)): em.FALSE(),
+            fl("carry")(ob(j)): em.FALSE(), fl("parked")(ob(j), ob(other)): em.TRUE(),
+            fl("may-turn")(ob(j)): em.TRUE()}
+    turning = {**base, fl("turning-neg")(ob(j)): em.TRUE(), fl("idle-turn")(ob(j)): em.FALSE(),
+               fl("dir-neg")(ob(j)): em.TRUE()}
+    toward = guide(UPState({**turning, fl(HEADING)(ob(j), ob(a)): em.TRUE()}, pb))
+    away = guide(UPState({**turning, fl(HEADING)(ob(j), ob(other)): em.TRUE()}, pb))
+    there = guide(UPState({**base, fl("parked")(ob(j), ob(other)): em.FALSE(),
+                           fl("parked")(ob(j), ob(a)): em.TRUE()}, pb))
+    assert None not in (toward, away, there) and there < toward < away

@@ -21,7 +21,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -163,39 +163,48 @@ def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
     return rank, table
 
 
-ArrayCells = tuple[np.ndarray, np.ndarray]  # see ``array_cells``
+ArrayCells = tuple[np.ndarray, np.ndarray | None]  # see ``array_cells``
 
 
 def array_cells(t: ArrayTables) -> ArrayCells:
     """What of one array's cells does not depend on the preferences: each cell's colour
     combination (uint8, 27·P + 9·L + 3·S + E) and NEEDS_LOCK where the loads rules want the
     SARJ locked (the column has red, or the row has red and the cell is yellow,
-    ``rules.colours.required_fixed_modes``). Optimizer runs of one side under several
-    preference orders share them (``optimize_side(cells=...)``)."""
+    ``rules.colours.required_fixed_modes``), None where no cell does (no red in the loads
+    table: most arrays). Optimizer runs of one side under several preference orders share
+    them (``optimize_side(cells=...)``)."""
     P, L, S, E = t.P, t.L, t.S, t.E
     combo = P.cells * np.uint8(27)
     combo += L.cells * np.uint8(9)
     combo += S.cells * np.uint8(3)
     combo += E.cells
+    row_red = L.row_worst == RED
+    if not row_red.any():  # no red row: no red column either
+        return combo, None
     need_lock = (L.cells == YELLOW)
-    need_lock &= (L.row_worst == RED)[:, None]
+    need_lock &= row_red[:, None]
     need_lock |= (L.col_worst == RED)[None, :]
     return combo, need_lock.view(np.uint8) << np.uint8(7)
 
 
 def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
                 codes: tuple[np.ndarray, np.ndarray] | None = None,
-                cells: ArrayCells | None = None) -> _ArrayData:
+                cells: ArrayCells | None = None, out: np.ndarray | None = None
+                ) -> _ArrayData:
     """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
     one lookup per cell: legality is a function of the cell's colour combination, so the
     combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
     locked" needs the rows and columns (``array_cells``). One side's four arrays were most
-    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068)."""
+    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068). ``out``: an (n, n)
+    uint8 array the codes are written to (a side's four are one (4, n, n) block)."""
     code_of, table = codes or _ff_codes(codec)
     P, L, S, E = t.P, t.L, t.S, t.E
     combo, lock_bits = cells or array_cells(t)
-    code = code_of[combo]
-    code |= lock_bits
+    # as code_of[combo], in half the time (combo < 81: 'clip' clips nothing, and with
+    # ``out`` it spares the buffer 'raise' takes)
+    code = code_of.take(combo, out=out, mode="clip")
+    if lock_bits is not None:
+        code |= lock_bits
     row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
     max_loads = YELLOW if contingency else GREEN
 
@@ -262,16 +271,28 @@ def _colour_levels(cc: tuple[int, int, int, int]) -> tuple[tuple[str, int], ...]
     return hit
 
 
+@lru_cache(maxsize=4096)
 def _circular(n: int, current: int | None) -> np.ndarray:
-    """Distance of every state of the layout from ``current`` (autotrack and unknown: 0)."""
+    """Distance of every state of the layout from ``current`` (autotrack and unknown: 0).
+    Memoised (read-only): every tie distance of a solve asks it, from a few hundred angles."""
     d = np.zeros(2 * n + 1, dtype=np.int64)
     if current is not None:
-        a = np.arange(n)
-        diff = np.abs(a - (current % n))
-        ring = np.minimum(diff, n - diff)
-        d[1:n + 1] = ring
-        d[n + 1:] = ring
+        d[1:n + 1] = d[n + 1:] = _ring(n, current)
+    d.flags.writeable = False
     return d
+
+
+@lru_cache(maxsize=4096)
+def _ring(n: int, current: int | None) -> np.ndarray:
+    """Circular distance (table steps) of each of the n angles from ``current`` (None: 0),
+    as int16, read-only."""
+    if current is None:
+        ring = np.zeros(n, dtype=np.int16)
+    else:
+        diff = np.abs(np.arange(n) - (current % n))
+        ring = np.minimum(diff, n - diff).astype(np.int16)
+    ring.flags.writeable = False
+    return ring
 
 
 @dataclass(frozen=True)
@@ -296,6 +317,11 @@ class SideOptimum:
     infeasible: SideInfeasibility | None
     _arrays: list[_ArrayData] = field(repr=False)
     _tie_memo: dict = field(default_factory=dict, repr=False)
+    # the four arrays' ff_code as one (4, n, n) block (each array's is a view of it), their
+    # bga_latch (4, n) and fa (4, n): ``_fixed_ties`` judges the four BGAs in one pass
+    _codes: np.ndarray | None = field(default=None, repr=False)
+    _latch: np.ndarray | None = field(default=None, repr=False)
+    _fa: np.ndarray | None = field(default=None, repr=False)
 
     # --- the optimum -------------------------------------------------------------------
     @property
@@ -388,6 +414,41 @@ class SideOptimum:
                 self._tie_memo.pop(next(iter(self._tie_memo)))
         return hit
 
+    def _nearest_first(self, states: np.ndarray, cur: list[int | None], k: int,
+                       batch: int | None = None
+                       ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+        """``_tie_distances`` of enough of ``states`` that the ``k`` least by (key, distance,
+        state) are among them: those states, their distances and picks.
+
+        Why: hundreds of SARJ states often tie on the key, and the distances of all of them
+        were most of a ``k_best``. A state's distance is at least its SARJ's own
+        (``_circular``; the BGAs' add to it), so the states are taken in order of (key, SARJ
+        distance, state), a batch at a time, until the ``k``-th least (key, distance, state)
+        found is below the next state's (key, SARJ distance, state): no later state can come
+        before it. Rows are independent, so every distance is the one of the whole set.
+        ``batch``: the first batch's size (doubling after), default ``max(2k, 16)``."""
+        keys = self.side_keys[states]
+        lb = _circular(self.n, cur[0])[states]
+        order = np.lexsort((states, lb, keys))
+        states, keys, lb = states[order], keys[order], lb[order]
+        done = 0
+        size = batch or max(2 * k, 16)
+        parts: list[tuple[np.ndarray, list[np.ndarray]]] = []
+        while done < len(states):
+            part = states[done:done + size]
+            parts.append(self._tie_distances(part, cur))
+            done += len(part)
+            size *= 2
+            if done >= k and done < len(states):
+                total = np.concatenate([p[0] for p in parts])
+                kth = np.lexsort((states[:done], total, keys[:done]))[k - 1]
+                if ((int(keys[kth]), int(total[kth]), int(states[kth]))
+                        < (int(keys[done]), int(lb[done]), int(states[done]))):
+                    break
+        total = np.concatenate([p[0] for p in parts])
+        picks = [np.concatenate([p[1][i] for p in parts]) for i in range(len(parts[0][1]))]
+        return states[:done], total, picks
+
     def _tie_distances_uncached(self, states: np.ndarray, cur: list[int | None]
                                 ) -> tuple[np.ndarray, list[np.ndarray]]:
         """Per array, the least distance among the options keyed ``best_bga`` and the first
@@ -402,8 +463,12 @@ class SideOptimum:
         alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
         locked = (s_f > n)[:, None]
         c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
+        fixed = None
+        if len(s_f):
+            fixed = self._fixed_ties(s_f, alpha, locked, c_park, c_lock, cur[1:])
+            total[~auto] += fixed[1].sum(axis=0)
         picks = []
-        for i, a in enumerate(self._arrays):
+        for i in range(len(self._arrays)):
             pick = np.zeros(len(states), dtype=np.intp)
             if auto.any():
                 keys = self._option_keys(i, states[auto])
@@ -412,33 +477,41 @@ class SideOptimum:
                 dist = np.where(keys == best, d[None, :], np.iinfo(np.int64).max)
                 pick[auto] = dist.argmin(axis=1)
                 total[auto] += dist[np.arange(len(keys)), pick[auto]]
-            if len(s_f):
-                p, d = self._fixed_ties(a, self.best_bga[i, s_f], alpha, locked, c_park,
-                                        c_lock, cur[1 + i])
-                pick[~auto] = p
-                total[~auto] += d
+            if fixed is not None:
+                pick[~auto] = fixed[0][i]
             picks.append(pick)
         return total, picks
 
-    def _fixed_ties(self, a: _ArrayData, best: np.ndarray, alpha: np.ndarray,
-                    locked: np.ndarray, c_park: int, c_lock: int, current: int | None
+    def _fixed_ties(self, s_f: np.ndarray, alpha: np.ndarray, locked: np.ndarray,
+                    c_park: int, c_lock: int, current: Sequence[int | None]
                     ) -> tuple[np.ndarray, np.ndarray]:
-        """For SARJ rows ``alpha`` (``locked``: the SARJ locked there), each row's first
-        option (layout index) among those keyed ``best`` at the least distance from
-        ``current``, and that distance. The options' legality is ``_option_keys``'s."""
+        """For SARJ states ``s_f`` (rows ``alpha``; ``locked``: the SARJ locked there), each
+        BGA's first option (layout index) among those keyed ``best_bga`` at the least
+        distance from its ``current`` angle, and that distance: (4, rows) each. The four
+        BGAs in one pass over the (4, n, n) block (``_tie_masks``'s rules, a test checks
+        them against the full option rows): most calls are for a few rows, where the
+        numpy calls, not the cells, were the cost."""
         n = self.n
-        tie_auto, tie_park, tie_lock = _tie_masks(a, best, alpha, locked, c_park, c_lock)
+        best = self.best_bga[:, s_f]  # (4, rows)
+        code = self._codes[:, alpha]  # (4, rows, n)
+        rank = code & ILLEGAL
+        sarj_ok = locked[None] | (code < NEEDS_LOCK)
+        sorted_keys = self._arrays[0].ff_table[:ILLEGAL]  # one codec: one table
+
+        def rank_of(want: np.ndarray) -> np.ndarray:
+            r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
+            return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[..., None]
+
+        tie_park = sarj_ok & ~self._latch[:, alpha][..., None] & (rank == rank_of(best - c_park))
+        tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
+        tie_auto = self._fa[:, alpha] == best
         far = np.int16(32767)
-        if current is None:
-            ring = np.zeros(n, dtype=np.int16)
-        else:
-            diff = np.abs(np.arange(n) - (current % n))
-            ring = np.minimum(diff, n - diff).astype(np.int16)
-        d_park = np.where(tie_park, ring, far).min(axis=1)
-        d_lock = np.where(tie_lock, ring, far).min(axis=1)
+        ring = np.stack([_ring(n, c) for c in current])[:, None, :]  # (4, 1, n)
+        d_park = np.where(tie_park, ring, far).min(axis=2)
+        d_lock = np.where(tie_lock, ring, far).min(axis=2)
         park_first = d_park <= d_lock
-        p_park = 1 + (tie_park & (ring == d_park[:, None])).argmax(axis=1)
-        p_lock = 1 + n + (tie_lock & (ring == d_lock[:, None])).argmax(axis=1)
+        p_park = 1 + (tie_park & (ring == d_park[..., None])).argmax(axis=2)
+        p_lock = 1 + n + (tie_lock & (ring == d_lock[..., None])).argmax(axis=2)
         pick = np.where(tie_auto, 0, np.where(park_first, p_park, p_lock))
         dist = np.where(tie_auto, 0, np.minimum(d_park, d_lock)).astype(np.int64)
         return pick, dist
@@ -532,7 +605,7 @@ class SideOptimum:
             # only states keyed no worse than the k-th best can be among the first k
             kth = np.partition(self.side_keys[feasible], k - 1)[k - 1]
             feasible = feasible[self.side_keys[feasible] <= kth]
-        total, picks = self._tie_distances(feasible, cur)
+        feasible, total, picks = self._nearest_first(feasible, cur, k)
         order = np.lexsort((feasible, total, self.side_keys[feasible]))
         if per_sarj:
             return [self._materialise(int(feasible[j]), [int(p[j]) for p in picks],
@@ -620,8 +693,10 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
     codes = _ff_codes(codec)
-    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c)
-              for t, c in zip(tables, cells or [None] * 4, strict=True)]
+    block = np.empty((4, n, n), dtype=np.uint8)
+    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c,
+                          out=block[i])
+              for i, (t, c) in enumerate(zip(tables, cells or [None] * 4, strict=True))]
     best_bga = np.empty((4, 2 * n + 1), np.int64)
     for i in range(4):
         best_bga[i] = _best_option_keys(n, arrays[i], codec)
@@ -631,4 +706,6 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
     infeasible = diagnose_side(tables, best_bga, names, side) if key >= INF else None
     return SideOptimum(n=n, contingency=contingency, prefs=prefs, codec=codec, tables=tables,
                        names=names, side=side, best_bga=best_bga, side_keys=side_keys,
-                       key=key, infeasible=infeasible, _arrays=arrays)
+                       key=key, infeasible=infeasible, _arrays=arrays, _codes=block,
+                       _latch=np.stack([a.bga_latch for a in arrays]),
+                       _fa=np.stack([a.fa for a in arrays]))

@@ -25,6 +25,9 @@ class UpReading:
     # window problems: a stricter copy with fewer turns and stops (``pddl.narrow``; TAMER:
     # medium-1 window 7 from no plan in 90 s of CPU to 4 s)
     narrow: bool = False
+    # window problems: the engine's search guided by our heuristic (``pddl.guide``; TAMER:
+    # medium-2 window 12 from no plan in 300 s to a few seconds)
+    guide: bool = False
     # horizon problems: a stricter copy in which no fact the checks need is changed both by
     # actions and by timed literals (``pddl.narrow.quiet_horizon``; Kairos, k = 1: easy-2's
     # horizon from no plan in 40 s to 3 s)

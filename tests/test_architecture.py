@@ -14,7 +14,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "sacoplan"
 
 # lowest first; the packages of one layer do not import each other (docs/architecture.md)
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "timefmt", "atomic", "progress", "sealed"),
+    ("errors", "timefmt", "atomic", "progress", "sealed", "collector"),
     ("execute",),
     ("model",),
     ("parse",),

@@ -182,23 +182,32 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
         memo.setdefault(cfg.context, {}).update(cfg.tables)
     unresolved: list[Unresolved] = []
     out: list[Configuration] = []
+    # per context, what every configuration of it gets: its tables and its misses (a year has
+    # few contexts and thousands of configurations)
+    per_context: dict[Context, tuple[dict, list[tuple[str, str, str, tuple[int, ...]]]]] = {}
     for cfg in configs:
-        tables = dict(cfg.tables)
-        choices = memo.setdefault(cfg.context, {})
-        for array in ARRAYS:
-            for ttype in TABLE_TYPES:
-                choice = choices.get((array, ttype))
-                if choice is None:
-                    choice = choices[(array, ttype)] = _choose(
-                        rows_for(array, ttype, cfg.context.solar_beta), cfg.context,
-                        by_key.get((array, ttype), []))
-                if isinstance(choice, HeaderRow):
-                    tables[(array, ttype)] = choice
-                else:
-                    reason, rows = choice
-                    unresolved.append(Unresolved(cfg.index, array, ttype,
-                                                 format_minutes(cfg.start), reason, rows))
-        out.append(replace(cfg, tables=tables))
+        got = per_context.get(cfg.context)
+        if got is None:
+            found: dict[tuple[str, str], HeaderRow] = {}
+            misses: list[tuple[str, str, str, tuple[int, ...]]] = []
+            choices = memo.setdefault(cfg.context, {})
+            for array in ARRAYS:
+                for ttype in TABLE_TYPES:
+                    choice = choices.get((array, ttype))
+                    if choice is None:
+                        choice = choices[(array, ttype)] = _choose(
+                            rows_for(array, ttype, cfg.context.solar_beta), cfg.context,
+                            by_key.get((array, ttype), []))
+                    if isinstance(choice, HeaderRow):
+                        found[(array, ttype)] = choice
+                    else:
+                        misses.append((array, ttype, *choice))
+            got = per_context[cfg.context] = (found, misses)
+        found, misses = got
+        for array, ttype, reason, rows in misses:
+            unresolved.append(Unresolved(cfg.index, array, ttype, format_minutes(cfg.start),
+                                         reason, rows))
+        out.append(replace(cfg, tables={**cfg.tables, **found}))
     return out, unresolved
 
 

@@ -6,10 +6,10 @@ a bug in the solver and is reported as violations, never written.
 
 from __future__ import annotations
 
-import gc
 import time
 from dataclasses import dataclass, field
 
+from sacoplan.collector import collector_paused
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action
@@ -75,14 +75,9 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     ``keep_directions``: see ``horizon.solve_side``."""
     # the search makes millions of short-lived objects and no reference cycles: the cyclic
     # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
-    collecting = gc.isenabled()
-    gc.disable()
-    try:
+    with collector_paused():
         return _solve(inst, prefs, greedy=greedy, k=k, guides=guides, max_states=max_states,
                       keep_directions=keep_directions)
-    finally:
-        if collecting:
-            gc.enable()
 
 
 def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: bool,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from sacoplan.collector import collector_paused
 from sacoplan.errors import InputError
 from sacoplan.instance import Instance
 from sacoplan.plan.actions import Action, parse_plan
@@ -15,7 +16,7 @@ from sacoplan.validate.checks import (
     check_stuck,
     judge_configurations,
 )
-from sacoplan.validate.report import PlanViolation, ValidationReport
+from sacoplan.validate.report import JudgedConfiguration, PlanViolation, ValidationReport
 from sacoplan.validate.score import score_levels
 from sacoplan.validate.segments import place_events
 from sacoplan.validate.simulate import simulate, well_formed
@@ -29,6 +30,17 @@ def validate_plan(instance: Instance, actions: list[Action],
     could not come from a plan file is a SYNTAX violation and is left out of the simulation).
     """
     t0 = time.perf_counter()
+    with collector_paused():  # no cycles made: see collector.py
+        levels, configs, out = _judge(instance, actions)
+    return ValidationReport(violations=out, levels=levels, score=prefs.score(levels),
+                            tiers=prefs.tier_names(), configurations=configs,
+                            horizon_start_s=instance.horizon_start * 60,
+                            seconds=time.perf_counter() - t0)
+
+
+def _judge(instance: Instance, actions: list[Action]
+           ) -> tuple[dict[str, int], list[JudgedConfiguration], list[PlanViolation]]:
+    """Levels, per-configuration scores and the sorted violations of ``actions``."""
     out: list[PlanViolation] = []
     kept = []
     for a in actions:
@@ -47,10 +59,7 @@ def validate_plan(instance: Instance, actions: list[Action],
     check_stuck(instance, timelines, out)
     levels, configs = score_levels(placement, timelines, judged)
     out.sort(key=lambda v: (v.time_s, v.rule, v.joint or ""))
-    return ValidationReport(violations=out, levels=levels, score=prefs.score(levels),
-                            tiers=prefs.tier_names(), configurations=configs,
-                            horizon_start_s=instance.horizon_start * 60,
-                            seconds=time.perf_counter() - t0)
+    return levels, configs, out
 
 
 def validate_plan_text(instance: Instance, text: str, source: str = "plan",

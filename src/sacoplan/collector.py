@@ -1,0 +1,28 @@
+"""Pausing Python's cyclic garbage collector around work that makes millions of short-lived,
+cycle-free objects (the solver's search, the validator's judging).
+
+Why: a full collection walks every tracked object still alive, and a library caller that
+validates after solving holds the solver's results too. At 52 weeks such passes were a third
+to a half of a validation's time (0.34 s of work, 0.53-0.87 s with the collector on; run J
+in docs/scale.md). Neither stage makes reference cycles, so reference counting frees their
+garbage as before; a cycle made by mistake would only wait for the next pass after the block.
+"""
+
+from __future__ import annotations
+
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """The cyclic collector off for the block, back on after it only if it was on before
+    (so nested pauses and callers that manage it themselves are left as they were)."""
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if collecting:
+            gc.enable()

@@ -2,9 +2,9 @@
 cycle-free objects (the solver's search, the validator's judging).
 
 Why: a full collection walks every tracked object still alive, and a library caller that
-validates after solving holds the solver's results too. At 52 weeks such passes were a third
-to a half of a validation's time (0.34 s of work, 0.53-0.87 s with the collector on; run J
-in docs/scale.md). Neither stage makes reference cycles, so reference counting frees their
+validates after solving holds the solver's results too. At 52 weeks such passes were up to two
+thirds of a validation's time (0.33 s of CPU with the collector off, 0.32-1.05 s with it on;
+run J in docs/scale.md). Neither stage makes reference cycles, so reference counting frees their
 garbage as before; a cycle made by mistake would only wait for the next pass after the block.
 """
 

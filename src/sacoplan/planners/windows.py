@@ -111,6 +111,11 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
                                     "plan the whole horizon instead (without --windows)")
     progress(f"{engine}: {total} window(s), solved in order, each from the engine's own "
              "state")
+    def builtin_window(problem, lo: int, hi: int) -> tuple[list[Action], OpenTracks]:  # noqa: ANN001
+        """The built-in plan's actions of a window (before ``first``, or ``fallback``)."""
+        return fallback_window(builtin_actions or [], lo, hi,
+                               dict(getattr(problem, "carried", {}) or {}))
+
     done: list[Action] = []  # materialised actions of the windows so far
     open_tracks: OpenTracks = {}
     by_window: dict[int, WindowOutcome] = {}
@@ -125,8 +130,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
         problem = compiler.compile_window(inst, ci, start, prefs, k, model=model)
         lo, hi = int(problem.offset_s), inst.configurations[ci].start_s
         if ci < first:
-            acts, open_tracks = fallback_window(builtin_actions or [], lo, hi,
-                                                dict(getattr(problem, "carried", {}) or {}))
+            acts, open_tracks = builtin_window(problem, lo, hi)
             by_window[ci] = WindowOutcome(problem.name, problem.window, problem.configuration,
                                           lo, None, actions=tuple(acts), fallback=True,
                                           problem=problem)
@@ -160,8 +164,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
         ref = (chained_start(inst, model, builtin_actions, {}, ci - 1)
                if builtin_actions is not None else None)
         if fallback and ref is not None and ref == start:
-            acts, open_tracks = fallback_window(builtin_actions or [], lo, hi,
-                                                dict(getattr(problem, "carried", {}) or {}))
+            acts, open_tracks = builtin_window(problem, lo, hi)
             out = by_window[ci] = replace(out, actions=tuple(acts), fallback=True, error="")
             outcomes = [by_window[i] for i in sorted(by_window)]
             done += acts

@@ -401,6 +401,7 @@ def joint_paths(initials: list[Target], stages: list[list[list[Target]]], rides:
         cost = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, rides[i], codec)
         pm, pa, jx = ym, ya, jy
         history.append((pm, pa, cost, np.concatenate([[0], np.cumsum(sizes)])))
+
     def own(j: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         return [(m[off[j]:off[j + 1]], a[off[j]:off[j + 1]], c[off[j]:off[j + 1]])
                 for m, a, c, off in history]

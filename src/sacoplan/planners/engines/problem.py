@@ -34,3 +34,14 @@ class PddlText:
     domain_text: str
     problem_text: str
     end_s: int = 0
+
+
+def is_window(problem: object) -> bool:
+    """A compiled window problem (``CompiledProblem.is_window``)."""
+    return getattr(problem, "is_window", False) is True
+
+
+def is_horizon(problem: object) -> bool:
+    """A compiled whole-horizon problem. A problem that is only text (``PddlText``) is
+    neither a window nor a horizon: engines read it as written."""
+    return getattr(problem, "is_window", True) is False

@@ -23,7 +23,7 @@ from pathlib import Path
 from sacoplan.planners.engines import proc
 from sacoplan.planners.engines.adapter import JOB_FILE
 from sacoplan.planners.engines.factory import ENGINES, adapter_for, unavailable_reason
-from sacoplan.planners.engines.problem import EngineProblem
+from sacoplan.planners.engines.problem import EngineProblem, is_horizon
 from sacoplan.planners.engines.result import EngineResult, read_result
 from sacoplan.planners.engines.spec import EngineSpec
 from sacoplan.planners.engines.status import EngineStatus
@@ -57,8 +57,8 @@ def run_engine(name: str, problem: EngineProblem, timeout: float, *,
         except Exception as exc:  # a problem the engine's reading rejects: a status
             return EngineResult(name, EngineStatus.ERROR, seconds=time.monotonic() - t0,
                                 message=_first_line(f"{type(exc).__name__}: {exc}"))
-        horizon = getattr(problem, "is_window", True) is False
-        options = {**dict(spec.horizon_params if horizon else ()), **(options or {})}
+        options = {**dict(spec.horizon_params if is_horizon(problem) else ()),
+                   **(options or {})}
         return _run_in_child(spec, folder, env, t0, timeout, options, until_first_plan)
 
 

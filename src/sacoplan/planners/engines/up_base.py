@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from sacoplan.planners.engines.adapter import EngineAdapter
 from sacoplan.planners.engines.planlines import PlanLine
+from sacoplan.planners.engines.problem import is_horizon, is_window
 
 if TYPE_CHECKING:  # pragma: no cover
     from sacoplan.planners.engines.problem import EngineProblem
@@ -43,9 +44,7 @@ def build_up_problem(spec: EngineSpec, problem: EngineProblem) -> tuple[object, 
     with _ENVIRON_LOCK:
         saved = dict(os.environ)
         try:
-            window = getattr(problem, "is_window", False)
-            # a compiled horizon (a problem that is only text is neither)
-            horizon = getattr(problem, "is_window", True) is False
+            window, horizon = is_window(problem), is_horizon(problem)
             reading = spec.reading_for(horizon)
             if reading is None:
                 from unified_planning.io import PDDLReader
@@ -147,7 +146,7 @@ class UpAdapter(EngineAdapter):
         """Pickle the UP problem for the worker, so that the worker need not build it."""
         pb, env = build_up_problem(spec, problem)
         dump_up_problem(pb, workdir / PICKLE_FILE)
-        horizon = not getattr(problem, "is_window", True)
+        horizon = is_horizon(problem)
         reading = spec.reading_for(horizon)
         if reading is not None and (reading.ground or (reading.ground_horizon and horizon)):
             (workdir / GROUND_FILE).write_text("", encoding="utf-8")

@@ -1,6 +1,7 @@
 """Benchmark: cost against horizon length, on generated instances of 1 to 52 weeks.
 
     python bench/scale.py [--weeks 1,2,4,8,16,26,52] [--cache DIR] [--profile] [--json FILE]
+                          [--workers 1|2] [--hard1-runs N]
 
 For each N, ``scale-Nw`` is generated on demand (``tools/generate_instances.py --weeks N``) and
 cached under ``DIR`` (default ``$TMPDIR/sacoplan-scale``), regenerated when the generator's
@@ -12,6 +13,9 @@ issue 11 with PASS/FAIL: t(52 w)/t(4 w) ≤ 13 × 1.25 for solve and validate, 5
 (warm load + solve + validate) ≤ 60 s, peak RSS ≤ 4 GB, hard-1 end to end ≤ 2 s, cold
 load+reduce ≤ 1.0 × a bare serial cv2.imread loop (hard-1, ``bench/load.py``'s measurement).
 
+The solves run as ``sacoplan solve`` does (the starboard side in a forked child where the
+machine allows, ``solve.split``; ``--workers 1`` keeps both in one process); CPU seconds add
+the child's. hard-1's end to end is the median of ``--hard1-runs`` fresh processes.
 Timings are wall-clock seconds of one run each (the loads best of ``--repeat``): on a shared
 machine they carry its load, printed beside them; re-run on a quiet one for the real figures.
 ``--profile`` runs cProfile on solve and validate of the largest N (a separate, extra run),
@@ -79,14 +83,19 @@ def ensure_instance(cache: Path, weeks: int) -> tuple[Path, float | None]:
 
 
 # ----------------------------------------------------------------------------- child process
-CPU = {}  # CPU seconds of the last _timed call per label (this process: all threads)
+CPU = {}  # CPU seconds of the last _timed call per label (this process and its children)
+
+
+def _children_cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)  # children waited for (solve.split's)
+    return ru.ru_utime + ru.ru_stime
 
 
 def _timed(fn, label: str | None = None):
-    t, c = time.perf_counter(), time.process_time()
+    t, c, k = time.perf_counter(), time.process_time(), _children_cpu()
     out = fn()
     if label:
-        CPU[label] = time.process_time() - c
+        CPU[label] = time.process_time() - c + _children_cpu() - k
     return out, time.perf_counter() - t
 
 
@@ -102,8 +111,11 @@ def _profiled(fn, top: int) -> tuple[object, float, str]:
     return out, seconds, buf.getvalue()
 
 
-def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
-    """Everything for one instance, in this (fresh) process."""
+def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool,
+                  workers: int | None = None) -> dict:
+    """Everything for one instance, in this (fresh) process. ``workers``: the solve's
+    (``solve(..., workers=1)``: both sides in this process; default: the starboard side in a
+    forked child, ``solve.split``)."""
     from sacoplan.commands.loading import load_for_command
     from sacoplan.instance import load_instance
     from sacoplan.reduce.cache import TableCache
@@ -124,11 +136,12 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
     row["configs"] = len(inst.configurations)
     row["tables"] = len(inst.tables)
     if profile:
-        sol, row["solve"], row["solve_profile"] = _profiled(lambda: solve(inst, DEFAULT), 25)
+        sol, row["solve"], row["solve_profile"] = _profiled(
+            lambda: solve(inst, DEFAULT, workers=1), 25)  # cProfile sees this process only
         report, row["validate"], row["validate_profile"] = _profiled(
             lambda: validate_plan(inst, sol.actions, DEFAULT), 25)
     else:
-        sol, row["solve"] = _timed(lambda: solve(inst, DEFAULT), "solve")
+        sol, row["solve"] = _timed(lambda: solve(inst, DEFAULT, workers=workers), "solve")
         report, row["validate"] = _timed(lambda: validate_plan(inst, sol.actions, DEFAULT),
                                          "validate")
     if profile:
@@ -143,13 +156,19 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool) -> dict:
 
         _, row["compile"] = _timed(lambda: compile_fn(inst, DEFAULT, plans=[sol.actions]))
     row["cpu"] = dict(CPU)
-    row["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
+    # KiB on Linux; the solve's child (solve.split) shares most of its pages with this process
+    # until it writes them, so adding the two peaks overstates the machine's peak
+    row["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    row["rss_child_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
     row["load_after"] = os.getloadavg()[0]
     return row
 
 
-def run_child(inst_dir: Path, *, compile_horizon: bool = True, profile: bool = False) -> dict:
+def run_child(inst_dir: Path, *, compile_horizon: bool = True, profile: bool = False,
+              workers: int | None = None) -> dict:
     cmd = [sys.executable, __file__, "--child", str(inst_dir)]
+    if workers:
+        cmd += ["--workers", str(workers)]
     if not compile_horizon:
         cmd += ["--compile-max-weeks", "0"]
     if profile:
@@ -186,11 +205,17 @@ def main(argv: list[str] | None = None) -> int:
                     help="compile the horizon problem only up to N weeks (default %(default)s: "
                     "its cost grows faster than linearly, see docs/scale.md); 0: never")
     ap.add_argument("--no-hard1", action="store_true", help="skip the hard-1 targets")
+    ap.add_argument("--hard1-runs", type=int, default=3, metavar="N",
+                    help="hard-1 end to end: N runs, each in a fresh process; the verdict is "
+                    "on their median (default %(default)s)")
+    ap.add_argument("--workers", type=int, choices=(1, 2), default=None,
+                    help="the solves' workers (1: both sides in one process; default: the "
+                    "starboard side in a forked child where possible)")
     ap.add_argument("--json", type=Path, help="also write the rows to this file")
     ap.add_argument("--child", type=Path, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        row = measure_child(args.child, args.compile_max_weeks > 0, args.profile)
+        row = measure_child(args.child, args.compile_max_weeks > 0, args.profile, args.workers)
         print(json.dumps(row))
         return 0
     weeks = sorted({int(w) for w in args.weeks.split(",")})
@@ -209,7 +234,7 @@ def main(argv: list[str] | None = None) -> int:
         d, gen = ensure_instance(cache, w)
         if gen is not None:
             print(f"  generated scale-{w}w in {gen:.0f} s")
-        row = run_child(d, compile_horizon=w <= args.compile_max_weeks)
+        row = run_child(d, compile_horizon=w <= args.compile_max_weeks, workers=args.workers)
         row["weeks"] = w
         rows.append(row)
         if i == 0:
@@ -264,19 +289,32 @@ def main(argv: list[str] | None = None) -> int:
                         f"{e2e:.1f} s (CPU {cpu:.1f} s)", e2e <= E2E_52_TARGET))
     else:
         targets.append((f"52 weeks end to end ≤ {E2E_52_TARGET:.0f} s", "needs 52", None))
-    rss = max(r["rss_mb"] for r in rows)
-    targets.append(("peak RSS ≤ 4 GB", f"{rss:.0f} MB", rss <= RSS_TARGET_MB))
+    rss = max(r["rss_mb"] + r.get("rss_child_mb", 0.0) for r in rows)
+    targets.append(("peak RSS ≤ 4 GB", f"{rss:.0f} MB (the solve's two processes' peaks added)",
+                    rss <= RSS_TARGET_MB))
     if not args.no_hard1:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from load import measure  # bench/load.py: the same comparison as issue 2's
 
-        h = run_child(ROOT / "instances" / "hard-1", compile_horizon=False)
-        e2e = h["warm"] + h["solve"] + h["validate"]
+        runs = []
+        for _ in range(max(1, args.hard1_runs)):
+            h = run_child(ROOT / "instances" / "hard-1", compile_horizon=False,
+                          workers=args.workers)
+            h["e2e"] = h["warm"] + h["solve"] + h["validate"]
+            runs.append(h)
+            print(f"  hard-1 end to end {h['e2e']:.2f} s (warm {h['warm']:.2f} + solve "
+                  f"{h['solve']:.2f} + validate {h['validate']:.2f}; CPU "
+                  f"{sum(h['cpu'].get(k, 0.0) for k in ('warm', 'solve', 'validate')):.2f} s; "
+                  f"load {h['load_before']:.1f}-{h['load_after']:.1f})", flush=True)
+        runs.sort(key=lambda r: r["e2e"])
+        h = runs[len(runs) // 2]  # the median run (the upper one of an even count)
         cpu = sum(h.get("cpu", {}).get(k, 0.0) for k in ("warm", "solve", "validate"))
+        spread = (f"; runs {runs[0]['e2e']:.2f}-{runs[-1]['e2e']:.2f} s"
+                  if len(runs) > 1 else "")
         targets.append((f"hard-1 end to end ≤ {HARD1_E2E_TARGET:.0f} s",
-                        f"{e2e:.2f} s (warm {h['warm']:.2f} + solve {h['solve']:.2f} + "
-                        f"validate {h['validate']:.2f}; CPU {cpu:.2f} s)",
-                        e2e <= HARD1_E2E_TARGET))
+                        f"{h['e2e']:.2f} s, median of {len(runs)} (warm {h['warm']:.2f} + "
+                        f"solve {h['solve']:.2f} + validate {h['validate']:.2f}; CPU {cpu:.2f} "
+                        f"s{spread})", h["e2e"] <= HARD1_E2E_TARGET))
         m = measure(ROOT / "instances" / "hard-1", args.repeat)
         targets.append((f"hard-1 cold load+reduce ≤ {COLD_OVER_BARE_TARGET} × bare cv2.imread",
                         f"{m.cold / m.bare:.2f} ({m.cold:.2f} s vs {m.bare:.2f} s)",

@@ -467,18 +467,46 @@ def test_stage_costs_many_equal_stage_costs_joint_by_joint(seed: int) -> None:
             cost = np.array([[rng.choice([1 << 60, rng.randrange(10 ** 6)])
                               for _ in range(3)] for _ in xs], dtype=np.int64)
             per.append((xs, ys, cost))
-        ride = rng.random() < 0.4
-        pm, pa = _arrays([x for xs, _, _ in per for x in xs])
-        ym, ya = _arrays([y for _, ys, _ in per for y in ys])
-        jx = np.repeat(np.arange(joints), [len(xs) for xs, _, _ in per])
-        jy = np.repeat(np.arange(joints), [len(ys) for _, ys, _ in per])
-        cost = np.concatenate([c for _, _, c in per])
-        many = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, ride, codec)
-        at = 0
-        for xs, ys, c in per:
-            one = _stage_costs(c, *_arrays(xs), *_arrays(ys), ride, codec)
-            assert (many[at:at + len(ys)] == one).all()
-            at += len(ys)
+        _many_equals_each(per, rng.random() < 0.4, codec)
+
+
+def _many_equals_each(per: list, ride: bool, codec) -> None:
+    """``_stage_costs_many`` over the joints ``per`` = [(xs, ys, cost)] in step gives each
+    joint's ``_stage_costs``."""
+    joints = len(per)
+    pm, pa = _arrays([x for xs, _, _ in per for x in xs])
+    ym, ya = _arrays([y for _, ys, _ in per for y in ys])
+    jx = np.repeat(np.arange(joints), [len(xs) for xs, _, _ in per])
+    jy = np.repeat(np.arange(joints), [len(ys) for _, ys, _ in per])
+    cost = np.concatenate([c for _, _, c in per])
+    many = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, ride, codec)
+    at = 0
+    for xs, ys, c in per:
+        one = _stage_costs(c, *_arrays(xs), *_arrays(ys), ride, codec)
+        assert (many[at:at + len(ys)] == one).all()
+        at += len(ys)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("turn", [1 << 48, 1 << 51, 1 << 53])
+def test_stage_costs_many_with_keys_near_inf(seed: int, turn: int) -> None:
+    """Finite keys close to INF and large coefficients (unmasked turns up to 2^52 a degree,
+    masked past it): the same numbers as ``_stage_costs`` joint by joint."""
+    from sacoplan.solve.bounds import PlanCodec
+    rng = random.Random(70 + seed)
+    coef = {"direction-changes": 1 << 52, "turn-distance": turn, "lock-cycles": 1 << 50}
+    codec = PlanCodec((0,), ((1 << 60) - 5,), (1,), coef)
+    for _ in range(15):
+        joints = rng.randint(1, 5)
+        per = []
+        for _ in range(joints):
+            xs = _random_states(rng, 20)
+            ys = _random_states(rng, 20)
+            cost = np.array([[rng.choice([1 << 60, rng.randrange(1 << 59, (1 << 60) - 1),
+                                          rng.randrange(10 ** 6)]) for _ in range(3)]
+                             for _ in xs], dtype=np.int64)
+            per.append((xs, ys, cost))
+        _many_equals_each(per, rng.random() < 0.4, codec)
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -496,3 +524,54 @@ def test_joint_paths_equal_joint_path(seed: int) -> None:
     many = joint_paths(initials, stages, rides, codec)
     for (key, path_of), initial, st in zip(many, initials, stages, strict=True):
         assert (key, path_of()) == joint_path(initial, st, rides, codec)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_joint_paths_backtrack_in_step_equals_joint_by_joint(seed: int) -> None:
+    """All joints' backtracks in one set of calls (``_backtrack_many``) give the sequences
+    ``joint_path`` gives joint by joint, ties included: states on a few angles near 0, so
+    that several (direction, state) pairs often share a least key; long horizons; the
+    ride allowed or not; autotrack states among the fixed ones."""
+    rng = random.Random(300 + seed)
+    codec = PlanCodec.build(DEFAULT, [7, 8, 9], 40)
+    assert codec is not None
+
+    def states() -> list:
+        st = {(rng.choice([P, K]), rng.choice([0, 1, 2, 180, 359, rng.randrange(360)]))
+              for _ in range(rng.randint(1, 7))}
+        if rng.random() < 0.25:
+            st.add((A, None))
+        if rng.random() < 0.05:
+            st = {(A, None)}
+        return sorted(st, key=lambda s: (s[0], -1 if s[1] is None else s[1]))
+
+    for _ in range(4):
+        n_stages = rng.randint(1, 30)
+        rides = [rng.random() < 0.4 for _ in range(n_stages)]
+        initials = [rng.choice([(A, None), (P, rng.choice([0, 1, 359])), (K, 0)])
+                    for _ in range(rng.randint(1, 6))]
+        stages = [[states() for _ in range(n_stages)] for _ in initials]
+        many = joint_paths(initials, stages, rides, codec)
+        for (key, path_of), initial, st in zip(many, initials, stages, strict=True):
+            assert (key, path_of()) == joint_path(initial, st, rides, codec)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_side_projections_equal_the_list_form(seed: int) -> None:
+    """The projections read off masks over the layout equal the per-BGA lists of states
+    through ``_with_locks``."""
+    from sacoplan.optimize.side import optimize_side
+    from sacoplan.rules.colours import ArrayTables
+    from sacoplan.solve.bounds import side_projections, side_projections_by_lists
+
+    rng = np.random.default_rng(900 + seed)
+    for _ in range(5):
+        n = int(rng.integers(2, 40))
+        p_red = float(rng.choice([0.0, 0.05, 0.2]))
+        tables = [ArrayTables(*(ReducedTable.from_cells(
+            rng.choice(3, size=(n, n), p=[0.8 - p_red, 0.2, p_red]).astype(np.uint8))
+            for _ in range(4))) for _ in range(4)]
+        opt = optimize_side(tables, bool(rng.integers(2)), DEFAULT)
+        if opt.feasible:
+            assert side_projections(opt) == side_projections_by_lists(opt)
+

@@ -438,6 +438,16 @@ def test_fast_minima_match_option_keys():
             assert (opt.best_bga[i] == full).all()
 
 
+
+def _layout_distances(n: int, current: int | None) -> np.ndarray:
+    """Each layout state's distance from ``current`` (autotrack and unknown: 0), computed
+    directly: the reference the optimizer's distance rows are checked against."""
+    d = np.zeros(2 * n + 1, dtype=np.int64)
+    if current is not None:
+        diff = np.abs(np.arange(n) - current)
+        d[1:n + 1] = d[n + 1:] = np.minimum(diff, n - diff)
+    return d
+
 def test_tie_distances_match_the_full_option_rows():
     """The tie distances read off the byte codes equal those of the full option rows: per
     SARJ state, the least distance among the options keyed best and the first such option."""
@@ -458,10 +468,7 @@ def test_tie_distances_match_the_full_option_rows():
                          for a in [(s - 1) % n]]
                 for i in range(4):
                     keys = opt._option_keys(i, states)
-                    d = np.zeros(2 * n + 1, dtype=np.int64)
-                    if cur[1 + i] is not None:
-                        diff = np.abs(np.arange(n) - cur[1 + i])
-                        d[1:n + 1] = d[n + 1:] = np.minimum(diff, n - diff)
+                    d = _layout_distances(n, cur[1 + i])
                     dist = np.where(keys == keys.min(axis=1, keepdims=True), d,
                                     np.iinfo(np.int64).max)
                     assert (picks[i] == dist.argmin(axis=1)).all()
@@ -589,3 +596,148 @@ def test_nearest_first_keeps_the_k_least_of_every_state(seed: int) -> None:
                 assert [(c.key, c.distance) for c in listed] == [
                     (int(keys[j]), int(total[j])) for j in want]
     assert pruned  # the batches stopped early somewhere: the bound was put to the test
+
+
+def _random_side(rng, n: int, p_red: float) -> list[ArrayTables]:
+    return [ArrayTables(*(ReducedTable.from_cells(
+        rng.choice(3, size=(n, n), p=[0.7 - p_red, 0.3, p_red]).astype(np.uint8))
+        for _ in range(4))) for _ in range(4)]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_side_arrays_equal_array_data_and_best_option_keys(seed: int) -> None:
+    """The four arrays at once (``cv2.LUT`` codes, one swept lookup, one block reduction)
+    equal the per-array references, with and without shared cells, lock bits or none."""
+    from sacoplan.optimize.side import (
+        _array_data,
+        _best_option_keys,
+        _side_arrays,
+        array_cells,
+    )
+
+    rng = np.random.default_rng(400 + seed)
+    prefs = [DEFAULT, MERGED, Preferences(tiers=((("rank-sum", 1),), (("mode", 1),)))][seed % 3]
+    codec = KeyCodec.build(prefs)
+    for _ in range(4):
+        n = int(rng.integers(1, 40))
+        tables = _random_side(rng, n, float(rng.choice([0.0, 0.02, 0.3])))
+        for contingency in (False, True):
+            for cells in ([None] * 4, [array_cells(t) for t in tables]):
+                arrays, block, best = _side_arrays(tables, contingency, codec, cells)
+                for i, t in enumerate(tables):
+                    ref = _array_data(t, contingency, codec)
+                    got = arrays[i]
+                    assert (got.ff_code == ref.ff_code).all() and (block[i] == ref.ff_code).all()
+                    assert (got.ff_table == ref.ff_table).all()
+                    assert (got.bga_latch == ref.bga_latch).all()
+                    assert (got.af == ref.af).all() and (got.fa == ref.fa).all()
+                    assert got.aa == ref.aa
+                    assert (best[i] == _best_option_keys(n, ref, codec)).all()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_batched_option_reads_equal_the_per_bga_ones(seed: int) -> None:
+    """``_option_rows`` (the four BGAs' option keys under one SARJ state) and
+    ``optimal_options_all`` equal ``_option_keys`` and ``optimal_options`` BGA by BGA."""
+    rng = np.random.default_rng(500 + seed)
+    n = int(rng.integers(2, 25))
+    opt = optimize_side(_random_side(rng, n, [0.05, 0.2][seed % 2]), seed >= 2,
+                        [DEFAULT, MERGED][seed % 2])
+    every = np.arange(2 * n + 1)
+    for s in every:
+        want = np.stack([opt._option_keys(i, np.array([s]))[0] for i in range(4)])
+        assert (opt._option_rows(int(s)) == want).all()
+    legal = np.flatnonzero(opt.side_keys < INF)
+    for states in (legal, legal[:1], legal[1:], np.flatnonzero(opt.side_keys == opt.key),
+                   every, every[::-1]):
+        got = opt.optimal_options_all(states)
+        for i in range(4):
+            assert (got[i] == opt.optimal_options(i, states)).all()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_tie_distances_in_any_order_of_states(seed: int) -> None:
+    """``_nearest_first`` hands the states over in (key, distance) order, the autotracking
+    SARJ anywhere among them: each row's distance and picks are the same in any order."""
+    rng = np.random.default_rng(600 + seed)
+    n = int(rng.integers(3, 30))
+    opt = optimize_side(_random_side(rng, n, 0.05), bool(seed % 2), DEFAULT)
+    legal = np.flatnonzero(opt.side_keys < INF)
+    for _ in range(6):
+        cur = [None if rng.random() < 0.3 else int(rng.integers(n)) for _ in range(5)]
+        total, picks = opt._tie_distances_uncached(legal, cur)
+        perm = rng.permutation(len(legal))
+        total_p, picks_p = opt._tie_distances_uncached(legal[perm], cur)
+        assert (total_p == total[perm]).all()
+        for i in range(4):
+            assert (picks_p[i] == picks[i][perm]).all()
+
+
+def test_memoised_choices_equal_fresh_ones_and_own_their_levels() -> None:
+    """``k_best``'s memoised ranked states and choices give what a fresh optimum gives, each
+    choice with a levels dict of its own."""
+    rng = np.random.default_rng(700)
+    n = 30
+    tables = _random_side(rng, n, 0.03)
+    opt = optimize_side(tables, False, DEFAULT)
+    currents = [[None if rng.random() < 0.2 else int(rng.integers(n)) for _ in range(5)]
+                for _ in range(5)]
+    for cur in currents + currents[::-1]:
+        for per_sarj in (False, True):
+            got = opt.k_best(6, cur, per_sarj=per_sarj)
+            fresh = optimize_side(tables, False, DEFAULT).k_best(6, cur, per_sarj=per_sarj)
+            assert got == fresh
+    a, b = opt.k_best(3, currents[0]), opt.k_best(3, currents[0])
+    assert a == b and all(x.levels is not y.levels for x, y in zip(a, b, strict=True))
+
+
+def test_tie_distances_of_wide_tables() -> None:
+    """Past n = 510 a distance no longer fits a byte: the uint16 form agrees with the full
+    option rows."""
+    rng = np.random.default_rng(800)
+    n = 520
+    opt = optimize_side(_random_side(rng, n, 0.001), False, DEFAULT)
+    states = np.flatnonzero(opt.side_keys < INF)[:40]
+    cur = [3, 500, None, 260, 17]
+    total, picks = opt._tie_distances_uncached(states, cur)
+    want = np.array([0 if s == 0 else min(abs((s - 1) % n - 3), n - abs((s - 1) % n - 3))
+                     for s in states], dtype=np.int64)
+    for i in range(4):
+        keys = opt._option_keys(i, states)
+        d = _layout_distances(n, cur[1 + i])
+        dist = np.where(keys == keys.min(axis=1, keepdims=True), d, np.iinfo(np.int64).max)
+        assert (picks[i] == dist.argmin(axis=1)).all()
+        want += dist.min(axis=1)
+    assert (total == want).all()
+
+
+def test_score_and_key_equals_score_and_encode() -> None:
+    rng = np.random.default_rng(5)
+    for prefs in PREFS:
+        codec = KeyCodec.build(prefs)
+        for _ in range(50):
+            levels = {name: int(rng.integers(0, 5)) for name in
+                      ("yellow-power", "yellow-loads", "yellow-shadow", "red-environment",
+                       "yellow-environment", "rank-sum", "mode")}
+            for _ in range(2):  # computed, then memoised
+                assert codec.score_and_key(levels) == (prefs.score(levels),
+                                                       codec.encode(levels))
+
+
+@pytest.mark.parametrize("prefs", [*PREFS, Preferences(tiers=((("rank-sum", 1),), (("mode", 1),)))])
+def test_ff_codes_equal_the_np_unique_form(prefs: Preferences) -> None:
+    """``_ff_codes`` ranks the colour keys without ``np.unique`` (whose first call imports
+    numpy.ma): the same codes and key table as the ``np.unique`` form."""
+    from sacoplan.optimize.side import ILLEGAL, INF, NEEDS_LOCK, RED, _ff_codes
+    codec = KeyCodec.build(prefs)
+    keys = codec.colour_table
+    distinct = np.unique(keys)
+    rank = np.searchsorted(distinct, keys).astype(np.uint8)
+    combos = np.arange(81)
+    rank[(combos // 27 == RED) | (combos // 9 % 3 == RED) | (combos // 3 % 3 == RED)] = ILLEGAL
+    table = np.full(256, INF, dtype=np.int64)
+    table[:len(distinct)] = distinct
+    table[NEEDS_LOCK:NEEDS_LOCK + len(distinct)] = distinct
+    got_rank, got_table = _ff_codes(codec)
+    assert got_rank.dtype == rank.dtype and (got_rank == rank).all()
+    assert got_table.dtype == table.dtype and (got_table == table).all()

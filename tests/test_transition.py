@@ -75,3 +75,48 @@ def test_overlap_lookup_is_the_first_window_a_scan_finds():
             a = rng.randint(-10, t + 10)
             b = a + rng.randint(0, 60)
             assert _overlaps(a, b, windows) == scan(a, b, windows), (a, b, windows)
+
+
+def test_ways_round_are_ordered_as_sorting_by_the_rule_key():
+    """``_ways`` compares the two ways round instead of sorting them: the same order as the
+    stable sort by (direction change, distance), or (distance, direction change) when
+    distance ranks first, for every angle pair and last direction."""
+    from sacoplan.rules.timing import distance
+    from sacoplan.solve.transition import _ways
+
+    def sort(a, b, last, distance_first):
+        options = [(distance(a, b, True), True), (distance(a, b, False), False)]
+
+        def change(o):
+            return last != 0 and (1 if o[1] else -1) != last
+
+        options.sort(key=(lambda o: (o[0], change(o))) if distance_first
+                     else (lambda o: (change(o), o[0])))
+        return options
+
+    for a in range(0, 360, 5):
+        for b in (0, 1, 90, 179, 180, 181, 270, 359):
+            for last in (-1, 0, 1):
+                for distance_first in (False, True):
+                    assert (_ways(a, b, last, distance_first)
+                            == sort(a, b, last, distance_first)), (a, b, last)
+
+
+def test_joint_plan_actions_are_made_when_asked():
+    """A plan keeps its actions as steps; ``actions`` makes the records, the same each time,
+    lock changes named for the joint (lock/unlock on a SARJ, latch/unlatch on a BGA)."""
+    bga = plan_joint("bga-p1", JointLabel(K, 10, 0, 0), Target(K, 100), 18, 0, 20000, 0, [])
+    assert [a.name for a in bga.actions] == ["unlatch", "turn-pos", "latch"]
+    assert bga.actions == bga.actions
+    assert [a.args for a in bga.actions] == [("bga-p1", "a010"), ("bga-p1", "a010", "a100"),
+                                             ("bga-p1", "a100")]
+
+
+def test_joint_labels_compare_and_hash_as_their_fields():
+    """Labels are tuples (cheap to make and hash in the search's memo keys): equal and
+    hashed as the tuple of their fields, as the frozen dataclass they replace was."""
+    lab = JointLabel(K, 10, 5, 7, -1)
+    assert lab == JointLabel(K, 10, 5, 7, -1) and lab != JointLabel(K, 10, 5, 7, +1)
+    assert hash(lab) == hash((K, 10, 5, 7, -1))
+    assert JointLabel(P, 0, 0, 0).last_dir == 0
+    assert {(lab, 3): 1}[(JointLabel(K, 10, 5, 7, -1), 3)] == 1

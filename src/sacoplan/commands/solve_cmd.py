@@ -55,6 +55,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--preferences", metavar="FILE.toml",
                    help="reorder/reweight the score levels (docs/preferences.md)")
     p.add_argument("-k", type=int, default=6, help="candidate states per configuration and side")
+    p.add_argument("--workers", type=int, choices=(1, 2), default=None,
+                   help="built-in: 1 plans both sides in this process, 2 the starboard side "
+                   "in a second process where this machine allows it (the same plan either "
+                   "way, docs/scale.md); default: 2 from 32 configurations on")
     p.add_argument("--exact", action="store_true",
                    help="built-in: widen the search round by round until every score tier "
                    "meets its lower bound or --time-limit passes; the best valid plan so far "
@@ -122,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
               f"after {run.seconds:.2f} s (proven: over every legal plan, by the bounds)",
               file=sys.stderr)
     else:
-        sol = solve(inst, prefs, greedy=args.greedy, k=args.k)
+        sol = solve(inst, prefs, greedy=args.greedy, k=args.k, workers=args.workers)
     planner = ("builtin-greedy" if args.greedy else "builtin-exact" if args.exact
                else "builtin")
     states = [[(t.mode, t.angle) for side in sol.sides for t in side.states[i].targets]

@@ -50,6 +50,7 @@ class KeyCodec:
     places: tuple[int, ...]  # place value of each tier
     coefficient: dict[str, int]  # key contribution of one unit of each config level
     colour_table: np.ndarray = field(compare=False, repr=False)  # see colour_keys
+    _scored: dict = field(default_factory=dict, compare=False, repr=False)  # score_and_key
 
     @classmethod
     def build(cls, prefs: Preferences, capacity: int = 1) -> KeyCodec:
@@ -91,6 +92,17 @@ class KeyCodec:
     def encode(self, levels: dict[str, int]) -> int:
         """Key of a levels dict (plan levels are ignored)."""
         return sum(self.coefficient[n] * int(levels.get(n, 0)) for n in CONFIG_LEVELS)
+
+    def score_and_key(self, levels: dict[str, int]) -> tuple[tuple[int, ...], int]:
+        """``(prefs.score(levels), encode(levels))``, memoised by the levels: the optimizer
+        materialises thousands of side states with a few dozen distinct levels."""
+        at = tuple(levels.items())
+        hit = self._scored.get(at)
+        if hit is None:
+            if len(self._scored) >= 4096:
+                self._scored.clear()
+            hit = self._scored[at] = (self.prefs.score(levels), self.encode(levels))
+        return hit
 
     def decode(self, key: int) -> tuple[int, ...]:
         """The tier vector (as ``Preferences.score`` gives it, plan tiers 0) of a key."""

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 
+import cv2
 import numpy as np
 
 from sacoplan.errors import PlanningError
@@ -152,7 +153,9 @@ def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
     ILLEGAL where power, loads or shadowing is red; NEEDS_LOCK is the caller's), and the key
     of each ``ff_code`` (256 entries)."""
     keys = codec.colour_table
-    distinct = np.unique(keys)
+    # sorted distinct values in Python: np.unique's first call in a process imports
+    # numpy.ma (about 20 ms, part of a fresh process's first solve)
+    distinct = np.array(sorted(set(keys.tolist())), dtype=np.int64)
     rank = np.searchsorted(distinct, keys).astype(np.uint8)
     combos = np.arange(81)
     red = ((combos // 27 == RED) | (combos // 9 % 3 == RED) | (combos // 3 % 3 == RED))
@@ -174,9 +177,14 @@ def array_cells(t: ArrayTables) -> ArrayCells:
     table: most arrays). Optimizer runs of one side under several preference orders share
     them (``optimize_side(cells=...)``)."""
     P, L, S, E = t.P, t.L, t.S, t.E
-    combo = P.cells * np.uint8(27)
-    combo += L.cells * np.uint8(9)
-    combo += S.cells * np.uint8(3)
+    # ((P·3 + L)·3 + S)·3 + E in place: one new array, no temporaries (the products were
+    # three; a third of the time over 130 k cells)
+    three = np.uint8(3)
+    combo = P.cells * three
+    combo += L.cells
+    combo *= three
+    combo += S.cells
+    combo *= three
     combo += E.cells
     row_red = L.row_worst == RED
     if not row_red.any():  # no red row: no red column either
@@ -250,14 +258,17 @@ def _colours_of(t: ArrayTables, sarj_mode: int, alpha: int, bga_mode: int, beta:
                 ) -> tuple[int, int, int, int]:
     """``rules.colours.colours`` as a (P, L, S, E) tuple (a test checks they agree): the
     solver materialises thousands of choices, four arrays each."""
-    tabs = (t.P, t.L, t.S, t.E)
+    P, L, S, E = t.P, t.L, t.S, t.E
     if sarj_mode == AUTO and bga_mode == AUTO:
-        return tuple(x.worst for x in tabs)  # type: ignore[return-value]
+        return P.worst, L.worst, S.worst, E.worst
     if sarj_mode == AUTO:
-        return tuple(int(x.col_worst[beta]) for x in tabs)  # type: ignore[return-value]
+        return (P.col_worst.item(beta), L.col_worst.item(beta), S.col_worst.item(beta),
+                E.col_worst.item(beta))
     if bga_mode == AUTO:
-        return tuple(int(x.row_worst[alpha]) for x in tabs)  # type: ignore[return-value]
-    return tuple(int(x.cells[alpha, beta]) for x in tabs)  # type: ignore[return-value]
+        return (P.row_worst.item(alpha), L.row_worst.item(alpha), S.row_worst.item(alpha),
+                E.row_worst.item(alpha))
+    return (P.cells.item(alpha, beta), L.cells.item(alpha, beta), S.cells.item(alpha, beta),
+            E.cells.item(alpha, beta))
 
 
 _LEVELS_OF: dict[tuple[int, int, int, int], tuple[tuple[str, int], ...]] = {}
@@ -283,6 +294,18 @@ def _circular(n: int, current: int | None) -> np.ndarray:
 
 
 @lru_cache(maxsize=4096)
+def _circulars(n: int, current: tuple[int | None, ...]) -> np.ndarray:
+    """``_circular`` of each BGA's current angle, (4, 2n+1), read-only."""
+    d = np.stack([_circular(n, c) for c in current])
+    d.flags.writeable = False
+    return d
+
+
+_FAR = np.iinfo(np.int64).max
+_ROWS = np.arange(8)[:, None]  # row indices of the BGAs' option rows
+
+
+@lru_cache(maxsize=4096)
 def _ring(n: int, current: int | None) -> np.ndarray:
     """Circular distance (table steps) of each of the n angles from ``current`` (None: 0),
     as int16, read-only."""
@@ -293,6 +316,19 @@ def _ring(n: int, current: int | None) -> np.ndarray:
         ring = np.minimum(diff, n - diff).astype(np.int16)
     ring.flags.writeable = False
     return ring
+
+
+@lru_cache(maxsize=4096)
+def _rings(n: int, current: tuple[int | None, ...]) -> np.ndarray:
+    """``_ring`` of each BGA's current angle, shaped (4, 1, 1, n) for ``_fixed_ties``, as
+    uint8 where every distance is below 255 (n ≤ 510), read-only."""
+    rings = np.stack([_ring(n, c) for c in current])[:, None, None, :]
+    rings = rings.astype(np.uint8 if n <= 510 else np.uint16)
+    rings.flags.writeable = False
+    return rings
+
+
+NO_CODE = 254  # a wanted code no cell has (codes are < 81, 127, 128 + (< 81) or 255)
 
 
 @dataclass(frozen=True)
@@ -322,6 +358,11 @@ class SideOptimum:
     _codes: np.ndarray | None = field(default=None, repr=False)
     _latch: np.ndarray | None = field(default=None, repr=False)
     _fa: np.ndarray | None = field(default=None, repr=False)
+    # ``k_best``'s ranked states by (k, current angles) and ``_materialise``'s choices by
+    # (state, options): the candidate lists ask both orders of one optimum from the same
+    # angles back to back, and many a choice again from the next stage's angles
+    _ranked_memo: dict = field(default_factory=dict, repr=False)
+    _choice_memo: dict = field(default_factory=dict, repr=False)
 
     # --- the optimum -------------------------------------------------------------------
     @property
@@ -454,67 +495,89 @@ class SideOptimum:
         """Per array, the least distance among the options keyed ``best_bga`` and the first
         such option in layout order (``argmin`` over the option row). Rows with a fixed SARJ
         are read off the byte codes (n × n, not the (2n+1)-wide int64 rows of
-        ``_option_keys``): a hard-1 solve asks this for a few hundred states at a time, a
-        thousand times."""
+        ``_option_keys``), the autotracking SARJ's from its four option rows' ties, kept
+        (``_auto_ties``): a hard-1 solve asks this for a few states at a time, a thousand
+        times, so the number of numpy calls is its cost."""
         n = self.n
-        total = _circular(n, cur[0])[states].copy()
-        auto = states == 0
-        s_f = states[~auto]
-        alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
-        locked = (s_f > n)[:, None]
-        c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
-        fixed = None
+        total = _circular(n, cur[0])[states]  # a copy (fancy indexing)
+        m = len(self._arrays)
+        pick = np.zeros((m, len(states)), dtype=np.intp)
+        at = np.flatnonzero(states == 0)  # the autotracking SARJ: at most one row
+        fixed = np.flatnonzero(states) if len(at) else slice(None)
+        if len(at):
+            dist = np.where(self._auto_ties, _circulars(n, tuple(cur[1:])), _FAR)
+            pick[:, at[0]] = dist.argmin(axis=1)
+            total[at[0]] += int(dist.min(axis=1).sum())
+        s_f = states[fixed]
         if len(s_f):
-            fixed = self._fixed_ties(s_f, alpha, locked, c_park, c_lock, cur[1:])
-            total[~auto] += fixed[1].sum(axis=0)
-        picks = []
-        for i in range(len(self._arrays)):
-            pick = np.zeros(len(states), dtype=np.intp)
-            if auto.any():
-                keys = self._option_keys(i, states[auto])
-                d = _circular(n, cur[1 + i])
-                best = keys.min(axis=1, keepdims=True)
-                dist = np.where(keys == best, d[None, :], np.iinfo(np.int64).max)
-                pick[auto] = dist.argmin(axis=1)
-                total[auto] += dist[np.arange(len(keys)), pick[auto]]
-            if fixed is not None:
-                pick[~auto] = fixed[0][i]
-            picks.append(pick)
-        return total, picks
+            options, dists = self._fixed_ties(s_f, cur[1:])
+            total[fixed] += dists.sum(axis=0)
+            pick[:, fixed] = options
+        return total, list(pick)
 
-    def _fixed_ties(self, s_f: np.ndarray, alpha: np.ndarray, locked: np.ndarray,
-                    c_park: int, c_lock: int, current: Sequence[int | None]
-                    ) -> tuple[np.ndarray, np.ndarray]:
-        """For SARJ states ``s_f`` (rows ``alpha``; ``locked``: the SARJ locked there), each
-        BGA's first option (layout index) among those keyed ``best_bga`` at the least
-        distance from its ``current`` angle, and that distance: (4, rows) each. The four
-        BGAs in one pass over the (4, n, n) block (``_tie_masks``'s rules, a test checks
-        them against the full option rows): most calls are for a few rows, where the
-        numpy calls, not the cells, were the cost."""
+    @cached_property
+    def _auto_keys(self) -> np.ndarray:
+        """(4, 2n+1): ``_option_keys`` of each BGA with the SARJ autotracking (the fixed BGA
+        only needs Park, RULINGS §4), the four at once."""
         n = self.n
+        c_park, c_lock = self._mode_keys.tolist()
+        af = np.stack([a.af for a in self._arrays])
+        keys = np.empty((len(af), 2 * n + 1), dtype=np.int64)
+        keys[:, 0] = [a.aa for a in self._arrays]
+        keys[:, 1:n + 1] = af + c_park
+        keys[:, n + 1:] = af + c_lock
+        np.minimum(keys, INF, out=keys)
+        keys.flags.writeable = False
+        return keys
+
+    @cached_property
+    def _auto_ties(self) -> np.ndarray:
+        """(4, 2n+1): which options of each BGA are keyed its least with the SARJ
+        autotracking."""
+        keys = self._auto_keys
+        return keys == keys.min(axis=1, keepdims=True)
+
+    def _fixed_ties(self, s_f: np.ndarray, current: Sequence[int | None]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """For fixed SARJ states ``s_f``, each BGA's first option (layout index) among those
+        keyed ``best_bga`` at the least distance from its ``current`` angle, and that
+        distance: (4, rows) each. The four BGAs in one pass over the (4, n, n) block, both
+        fixed modes in one comparison (``_tie_masks``'s rules, a test checks them against the
+        full option rows): most calls are for a few rows, where the numpy calls, not the
+        cells, are the cost.
+
+        A cell ties in Park when its code is the rank of ``best - c_park`` and in Latch when
+        it is the rank of ``best - c_lock``, its NEEDS_LOCK bit allowed only under a locked
+        SARJ: OR-ing the bit into the cells and the wanted codes of locked rows makes both
+        one equality. Park options come before Latch ones in the layout, so the first least
+        distance over the two halves side by side is the park-first, angle-first pick."""
+        n, m = self.n, len(self._arrays)
+        alpha = (s_f - 1) % n
+        bit = np.where(s_f > n, np.uint8(NEEDS_LOCK), np.uint8(0))[:, None]  # (rows, 1)
         best = self.best_bga[:, s_f]  # (4, rows)
-        code = self._codes[:, alpha]  # (4, rows, n)
-        rank = code & ILLEGAL
-        sarj_ok = locked[None] | (code < NEEDS_LOCK)
+        want = best[..., None] - self._mode_keys  # (4, rows, 2): Park, Latch
         sorted_keys = self._arrays[0].ff_table[:ILLEGAL]  # one codec: one table
+        rank = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1).astype(np.uint8)
+        wanted = np.where(sorted_keys[rank] == want, rank | bit, NO_CODE)
+        wanted[..., 0][self._latch[:, alpha]] = NO_CODE  # a latched BGA cannot park
+        code = self._codes[:, alpha] | bit  # (4, rows, n)
+        ties = code[:, :, None, :] == wanted[..., None]  # (4, rows, 2, n)
+        rings = _rings(n, tuple(current))
+        if rings.dtype == np.uint8:  # 0 - 1 wraps to 255, above every distance
+            dist = (ties.view(np.uint8) - np.uint8(1)) | rings
+        else:
+            dist = np.where(ties, rings, np.iinfo(rings.dtype).max)
+        dist = dist.reshape(m, len(s_f), 2 * n)
+        first = dist.argmin(axis=2)
+        least = dist.min(axis=2)
+        tie_auto = self._fa[:, alpha] == best  # an autotracking BGA: index 0, distance 0
+        return (np.where(tie_auto, 0, first + 1),
+                np.where(tie_auto, 0, least).astype(np.int64))
 
-        def rank_of(want: np.ndarray) -> np.ndarray:
-            r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
-            return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[..., None]
-
-        tie_park = sarj_ok & ~self._latch[:, alpha][..., None] & (rank == rank_of(best - c_park))
-        tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
-        tie_auto = self._fa[:, alpha] == best
-        far = np.int16(32767)
-        ring = np.stack([_ring(n, c) for c in current])[:, None, :]  # (4, 1, n)
-        d_park = np.where(tie_park, ring, far).min(axis=2)
-        d_lock = np.where(tie_lock, ring, far).min(axis=2)
-        park_first = d_park <= d_lock
-        p_park = 1 + (tie_park & (ring == d_park[..., None])).argmax(axis=2)
-        p_lock = 1 + n + (tie_lock & (ring == d_lock[..., None])).argmax(axis=2)
-        pick = np.where(tie_auto, 0, np.where(park_first, p_park, p_lock))
-        dist = np.where(tie_auto, 0, np.minimum(d_park, d_lock)).astype(np.int64)
-        return pick, dist
+    @cached_property
+    def _mode_keys(self) -> np.ndarray:
+        """The BGA's Park and Latch mode keys, as the (2,) row the tie reads subtract."""
+        return np.array([self.codec.mode_key(PARK), self.codec.mode_key(LOCK)], dtype=np.int64)
 
     def optimal_options(self, i: int, states: np.ndarray) -> np.ndarray:
         """Which options of BGA ``i`` (a bool per layout index) are optimal for it under some
@@ -543,7 +606,48 @@ class SideOptimum:
             out[n + 1:] |= t_lock.any(axis=0)
         return out
 
+    def optimal_options_all(self, states: np.ndarray) -> np.ndarray:
+        """``optimal_options(i, states)`` of every BGA, (4, 2n+1), in one set of calls over
+        the (4, n, n) block (``_fixed_ties``'s codes; a test checks them against
+        ``optimal_options``)."""
+        n, m = self.n, len(self._arrays)
+        out = np.zeros((m, 2 * n + 1), dtype=bool)
+        auto = states == 0
+        if auto.any():
+            out |= self._auto_ties & (self._auto_keys.min(axis=1) < INF)[:, None]
+        s_f = states[~auto]
+        if len(s_f):
+            alpha = (s_f - 1) % n
+            bit = np.where(s_f > n, np.uint8(NEEDS_LOCK), np.uint8(0))[:, None]
+            best = self.best_bga[:, s_f]  # (4, rows)
+            feasible = best < INF
+            want = best[..., None] - self._mode_keys
+            sorted_keys = self._arrays[0].ff_table[:ILLEGAL]
+            rank = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1).astype(np.uint8)
+            wanted = np.where((sorted_keys[rank] == want) & feasible[..., None], rank | bit,
+                              NO_CODE)
+            wanted[..., 0][self._latch[:, alpha]] = NO_CODE
+            code = self._codes[:, alpha] | bit
+            ties = (code[:, :, None, :] == wanted[..., None]).any(axis=1)  # (4, 2, n)
+            out[:, 1:] |= ties.reshape(m, 2 * n)
+            out[:, 0] |= ((self._fa[:, alpha] == best) & feasible).any(axis=1)
+        return out
+
     def _materialise(self, s: int, options: Sequence[int], distance: int) -> SideChoice:
+        """The choice of SARJ state ``s`` and BGA ``options`` (layout indices), its parts
+        memoised (the lists of one optimum repeat most of their choices from stage to stage);
+        each choice gets its own ``levels``."""
+        memo_key = (s, *options)
+        hit = self._choice_memo.get(memo_key)
+        if hit is None:
+            if len(self._choice_memo) >= 256:
+                self._choice_memo.clear()
+            hit = self._choice_memo[memo_key] = self._choice_parts(s, options)
+        sarj, bgas, cols, levels, score, key = hit
+        return SideChoice(sarj=sarj, bgas=bgas, colours=cols, levels=dict(levels), score=score,
+                          key=key, distance=int(distance))
+
+    def _choice_parts(self, s: int, options: Sequence[int]) -> tuple:
         n = self.n
         sarj = state_of(int(s), n)
         levels = {name: 0 for name in CONFIG_LEVELS}
@@ -558,9 +662,11 @@ class SideOptimum:
             levels["mode"] += MODE_COST[bga[0]]
             bgas.append(bga)
             cols.append(cc)
-        return SideChoice(sarj=sarj, bgas=tuple(bgas), colours=tuple(cols), levels=levels,
-                          score=self.prefs.score(levels), key=self.codec.encode(levels),
-                          distance=int(distance))
+        if self.codec.prefs is self.prefs:
+            score, key = self.codec.score_and_key(levels)
+        else:
+            score, key = self.prefs.score(levels), self.codec.encode(levels)
+        return sarj, tuple(bgas), tuple(cols), levels, score, key
 
     def choose(self, current: Current | None = None, sarj: Target | None = None
                ) -> SideChoice:
@@ -600,47 +706,101 @@ class SideOptimum:
         if k <= 0:
             return []
         cur = self._currents(current)
-        feasible = np.flatnonzero(self.side_keys < INF)
-        if len(feasible) > k:
-            # only states keyed no worse than the k-th best can be among the first k
-            kth = np.partition(self.side_keys[feasible], k - 1)[k - 1]
-            feasible = feasible[self.side_keys[feasible] <= kth]
-        feasible, total, picks = self._nearest_first(feasible, cur, k)
-        order = np.lexsort((feasible, total, self.side_keys[feasible]))
+        states, totals, picks = self._ranked(k, cur)
         if per_sarj:
-            return [self._materialise(int(feasible[j]), [int(p[j]) for p in picks],
-                                      int(total[j])) for j in order[:k]]
+            return [self._materialise(s, p, d)
+                    for s, d, p in zip(states, totals, picks, strict=True)]
         d_sarj = _circular(self.n, cur[0])
-        d_bga = [_circular(self.n, c) for c in cur[1:]]
+        d_bga = _circulars(self.n, tuple(cur[1:]))
+        keys = self.side_keys[states].tolist()
         heap: list[tuple[int, int, int, tuple[int, ...] | None]] = [
-            (int(self.side_keys[feasible[j]]), int(total[j]), int(feasible[j]), None)
-            for j in order[:k]]  # a state beyond the first k cannot contribute
+            (keys[j], totals[j], states[j], None)
+            for j in range(len(states))]  # a state beyond the first k cannot contribute
         heapq.heapify(heap)
-        lists: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        lists: dict[int, list[tuple[list[int], list[int], list[int]]]] = {}
         cost = self._sarj_cost()
         out: list[SideChoice] = []
         m = len(self._arrays)
         while heap and len(out) < k:
             key, dist, s, idx = heapq.heappop(heap)
             if idx is None:
-                sorted_lists = []
-                for i in range(m):
-                    keys = self._option_keys(i, np.array([s]))[0]
-                    o = np.lexsort((d_bga[i], keys))
-                    o = o[keys[o] < INF][:k]
-                    sorted_lists.append((o, keys[o], d_bga[i][o]))
-                lists[s] = sorted_lists
+                lists[s] = self._sorted_options(s, d_bga, k)
                 idx = (0,) * m
             ls = lists[s]
-            out.append(self._materialise(s, [int(ls[i][0][idx[i]]) for i in range(m)], dist))
+            out.append(self._materialise(s, [ls[i][0][idx[i]] for i in range(m)], dist))
             last = max((p for p in range(m) if idx[p] > 0), default=0)
             for p in range(last, m):
                 if idx[p] + 1 < len(ls[p][0]):
                     child = idx[:p] + (idx[p] + 1,) + idx[p + 1:]
-                    ck = int(cost[s]) + sum(int(ls[i][1][child[i]]) for i in range(m))
-                    cd = int(d_sarj[s]) + sum(int(ls[i][2][child[i]]) for i in range(m))
+                    ck = int(cost[s]) + sum(ls[i][1][child[i]] for i in range(m))
+                    cd = int(d_sarj[s]) + sum(ls[i][2][child[i]] for i in range(m))
                     heapq.heappush(heap, (ck, cd, s, child))
         return out
+
+    def _ranked(self, k: int, cur: list[int | None]
+                ) -> tuple[list[int], list[int], list[list[int]]]:
+        """The first ``k`` SARJ states by (key, distance, state), their distances and picks,
+        as Python ints. Memoised by (k, current angles): ``k_best`` and
+        ``k_best(per_sarj=True)`` start from the same ones (the candidate lists ask both)."""
+        memo_key = (k, tuple(cur))
+        hit = self._ranked_memo.get(memo_key)
+        if hit is None:
+            feasible = self._within_kth(k)
+            feasible, total, picks = self._nearest_first(feasible, cur, k)
+            order = np.lexsort((feasible, total, self.side_keys[feasible]))[:k]
+            hit = (feasible[order].tolist(), total[order].tolist(),
+                   np.stack(picks)[:, order].T.tolist())
+            self._ranked_memo[memo_key] = hit
+            if len(self._ranked_memo) > 64:
+                self._ranked_memo.pop(next(iter(self._ranked_memo)))
+        return hit
+
+    def _within_kth(self, k: int) -> np.ndarray:
+        """The feasible SARJ states keyed no worse than the ``k``-th best: only they can be
+        among the first ``k``. Kept in ``_ranked_memo`` under the bare ``k`` (the ranked
+        lists' keys are pairs), recomputed should it be the oldest entry dropped."""
+        hit = self._ranked_memo.get(k)
+        if hit is None:
+            hit = np.flatnonzero(self.side_keys < INF)
+            if len(hit) > k:
+                kth = np.partition(self.side_keys[hit], k - 1)[k - 1]
+                hit = hit[self.side_keys[hit] <= kth]
+            self._ranked_memo[k] = hit
+        return hit
+
+    def _sorted_options(self, s: int, d_bga: np.ndarray, k: int
+                        ) -> list[tuple[list[int], list[int], list[int]]]:
+        """Per BGA under SARJ state ``s``: its first ``k`` legal options by (key, distance
+        ``d_bga``, layout index), their keys and distances, as Python ints (``k_best``'s
+        enumeration reads them one at a time)."""
+        keys = self._option_rows(s)
+        order = np.lexsort((d_bga, keys))[:, :k]
+        rows = _ROWS[:len(keys)]
+        ks, ds = keys[rows, order], d_bga[rows, order]
+        legal = (ks < INF).sum(axis=1).tolist()  # illegal options sort last
+        order, ks, ds = order.tolist(), ks.tolist(), ds.tolist()
+        return [(order[i][:c], ks[i][:c], ds[i][:c]) for i, c in enumerate(legal)]
+
+    def _option_rows(self, s: int) -> np.ndarray:
+        """``_option_keys(i, [s])[0]`` of the four BGAs, (4, 2n+1), from the (4, n, n) block
+        in one set of calls (a test checks them)."""
+        if s == 0:
+            return self._auto_keys
+        n = self.n
+        alpha = (s - 1) % n
+        c_park, c_lock = self._mode_keys.tolist()
+        code = self._codes[:, alpha]  # (4, n)
+        ff = self._arrays[0].ff_table[code]
+        out = np.empty((len(code), 2 * n + 1), dtype=np.int64)
+        out[:, 0] = self._fa[:, alpha]
+        if s > n:  # locked: every fixed cell may be
+            out[:, 1:n + 1] = np.where(self._latch[:, alpha, None], INF, ff + c_park)
+            out[:, n + 1:] = ff + c_lock
+        else:
+            ok = code < NEEDS_LOCK
+            out[:, 1:n + 1] = np.where(ok & ~self._latch[:, alpha, None], ff + c_park, INF)
+            out[:, n + 1:] = np.where(ok, ff + c_lock, INF)
+        return np.minimum(out, INF, out=out)
 
     def _where(self) -> str:
         return f"side {self.side}" if self.side else "side"
@@ -670,6 +830,82 @@ def _sarj_costs(n: int, codec: KeyCodec) -> np.ndarray:
     return c
 
 
+_CODES_OF: list = [None, None]  # [the codec last asked about, its _ff_codes and lookups]
+
+
+def _side_codes(codec: KeyCodec, contingency: bool
+                ) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
+    """``_ff_codes(codec)``, the same codes as a 256-entry uint8 lookup (``cv2.LUT``), and
+    the key of a swept row or column by its colour combination (INF where a rule of
+    ``_array_data``'s ``swept`` rules it out), for the codec last asked about (a solve has
+    one)."""
+    if _CODES_OF[0] is not codec:
+        codes = _ff_codes(codec)
+        lut = np.zeros(256, dtype=np.uint8)
+        lut[:81] = codes[0]
+        c = np.arange(81)
+        p, ld, sh, e = c // 27, c // 9 % 3, c // 3 % 3, c % 3
+        ok = (p != RED) & (ld != RED) & (sh != RED)
+        swept = {cont: np.where(ok & (ld <= (YELLOW if cont else GREEN))
+                                & ((e != RED) | cont), codec.colour_table, INF)
+                 for cont in (False, True)}
+        _CODES_OF[0], _CODES_OF[1] = codec, (codes, lut, swept)
+    codes, lut, swept = _CODES_OF[1]
+    return codes, lut, swept[contingency]
+
+
+def _side_arrays(tables: list[ArrayTables], contingency: bool, codec: KeyCodec,
+                 cells: Sequence[ArrayCells | None]
+                 ) -> tuple[list[_ArrayData], np.ndarray, np.ndarray]:
+    """``[_array_data(t, ...) for t in tables]`` and their ``_best_option_keys``, the four
+    arrays at once (a test checks them against those references): the codes by one
+    ``cv2.LUT`` a table (the byte lookup numpy's ``take`` does at a third of the speed), the
+    swept rows and columns of all four as one combination lookup, the row minima from one
+    reduction of the (4, n, n) block (the locked one only where a cell needs the SARJ
+    locked). Returns the arrays, the block and ``best_bga``."""
+    (_, table), lut, swept_key = _side_codes(codec, contingency)
+    m, n = len(tables), tables[0].P.cells.shape[0]
+    block = np.empty((m, n, n), dtype=np.uint8)
+    worst = np.empty((m, 4, 2 * n + 1), dtype=np.uint8)  # col | row | table worst, P L S E
+    lock_bits = []
+    for i, (t, c) in enumerate(zip(tables, cells, strict=True)):
+        combo, bits = c or array_cells(t)
+        code = cv2.LUT(combo, lut, dst=block[i])
+        if not np.shares_memory(code, block):
+            block[i] = code
+        if bits is not None:
+            block[i] |= bits
+        lock_bits.append(bits is not None)
+        for j, x in enumerate((t.P, t.L, t.S, t.E)):
+            worst[i, j, :n] = x.col_worst
+            worst[i, j, n:2 * n] = x.row_worst
+            worst[i, j, 2 * n] = x.worst
+    combo = worst[:, 0] * np.uint8(27)
+    combo += worst[:, 1] * np.uint8(9)
+    combo += worst[:, 2] * np.uint8(3)
+    combo += worst[:, 3]
+    keys = swept_key[combo]  # (m, 2n+1) int64
+    af, fa, aa = keys[:, :n], keys[:, n:2 * n], keys[:, 2 * n]
+    latch = worst[:, 1, n:2 * n] == RED
+    arrays = [_ArrayData(ff_code=block[i], ff_table=table, bga_latch=latch[i], af=af[i],
+                         fa=fa[i], aa=int(aa[i])) for i in range(m)]
+    # _best_option_keys of each array
+    c_park, c_lock = codec.mode_key(PARK), codec.mode_key(LOCK)
+    least = block.min(axis=2)
+    parked = np.minimum(least, ILLEGAL)
+    locked = least.copy()
+    for i in range(m):
+        if lock_bits[i]:
+            locked[i] = (block[i] & ILLEGAL).min(axis=1)
+    fixed_mode = np.where(latch, c_lock, c_park)
+    best = np.empty((m, 2 * n + 1), dtype=np.int64)
+    best[:, 0] = np.minimum(aa, af.min(axis=1) + c_park)
+    best[:, 1:n + 1] = np.minimum(fa, table[parked] + fixed_mode)
+    best[:, n + 1:] = np.minimum(fa, table[locked] + fixed_mode)
+    np.minimum(best, INF, out=best)
+    return arrays, block, best
+
+
 def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Preferences, *,
                   codec: KeyCodec | None = None, names: Sequence[str] | None = None,
                   side: str | None = None, cells: Sequence[ArrayCells] | None = None
@@ -692,14 +928,7 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
                                  f"{x.cells.shape}")
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
-    codes = _ff_codes(codec)
-    block = np.empty((4, n, n), dtype=np.uint8)
-    arrays = [_array_data(t, contingency, codec, codes, None if cells is None else c,
-                          out=block[i])
-              for i, (t, c) in enumerate(zip(tables, cells or [None] * 4, strict=True))]
-    best_bga = np.empty((4, 2 * n + 1), np.int64)
-    for i in range(4):
-        best_bga[i] = _best_option_keys(n, arrays[i], codec)
+    arrays, block, best_bga = _side_arrays(tables, contingency, codec, cells or [None] * 4)
     side_keys = _sarj_costs(n, codec) + best_bga.sum(axis=0)
     side_keys[(best_bga >= INF).any(axis=0)] = INF
     key = int(side_keys.min())

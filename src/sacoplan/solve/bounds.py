@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -67,7 +68,20 @@ class TierBound:
 def side_projections(opt: SideOptimum) -> list[list[Target]]:
     """For the SARJ and each BGA of the side, the states it holds in some optimal side state,
     plus, for each parked angle, the lock at that angle (a lock held through neighbouring
-    configurations where it is not required scores as Park, docs/preferences.md)."""
+    configurations where it is not required scores as Park, docs/preferences.md). In layout
+    order, which is ``_with_locks``'s (autotrack, park, lock, by angle): read off masks over
+    the layout (``side_projections_by_lists`` is the reference)."""
+    n = opt.n
+    optimal = opt.side_keys == opt.key
+    masks = np.concatenate([optimal[None], opt.optimal_options_all(np.flatnonzero(optimal))])
+    masks[:, n + 1:] |= masks[:, 1:n + 1]  # the lock at each parked angle
+    every = _layout_states(n)
+    return [[every[i] for i in row] for row in
+            (np.flatnonzero(mask).tolist() for mask in masks)]
+
+
+def side_projections_by_lists(opt: SideOptimum) -> list[list[Target]]:
+    """``side_projections`` one BGA at a time, through lists of states and ``_with_locks``."""
     n = opt.n
     sarj = np.flatnonzero(opt.side_keys == opt.key)
     out = [_with_locks([state_of(int(s), n) for s in sarj])]
@@ -75,6 +89,12 @@ def side_projections(opt: SideOptimum) -> list[list[Target]]:
         cols = np.flatnonzero(opt.optimal_options(i, sarj))
         out.append(_with_locks([state_of(int(c), n) for c in cols]))
     return out
+
+
+@lru_cache(maxsize=8)
+def _layout_states(n: int) -> tuple[Target, ...]:
+    """``state_of`` of every layout index."""
+    return tuple(state_of(i, n) for i in range(2 * n + 1))
 
 
 def _with_locks(states: list[Target]) -> list[Target]:
@@ -329,22 +349,21 @@ def _stage_costs_many(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, jx: np.n
     ``jy`` the joint of each previous and next state (0 … ``joints`` - 1). The same numbers,
     element by element (a test checks them against ``_stage_costs`` joint by joint): the
     stage is a few dozen numpy calls, and ten joints in one set of calls instead of ten
-    cost less (a 52-week solve makes 25,000 joint stages)."""
+    cost less (a 52-week solve makes 25,000 joint stages). The turns skip ``_stage_costs``'s
+    masks and are read only at the next states, and the lock cost, the same in every term,
+    is added after the minima: 0.18-0.19 -> 0.11-0.12 s for hard-1's 376 stages."""
     c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
     big = INF
-    new = np.full((len(ym), 3), big, dtype=np.int64)
+    ny = len(ym)
+    new = np.empty((ny, 3), dtype=np.int64)
     fixed_prev = pm != _A
     y_fixed = ym != _A
-    lock = np.where(ym == _K, c_lc, 0)[:, None]
-    b = np.where(y_fixed, ya, 0)[:, None]
-    jc = jy[:, None]
+    lock = np.where(ym == _K, c_lc, 0)
+    b = np.where(y_fixed, ya, 0)
     auto = ~fixed_prev
     auto_prev = np.full((joints, 3), big, dtype=np.int64)
     if auto.any():
         np.minimum.at(auto_prev, jx[auto], cost[auto])
-    least = np.full(joints, big, dtype=np.int64)
-    np.minimum.at(least, jx, cost.min(axis=1))
-    new[~y_fixed, 1] = least[jy[~y_fixed]]  # any previous state, then an autotrack
     g = np.full((joints, 2, 3, 360), big, dtype=np.int64)  # [joint, park / lock, k, angle]
     sel = np.flatnonzero(fixed_prev)
     if len(sel):
@@ -356,43 +375,73 @@ def _stage_costs_many(cost: np.ndarray, pm: np.ndarray, pa: np.ndarray, jx: np.n
             for k in range(3):
                 np.minimum.at(g[:, :, k, :], (js, mi, at), cost[sel, k])
     g_all = g.min(axis=1)  # (joints, 3, 360)
+    g_least = g_all.min(axis=2)  # (joints, 3)
+    with_auto = np.minimum(auto_prev, g_least)
+    least = with_auto.min(axis=1)
     h = np.empty((joints, 6, 720), dtype=np.int64)  # rows 0-2 positive turns, 3-5 negative
     h[:, :3, :360] = g_all
     h[:, 3:, :360] = g_all[:, :, ::-1]
     h[:, :, 360:] = h[:, :, :360]
-    ramp = _RAMP * c_td
-    shifted = np.where(h < big, h - ramp, big)
-    run = np.minimum.accumulate(shifted, axis=2)[:, :, 359:719]  # strictly before b
-    turns = np.minimum(np.where(run < big, run + ramp[360:], big), big)
-    pos = turns[jc, _K3, b]  # (states, 3)
-    neg = turns[:, 3:, ::-1][jc, _K3, b]
-    hold = np.minimum(g[jc, 0, _K3, b] + lock, g[jc, 1, _K3, b])  # keeps direction k
-    circ = np.minimum(np.minimum(pos, neg), g_all[jc, _K3, b])
-    least_auto = np.minimum(auto_prev, g_all.min(axis=2)) if ride else auto_prev
-    rides = (least_auto[jy] + lock).min(axis=1)
-    one = np.minimum((pos + _CH_POS[:, 0] * c_dc + lock).min(axis=1),
-                     (circ + (_CH_NEG[:, 0] + 1) * c_dc + lock).min(axis=1))
-    two = np.minimum((neg + _CH_NEG[:, 0] * c_dc + lock).min(axis=1),
-                     (circ + (_CH_POS[:, 0] + 1) * c_dc + lock).min(axis=1))
-    for ke, m in ((0, hold[:, 0]),
-                  (1, np.minimum(np.minimum(one, rides), hold[:, 1])),
-                  (2, np.minimum(np.minimum(two, rides + c_dc), hold[:, 2]))):
-        new[:, ke] = np.minimum(new[:, ke], np.where(y_fixed, m, big))
-    return np.minimum(new, big)
+    if c_td < 1 << 52:  # every codec PlanCodec.build makes: big + 720·c_td fits an int64
+        # without the masks, a no-way entry (big) that wins a running minimum comes out at
+        # big + c_td or more, clipped to big; a finite key it beats would have come out
+        # past big too: the same numbers (a test checks keys near big)
+        acc = np.minimum.accumulate(h - _RAMP * c_td, axis=2).reshape(-1)
+        base = (jy * 6)[:, None] + _K3  # (ny, 3) rows of h
+        pos = acc.take(base * 720 + (359 + b)[:, None])  # turns[:, :3] at b
+        pos += ((360 + b) * c_td)[:, None]
+        np.minimum(pos, big, out=pos)
+        neg = acc.take((base + 3) * 720 + (718 - b)[:, None])  # reversed circle at b
+        neg += ((719 - b) * c_td)[:, None]
+        np.minimum(neg, big, out=neg)
+    else:
+        ramp = _RAMP * c_td
+        shifted = np.where(h < big, h - ramp, big)
+        run = np.minimum.accumulate(shifted, axis=2)[:, :, 359:719]  # strictly before b
+        turns = np.minimum(np.where(run < big, run + ramp[360:], big), big)
+        jc = jy[:, None]
+        pos = turns[jc, _K3, b[:, None]]
+        neg = turns[:, 3:, ::-1][jc, _K3, b[:, None]]
+    gbase = ((jy * 6)[:, None] + _K3) * 360 + b[:, None]  # (ny, 3) into g: parked; locked +1080
+    gf = g.reshape(-1)
+    park = gf.take(gbase)
+    lk = gf.take(gbase + 1080)
+    hold = np.minimum(park + lock[:, None], lk)  # keeps direction k
+    circ = np.minimum(np.minimum(pos, neg), np.minimum(park, lk))
+    least_auto = with_auto if ride else auto_prev
+    rides = least_auto.min(axis=1)[jy] + lock
+    p0, p1, p2 = pos[:, 0], pos[:, 1], pos[:, 2]
+    n0, n1, n2 = neg[:, 0], neg[:, 1], neg[:, 2]
+    c0, c1, c2 = circ[:, 0], circ[:, 1], circ[:, 2]
+    # _CH_POS, _CH_NEG written out, the lock cost (the same in every term) after the minima
+    one = np.minimum(np.minimum(np.minimum(p0, p1), p2 + c_dc),
+                     np.minimum(np.minimum(c0, c2), c1 + c_dc) + c_dc) + lock
+    two = np.minimum(np.minimum(np.minimum(n0, n2), n1 + c_dc),
+                     np.minimum(np.minimum(c0, c1), c2 + c_dc) + c_dc) + lock
+    new[:, 0] = hold[:, 0]
+    new[:, 1] = np.minimum(np.minimum(one, rides), hold[:, 1])
+    new[:, 2] = np.minimum(np.minimum(two, rides + c_dc), hold[:, 2])
+    auto_y = ~y_fixed
+    if auto_y.any():
+        new[auto_y, 0] = big
+        new[auto_y, 1] = least[jy[auto_y]]  # any previous state, then an autotrack
+        new[auto_y, 2] = big
+    return np.minimum(new, big, out=new)
 
 
 def joint_paths(initials: list[Target], stages: list[list[list[Target]]], rides: list[bool],
                 codec: PlanCodec) -> list[tuple[int, Callable[[], list[Target]]]]:
     """``joint_path`` of several joints over the same configurations, the forward passes
     in step (``_stage_costs_many``): per joint its least key and a function giving one
-    least sequence (the backtrack, run only when asked)."""
+    least sequence (the backtracks, run only when asked: all joints' in step when every
+    joint has one, ``_backtrack_many``, else joint by joint)."""
     joints = len(initials)
     pm, pa = _arrays(initials)
     every = np.arange(joints)
     jx = every
     cost = np.full((joints, 3), INF, dtype=np.int64)
     cost[every, [1 if m == A else 0 for m, _ in initials]] = 0
-    history = [(pm, pa, cost, np.arange(joints + 1))]
+    history = [(pm, pa, cost, np.arange(joints + 1), jx)]
     for i in range(len(stages[0]) if stages else 0):
         row = [st[i] for st in stages]
         ym, ya = _arrays([x for r in row for x in r])
@@ -400,18 +449,91 @@ def joint_paths(initials: list[Target], stages: list[list[list[Target]]], rides:
         jy = np.repeat(every, sizes)
         cost = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, rides[i], codec)
         pm, pa, jx = ym, ya, jy
-        history.append((pm, pa, cost, np.concatenate([[0], np.cumsum(sizes)])))
+        history.append((pm, pa, cost, np.concatenate([[0], np.cumsum(sizes)]), jx))
 
     def own(j: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         return [(m[off[j]:off[j + 1]], a[off[j]:off[j + 1]], c[off[j]:off[j + 1]])
-                for m, a, c, off in history]
-
-    def path_of(j: int, best: int) -> Callable[[], list[Target]]:
-        return lambda: [] if best >= INF else _backtrack(own(j), stages[j], rides, codec)
+                for m, a, c, off, _ in history]
 
     last, off = history[-1][2], history[-1][3]
     bests = [int(last[off[j]:off[j + 1]].min()) for j in range(joints)]
+    every_path = all(b < INF for b in bests)
+    memo: list = []
+
+    def path_of(j: int, best: int) -> Callable[[], list[Target]]:
+        def path() -> list[Target]:
+            if best >= INF:
+                return []
+            if not every_path:
+                return _backtrack(own(j), stages[j], rides, codec)
+            if not memo:
+                memo.append(_backtrack_many(history, stages, rides, codec))
+            return list(memo[0][j])
+        return path
+
     return [(best, path_of(j, best)) for j, best in enumerate(bests)]
+
+
+def _backtrack_many(history: list[tuple[np.ndarray, ...]], stages: list[list[list[Target]]],
+                    rides: list[bool], codec: PlanCodec) -> list[list[Target]]:
+    """``_backtrack`` of every joint of ``joint_paths`` at once (each has a least key below
+    INF, so every stage gives each joint at least one state): per stage one set of
+    ``edge_column`` calls over all joints' previous states, each into its own joint's
+    state and direction, and the first least (direction, state) of each joint's part, as
+    ``argmin`` over ``edge_column``'s (3, nx) picks it. The same sequences (a test checks
+    them against ``joint_path``): 5 joints a stage in one set of calls instead of five."""
+    c_dc, c_td, c_lc = (codec.coef[n] for n in PLAN_LEVELS)
+    joints = len(stages)
+    last, off = history[-1][2], history[-1][3]
+    flat = [int(last[off[j]:off[j + 1]].argmin()) for j in range(joints)]
+    y = np.array([f // 3 for f in flat], dtype=np.int64)
+    e = np.array([f % 3 for f in flat], dtype=np.int64)
+    seqs: list[list[Target]] = [[] for _ in range(joints)]
+    for i in range(len(history) - 1, 0, -1):
+        ys = y.tolist()
+        for j in range(joints):
+            seqs[j].append(stages[j][i - 1][ys[j]])
+        ym_all, ya_all, ycost, yoff, _ = history[i]
+        at = yoff[:-1] + y  # each joint's state in the stacked arrays
+        want = ycost[at, e]
+        my, ya = ym_all[at], ya_all[at]
+        xm, xa, xcost, xoff, jx = history[i - 1]
+        nx = np.diff(xoff)
+        mj, yj, ej = my[jx], ya[jx], e[jx]  # per previous state: its joint's target
+        x_fixed = xm != _A
+        lock = np.where(mj == _K, c_lc, 0)
+        d_pos = (yj - xa) % 360
+        d_neg = (xa - yj) % 360
+        pos_e, neg_e = ej == 1, ej == 2
+        turned = np.where(pos_e, d_pos, d_neg)
+        turned[turned == 0] = 360  # a full turn back to the same angle
+        one = turned * c_td + lock  # one turn, before its change
+        two = np.minimum(d_pos, d_neg) * c_td + lock + c_dc  # two turns, one change more
+        dcp, dcn = pos_e * c_dc, neg_e * c_dc  # a change: positive after k = 2, negative k = 1
+        turns = np.empty((3, len(xm)), dtype=np.int64)  # per previous direction k
+        np.minimum(one, two, out=turns[0])
+        np.minimum(one + dcn, two + dcp, out=turns[1])
+        np.minimum(one + dcp, two + dcn, out=turns[2])
+        ride_ok = (xm == _A) | (x_fixed & rides[i - 1])
+        edge = np.minimum(np.where(x_fixed, turns, INF), np.where(ride_ok, lock + dcn, INF))
+        edge[:, ej == 0] = INF
+        hold = np.where(x_fixed & (d_pos == 0), np.where((mj == _K) & (xm != _K), c_lc, 0), INF)
+        cols = np.arange(len(xm))
+        edge[ej, cols] = np.minimum(edge[ej, cols], hold)
+        y_auto = mj == _A
+        edge[:, y_auto] = INF
+        edge[:, y_auto & (ej == 1)] = 0  # an autotrack: no degree, positive
+        tot = np.where(edge < INF, xcost.T + edge, INF)  # (3, N)
+        least = np.minimum.reduceat(tot.min(axis=0), xoff[:-1])
+        assert (least == want).all(), "backtrack disagrees with the forward pass"
+        # the first least in (direction, state) order within each joint's part
+        local = cols - xoff[:-1][jx]
+        rank = np.where(tot == least[jx], _K3[:, None] * nx[jx] + local, len(xm) * 3)
+        first = np.minimum.reduceat(rank.min(axis=0), xoff[:-1])
+        e, y = np.divmod(first, nx)
+    for s in seqs:
+        s.reverse()
+    return seqs
 
 
 def _backtrack(history: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
@@ -475,6 +597,22 @@ class HorizonBounds:
     _optimum: OptimumFn
     _inst: Instance
     config_extra: tuple[int, ...] | None = None  # raise of the configuration bound (tighten)
+    _lazy_sides: tuple[str, ...] = ()  # sides whose ``_stages`` are recomputed when asked
+
+    def stages(self) -> dict[str, list[list[Target]]]:
+        """Each joint's projections per configuration from configuration 1 on (the sides
+        computed in another process recomputed here, on the first call)."""
+        if self._lazy_sides:
+            have = dict(self._stages)
+            for side in self._lazy_sides:
+                have.update({j: s[1:] for j, s in
+                             side_stages(self._inst, self._optimum, side)[1].items()})
+            self._stages.clear()
+            for j in [j for side in SIDES for j in (sarj_of(side), *side_bgas(side))]:
+                if j in have:
+                    self._stages[j] = have[j]
+            self._lazy_sides = ()
+        return self._stages
 
     def evaluate(self, score: tuple[int, ...] | list[int]) -> list[TierBound]:
         """Each tier of a plan's score against its bound, in preference order."""
@@ -544,10 +682,11 @@ class HorizonBounds:
             if codec is None:
                 self._single[key] = 0
             else:
-                names = list(self._stages)
+                stages = self.stages()
+                names = list(stages)
                 total = 0
                 for k, _ in joint_paths([self._initial[j] for j in names],
-                                        [self._stages[j] for j in names], self._rides, codec):
+                                        [stages[j] for j in names], self._rides, codec):
                     total += codec.decode(k)[0] if k < INF else 0
                 self._single[key] = total
         return int(self._single[key] or 0)
@@ -582,27 +721,29 @@ def initial_levels(inst: Instance, cfg: Configuration, side: str) -> dict[str, i
     return levels
 
 
-def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> HorizonBounds:
-    """Bounds of ``inst`` under ``prefs``; ``optimum(cfg, side)`` gives each side's exact
-    optimum (the candidate function's memoised one). Raises the optimizer's PlanningError
-    where a configuration has no legal state."""
+@dataclass(frozen=True)
+class SideBounds:
+    """One side's part of the bounds (``side_bounds``): the two sides share nothing but the
+    instance, so each can be computed where that side is planned (``solve.split``)."""
+
+    side: str
+    config_levels: dict[str, int]  # Σ over configurations of this side's optimum's levels
+    plan_bound: list[int] | None  # Σ over its joints; None: a joint has no path (or no codec)
+    complete: bool  # every joint has a path (False: ``guides`` stops before the first without)
+    guides: dict[str, list[Target]]
+    stages: dict[str, list[list[Target]]] | None  # None: not carried (``HorizonBounds.stages``)
+
+
+@dataclass(frozen=True)
+class _PlanSetup:
+    initial: dict[str, Target]
+    rides: list[bool]
+    plan_tiers: list[int]
+    codec: PlanCodec | None
+
+
+def _plan_setup(inst: Instance, prefs: Preferences) -> _PlanSetup:
     configs = inst.configurations
-    levels = dict.fromkeys(CONFIG_LEVELS, 0)
-    stages: dict[str, list[list[Target]]] = {}
-    memo: dict[int, list[list[Target]]] = {}
-    for ci, cfg in enumerate(configs):
-        for side in SIDES:
-            opt = optimum(cfg, side)
-            if not opt.feasible:
-                raise PlanningError(opt.infeasible.message())  # type: ignore[union-attr]
-            first = initial_levels(inst, cfg, side) if ci == 0 else None
-            for k, v in (first or opt.levels).items():
-                levels[k] += v
-            proj = memo.get(id(opt))
-            if proj is None:
-                proj = memo[id(opt)] = side_projections(opt)
-            for j, states in zip([sarj_of(side), *side_bgas(side)], proj, strict=True):
-                stages.setdefault(j, []).append(states)
     initial = {j: (MODE_CODE[s.mode], None if MODE_CODE[s.mode] == A else s.angle)
                for j, s in inst.initial_state.items()}
     rides = [ride_possible(inst, configs, i) for i in range(1, len(configs))]
@@ -612,24 +753,106 @@ def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> Ho
                                                                for n, _ in tier)]
     ordered = not cfg_idx or not plan_idx or max(cfg_idx) < min(plan_idx)
     plan_tiers = plan_idx if ordered else []
+    codec = PlanCodec.build(prefs, plan_tiers, len(configs)) if plan_tiers else None
+    return _PlanSetup(initial, rides, plan_tiers, codec)
+
+
+def side_stages(inst: Instance, optimum: OptimumFn, side: str
+                ) -> tuple[dict[str, int], dict[str, list[list[Target]]]]:
+    """The side's configuration levels (Σ of its optima; the initial state's in configuration
+    0) and each of its joints' projections per configuration. Raises the optimizer's
+    PlanningError where a configuration has no legal state on this side."""
+    levels = dict.fromkeys(CONFIG_LEVELS, 0)
+    joints = [sarj_of(side), *side_bgas(side)]
+    stages: dict[str, list[list[Target]]] = {j: [] for j in joints}
+    memo: dict[int, list[list[Target]]] = {}
+    for ci, cfg in enumerate(inst.configurations):
+        opt = optimum(cfg, side)
+        if not opt.feasible:
+            raise PlanningError(opt.infeasible.message())  # type: ignore[union-attr]
+        first = initial_levels(inst, cfg, side) if ci == 0 else None
+        for k, v in (first or opt.levels).items():
+            levels[k] += v
+        proj = memo.get(id(opt))
+        if proj is None:
+            proj = memo[id(opt)] = side_projections(opt)
+        for j, states in zip(joints, proj, strict=True):
+            stages[j].append(states)
+    return levels, stages
+
+
+def side_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn, side: str, *,
+                keep_stages: bool = True, setup: _PlanSetup | None = None) -> SideBounds:
+    """One side's part of ``horizon_bounds``. ``keep_stages``: keep the projections (a
+    megabyte for four weeks; a process that sends the part elsewhere leaves them out, and
+    ``HorizonBounds.stages`` recomputes them should a bound need them). ``setup``: the
+    instance's ``_plan_setup``, when the caller has it."""
+    setup = setup or _plan_setup(inst, prefs)
+    levels, stages = side_stages(inst, optimum, side)
     later = {j: s[1:] for j, s in stages.items()}  # configuration 0 holds the initial state
     guides: dict[str, list[Target]] = {}
     plan_bound = None
-    codec = PlanCodec.build(prefs, plan_tiers, len(configs)) if plan_tiers else None
+    complete = True
+    codec = setup.codec
     if codec is not None:
-        plan_bound = [0] * len(plan_tiers)
+        plan_bound = [0] * len(setup.plan_tiers)
         names = list(later)
-        paths = joint_paths([initial[j] for j in names], [later[j] for j in names], rides,
-                            codec)
+        paths = joint_paths([setup.initial[j] for j in names], [later[j] for j in names],
+                            setup.rides, codec)
         for j, (k, path_of) in zip(names, paths, strict=True):
             if k >= INF:
                 plan_bound = None  # no sequence of optimal states at all: no plan meets the
-                break  # configuration bound, and its tiers are judged without this bound
-            guides[j] = [initial[j], *path_of()]
+                complete = False  # configuration bound, and its tiers are judged without it
+                break
+            guides[j] = [setup.initial[j], *path_of()]
             plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
-    return HorizonBounds(prefs=prefs, config_levels=levels, plan_tiers=plan_tiers,
-                         plan_bound=plan_bound, guides=guides, _stages=later, _rides=rides,
-                         _initial=initial, _single={}, _optimum=optimum, _inst=inst)
+    return SideBounds(side, levels, plan_bound, complete, guides,
+                      later if keep_stages else None)
+
+
+def combine_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn,
+                   parts: list[SideBounds], setup: _PlanSetup | None = None) -> HorizonBounds:
+    """The bounds of ``inst`` from its sides' parts (in ``SIDES`` order). The guides stop at
+    the first joint without a path, as one pass over every joint would."""
+    setup = setup or _plan_setup(inst, prefs)
+    levels = dict.fromkeys(CONFIG_LEVELS, 0)
+    guides: dict[str, list[Target]] = {}
+    plan_bound: list[int] | None = [0] * len(setup.plan_tiers) if setup.codec else None
+    complete = True
+    stages: dict[str, list[list[Target]]] = {}
+    lazy = []
+    for part in parts:
+        for k, v in part.config_levels.items():
+            levels[k] += v
+        if complete:
+            guides.update(part.guides)
+            complete = part.complete
+        if plan_bound is not None:
+            plan_bound = (None if part.plan_bound is None else
+                          [a + b for a, b in zip(plan_bound, part.plan_bound, strict=True)])
+        if part.stages is None:
+            lazy.append(part.side)
+        else:
+            stages.update(part.stages)
+    return HorizonBounds(prefs=prefs, config_levels=levels, plan_tiers=setup.plan_tiers,
+                         plan_bound=plan_bound, guides=guides, _stages=stages,
+                         _rides=setup.rides, _initial=setup.initial, _single={},
+                         _optimum=optimum, _inst=inst, _lazy_sides=tuple(lazy))
+
+
+def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> HorizonBounds:
+    """Bounds of ``inst`` under ``prefs``; ``optimum(cfg, side)`` gives each side's exact
+    optimum (the candidate function's memoised one). Raises the optimizer's PlanningError
+    where a configuration has no legal state (the first such, in configuration order)."""
+    for cfg in inst.configurations:
+        for side in SIDES:
+            opt = optimum(cfg, side)
+            if not opt.feasible:
+                raise PlanningError(opt.infeasible.message())  # type: ignore[union-attr]
+    setup = _plan_setup(inst, prefs)
+    return combine_bounds(inst, prefs, optimum,
+                          [side_bounds(inst, prefs, optimum, side, setup=setup)
+                           for side in SIDES], setup)
 
 
 def bounds_text(bounds: list[TierBound]) -> list[str]:

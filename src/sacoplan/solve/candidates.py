@@ -80,8 +80,20 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateSo
     its guides (``CandidateSource.with_guides``)."""
     codec = KeyCodec.build(prefs)
     memo: dict[tuple, SideOptimum] = {}
+    # by configuration object too (kept, so that its id stays its own): the bounds, the lists
+    # and the guides ask each configuration's optimum again and again, and its signature
+    # (twenty table files, the stuck joints) cost more than the lookup
+    by_cfg: dict[tuple[int, str], tuple[Configuration, SideOptimum]] = {}
 
     def optimum(cfg: Configuration, side: str) -> SideOptimum:
+        hit = by_cfg.get((id(cfg), side))
+        if hit is not None and hit[0] is cfg:
+            return hit[1]
+        opt = signed_optimum(cfg, side)
+        by_cfg[id(cfg), side] = (cfg, opt)
+        return opt
+
+    def signed_optimum(cfg: Configuration, side: str) -> SideOptimum:
         stuck = stuck_on(inst, cfg, side)
         sig = (side, cfg.context.contingency,
                tuple(cfg.table(a, t).file for a in SIDES[side] for t in TABLE_TYPES), stuck)

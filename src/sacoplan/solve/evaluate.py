@@ -8,6 +8,8 @@ rules as the validator's.
 
 from __future__ import annotations
 
+from functools import cache
+
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import Target
@@ -33,8 +35,14 @@ def side_levels(inst: Instance, cfg: Configuration, side: str,
                                     bga.angle or 0)
         if violations:
             return None
-        for k, v in array_colour_levels(colours["P"], colours["L"], colours["S"],
-                                        colours["E"]).items():
+        for k, v in _colour_levels(colours["P"], colours["L"], colours["S"], colours["E"]):
             levels[k] += v
         levels["mode"] += MODE_COST[bga.mode]
     return levels
+
+
+@cache
+def _colour_levels(p: int, l: int, s: int, e: int) -> tuple[tuple[str, int], ...]:  # noqa: E741
+    """``array_colour_levels`` as items, memoised (81 colour combinations; a solve judges
+    thousands of carried states, four arrays each)."""
+    return tuple(array_colour_levels(p, l, s, e).items())

@@ -15,8 +15,9 @@ independently (the first feasible one in score order), without looking ahead.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from itertools import compress
 
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
@@ -40,7 +41,7 @@ class Candidate:
     levels: tuple[tuple[str, int], ...]  # configuration-level preference levels
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class Node:
     """A search node: a candidate reached, the joints' labels there, the score so far (as its
     ``ScoreKey`` integer) and the edge that reached it. The levels and the actions of a path
@@ -52,7 +53,6 @@ class Node:
     key: int
     parent: Node | None
     plans: list[JointPlan] = field(default_factory=list)  # the edge's joint plans
-    step: tuple[int, int, int] = (0, 0, 0)  # the edge's direction changes, distance, locks
     t: int = 0  # start of this node's configuration, as chosen (flexible events move)
 
 
@@ -68,9 +68,6 @@ class SideSolution:
     levels: dict[str, int]
     states: list[Candidate]  # planned state per configuration
     starts: list[int] = field(default_factory=list)  # chosen start of each configuration
-
-
-_NEVER = float("inf")  # a margin no key reaches (int and float compare exactly)
 
 
 def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> dict[str, int]:
@@ -115,13 +112,16 @@ def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int
 
 def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
                candidate_fn: CandidateFn, *, greedy: bool = False,
-               max_states: int = 10, starts: list[list[int]] | None = None,
-               keep_directions: bool | None = None) -> SideSolution:
+               max_states: int = 10, starts: Sequence[list[int]] | None = None,
+               keep_directions: bool | None = None,
+               on_stage: Callable[[int, list[Node]], None] | None = None) -> SideSolution:
     """``starts``: allowed start times per configuration (``start_options``); default the
-    configurations' own. ``keep_directions``: keep apart nodes whose joints' last directions
-    differ (exact where later direction changes depend on them, slower); default: when a
-    joint starts the horizon without motion (parked or locked), where the first turns' ways
-    decide every later count."""
+    configurations' own; read one configuration at a time, in order. ``on_stage(i,
+    frontier)``: called with each configuration's frontier once it is built (``solve.split``
+    learns from it which start times are settled). ``keep_directions``: keep apart nodes
+    whose joints' last directions differ (exact where later direction changes depend on them,
+    slower); default: when a joint starts the horizon without motion (parked or locked),
+    where the first turns' ways decide every later count."""
     starts = starts or [[c.start_s] for c in configs]
     joints = [sarj_of(side), *side_bgas(side)]
     rates = [inst.timeline.sarj_rate] + [BGA_RATE] * 4
@@ -153,24 +153,29 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     prev_cands: list[Candidate] = []
     judged: dict = {}  # side_levels of carried states (_stage_candidates)
     plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
+    # a margin no key reaches (every tier is below 2^BITS); an int, not inf: the margins are
+    # compared with int keys in C (``below.__lt__``), and int-float comparisons are slower
+    never = 1 << (ScoreKey.BITS * (len(prefs.tiers) + 1))
     for ci, cfg in enumerate(configs):
         cands = _stage_candidates(inst, cfg, side, frontier, prev_cands, candidate_fn,
                                   max_states, keep_directions, judged)
         # one best node per planned state, start time and the joints' last directions (a
         # later turn's direction change depends on them, so they are kept apart). Keyed by
-        # the candidate's position (their states are distinct); valued [score key, order,
-        # node], order = (candidate, start, node, first directions) of the edge that reached
-        # the slot first: the search visits nodes outermost (each node's joint plans are then
-        # looked up once for all candidates), the order keeps its result that of visiting
-        # candidates outermost (ties go to the earliest edge, and to the earliest slot)
-        best: dict[tuple, list] = {}
+        # the candidate's position (their states are distinct), start and directions as one
+        # integer (``slot_of``: a tuple key was built and hashed per edge); valued [score
+        # key, order, node], order = (candidate, start, node, first directions) of the edge
+        # that reached the slot first: the search visits nodes outermost (each node's joint
+        # plans are then looked up once for all candidates), the order keeps its result that
+        # of visiting candidates outermost (ties go to the earliest edge, and to the earliest
+        # slot)
+        best: dict[int, list] = {}
         sources = [min(frontier, key=lambda n: n.key)] if greedy else frontier
         ride = ci > 0 and configs[ci - 1].event.name.kind == ATTITUDE_HOLD and not greedy
         stage = StagePlans(joints, rates, windows, ride, distance_first,
-                           [(n.labels, n.t) for n in sources], [c.targets for c in cands])
+                           [(n.labels, n.t) for n in sources], [c.targets for c in cands],
+                           plan_k)
         c_scores = [cand_score(c) for c in cands]
         c_keys = [score_key.key(sc) for sc in c_scores]
-        wd, wt, wl = plan_k
         # edges that cannot be kept are not scheduled: an edge's key is at least its node's
         # plus its candidate's (plan levels are never negative), and the nodes come in score
         # order, so once a candidate and start hold a key that low, later nodes skip them.
@@ -179,8 +184,15 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         # (the frontier keeps two per state and start, the earlier ones on ties), and an
         # edge must be strictly below it. ``margin[t][c_i]``: that key less the candidate's,
         # so that a node compares its own key
-        variants: dict[tuple[int, int], dict] = {}
-        margin = {t: [_NEVER] * len(cands) for t in starts[ci]}
+        variants: dict[int, dict] = {}
+        margin = {t: [never] * len(cands) for t in starts[ci]}
+        # a slot's key as one integer, (candidate, start, directions): ``slot_of[t_i][c_i]``
+        # plus the edge's directions when they are kept apart (``dirs`` < ``n_dirs``)
+        n_dirs = 3 ** len(joints) if keep_directions else 1
+        n_starts = len(starts[ci])
+        slot_of = [[(c_i * n_starts + t_i) * n_dirs for c_i in range(len(cands))]
+                   for t_i in range(n_starts)]
+        c_range = range(len(cands))
         for n_i, node in enumerate(sources):
             n_key = node.key
             moved = greedy or all(lab.last_dir for lab in node.labels)
@@ -188,35 +200,37 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                 if ci and t < node.t + 60:
                     continue
                 below = n_key - keep_directions  # skip where margin <= n_key (<, kept apart)
-                skip = [m <= below for m in margin[t]]
+                margin_t = margin[t]
+                wanted = list(compress(c_range, map(below.__lt__, margin_t)))
                 if moved:
-                    edges = [(c_i, 0, *e) for c_i, *e in stage.edges_from(n_i, t, skip)]
+                    edges = stage.edges_from(n_i, t, wanted)
                 else:
                     edges = []
-                    for c_i, cand in enumerate(cands):
-                        if skip[c_i]:
-                            continue
+                    for c_i in wanted:
                         for f_i, first in enumerate(_first_directions(node.labels,
-                                                                      cand.targets, greedy)):
+                                                                      cands[c_i].targets,
+                                                                      greedy)):
                             e = stage.edge(n_i, c_i, t, first)
                             if e is not None:
                                 edges.append((c_i, f_i, *e))
-                for c_i, f_i, dc, dist, locks, dirs, plans in edges:
+                slot_t = slot_of[t_i]
+                for c_i, f_i, cost, dirs, sarj, bgas in edges:
                     # scores are linear in the levels: add the parts' scores
-                    k = n_key + c_keys[c_i] + dc * wd + dist * wt + locks * wl
-                    key = (c_i, t, dirs if keep_directions else None)
-                    old = best.get(key)
+                    k = n_key + c_keys[c_i] + cost
+                    slot = slot_t[c_i] + dirs if keep_directions else slot_t[c_i]
+                    old = best.get(slot)
                     if old is None or k < old[0]:
                         if keep_directions:
-                            group = variants.setdefault((c_i, t), {})
+                            group = variants.setdefault(slot_t[c_i], {})
                             group[dirs] = k
                             if len(group) >= 2:
-                                margin[t][c_i] = sorted(group.values())[1] - c_keys[c_i]
+                                margin_t[c_i] = sorted(group.values())[1] - c_keys[c_i]
                         else:
-                            margin[t][c_i] = k - c_keys[c_i]
-                        best[key] = [k, (c_i, t_i, n_i, f_i) if old is None else old[1],
-                                     Node(cands[c_i], [p.label for p in plans], k, node,
-                                          plans, (dc, dist, locks), t)]
+                            margin_t[c_i] = k - c_keys[c_i]
+                        plans = [sarj, *bgas]
+                        best[slot] = [k, (c_i, t_i, n_i, f_i) if old is None else old[1],
+                                      Node(cands[c_i], [p.label for p in plans], k, node,
+                                           plans, t)]
         if greedy and best:
             # the first feasible state in score order, as SACE does
             first_cand = min(order[0] for _, order, _ in best.values())
@@ -239,6 +253,8 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                     kept.append(n)
             frontier = kept
         prev_cands = [n.cand for n in frontier]
+        if on_stage is not None:
+            on_stage(ci, frontier)
     finals = []
     for node in frontier:
         tail = close_autotracks(joints, node.labels, end, rates)
@@ -255,13 +271,13 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
         n = n.parent
     levels = zero
     for n in reversed(path):  # as the search added them, stage by stage
-        dc, dist, locks = n.step
+        dc, dist, locks = StagePlans.totals(n.plans)
         levels = _add(_add(levels, n.cand.levels), {"direction-changes": dc,
                                                      "turn-distance": dist,
                                                      "lock-cycles": locks})
     actions = list(tail)
     for n in path:
-        actions.extend(StagePlans.side_plan(*n.step, n.plans).actions)
+        actions.extend(StagePlans.side_plan(n.plans).actions)
     path.reverse()
     return SideSolution(side=side, actions=actions, levels=levels,
                         states=[n.cand for n in path], starts=[n.t for n in path])

@@ -18,6 +18,8 @@ from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
 from sacoplan.solve.horizon import SideSolution, solve_side, start_options
 from sacoplan.solve.segments import segment_actions
+from sacoplan.solve.split import can_fork
+from sacoplan.solve.split import solve_sides as split_sides
 
 
 @dataclass(frozen=True)
@@ -67,33 +69,54 @@ def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
 
 
 def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6,
-          guides: bool = True, max_states: int = 10, keep_directions: bool | None = None
-          ) -> Solution:
+          guides: bool = True, max_states: int = 10, keep_directions: bool | None = None,
+          workers: int | None = None) -> Solution:
     """``guides``: also offer the states of the bounds' per-joint paths as candidates (the
     greedy baseline never does); ``k``, ``max_states``: how wide the search is (candidates
     per configuration and side, states carried over from the previous stage);
-    ``keep_directions``: see ``horizon.solve_side``."""
+    ``keep_directions``: see ``horizon.solve_side``; ``workers``: 1 plans both sides here,
+    one after the other; 2: the starboard side in a second process where this one may fork
+    (``solve.split``; the plan is the same either way); default: 2 from ``SPLIT_MIN_CONFIGS``
+    configurations on, 1 below (the fork costs about 10 ms, more than it saves there)."""
     # the search makes millions of short-lived objects and no reference cycles: the cyclic
     # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
     with collector_paused():
         return _solve(inst, prefs, greedy=greedy, k=k, guides=guides, max_states=max_states,
-                      keep_directions=keep_directions)
+                      keep_directions=keep_directions,
+                      two_processes=_splits(inst, workers))
+
+
+# from this many configurations on, the default solve splits the sides (bench/solve.py: the
+# split broke even around 20 configurations, medium-1 and medium-2; hard-1 has 189)
+SPLIT_MIN_CONFIGS = 32
+
+
+def _splits(inst: Instance, workers: int | None) -> bool:
+    if workers == 1:
+        return False
+    if workers is None and len(inst.configurations) < SPLIT_MIN_CONFIGS:
+        return False
+    return can_fork()
 
 
 def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: bool,
-           max_states: int, keep_directions: bool | None) -> Solution:
+           max_states: int, keep_directions: bool | None, two_processes: bool
+           ) -> Solution:
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
     configs = inst.configurations
     cand_fn = make_candidate_fn(inst, prefs, k)
-    try:
-        hb: HorizonBounds | None = horizon_bounds(inst, prefs, cand_fn.optimum)
-    except PlanningError:
-        hb = None  # a configuration with no legal state: the search below says which
-    if guides and not greedy and hb is not None:
-        cand_fn = cand_fn.with_guides(hb.guides)
-    sides = _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)
+    both = None
+    if two_processes:
+        both = split_sides(inst, configs, prefs, cand_fn, guides=guides, greedy=greedy,
+                           options=start_options(inst, configs), max_states=max_states,
+                           keep_directions=keep_directions)
+    if both is not None:
+        hb, sides = both
+    else:
+        hb, sides = _serial(inst, configs, prefs, cand_fn, guides, greedy, max_states,
+                            keep_directions)
     actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
     for s in sides:
         actions.extend(s.actions)
@@ -106,3 +129,15 @@ def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: 
                             f"rule(s); nothing written:\n{lines}")
     return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
                     horizon=hb, bounds=hb.evaluate(report.score) if hb else [])
+
+
+def _serial(inst: Instance, configs, prefs: Preferences, cand_fn, guides: bool, greedy: bool,
+            max_states: int, keep_directions: bool | None
+            ) -> tuple[HorizonBounds | None, list[SideSolution]]:
+    try:
+        hb: HorizonBounds | None = horizon_bounds(inst, prefs, cand_fn.optimum)
+    except PlanningError:
+        hb = None  # a configuration with no legal state: the search below says which
+    if guides and not greedy and hb is not None:
+        cand_fn = cand_fn.with_guides(hb.guides)
+    return hb, _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)

@@ -179,7 +179,7 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
     coupled optimum."""
     prefs = hb.prefs
     extra = [0] * len(prefs.tiers)
-    stages = {j: list(s) for j, s in hb._stages.items()}
+    stages = {j: list(s) for j, s in hb.stages().items()}
     raised = []
     memo: dict[tuple[int, int], PairOptimum | None] = {}
     pairs: dict[tuple[int, str], PairOptimum] = {}
@@ -220,6 +220,6 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
                     break
                 plan_bound = [a + b for a, b in zip(plan_bound, codec.decode(k), strict=True)]
     return Tightened(replace(hb, plan_bound=plan_bound, guides=guides, _stages=stages,
-                             _single={},
+                             _single={}, _lazy_sides=(),
                              config_extra=tuple(extra) if raised else hb.config_extra),
                      raised, pairs)

@@ -10,7 +10,8 @@ an autotrack lasts at least 5400 s and ends where tracking has taken the joint.
 from __future__ import annotations
 
 import bisect
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from typing import NamedTuple
 
 from sacoplan.model.joints import TURN_NEG, TURN_POS, A, K, P, Target
 from sacoplan.plan.actions import Action, angle_name
@@ -23,11 +24,14 @@ from sacoplan.rules.timing import (
 )
 
 SCAN_STEP = 30  # seconds between tried stop times of an autotracking joint
+_AFTER_ALL = float("inf")  # a window end past every window's
 
 
-@dataclass(frozen=True)
-class JointLabel:
-    """A joint's state after the actions so far."""
+class JointLabel(NamedTuple):
+    """A joint's state after the actions so far. A tuple, like ``Target``: a search makes and
+    hashes tens of thousands, and a frozen dataclass's ``__init__`` and ``__hash__`` are
+    Python calls. Hashed as the tuple of its fields, as the dataclass was; unlike it, equal to
+    a plain tuple of the same fields (no caller mixes the two)."""
 
     mode: int  # A, P or K
     angle: int  # parked/locked angle, or the angle its current autotrack started from
@@ -42,23 +46,45 @@ class JointLabel:
         return self.angle
 
 
-@dataclass
-class JointPlan:
-    """One joint's actions into its target, and what they cost."""
+Step = tuple[int, str | bool, tuple[int, ...], int]  # an action, as JointPlan keeps it
 
-    actions: list[Action]
+
+@dataclass(slots=True)
+class JointPlan:
+    """One joint's actions into its target, and what they cost.
+
+    The actions are kept as steps (start, name, angles, duration; a lock change's name is
+    True for lock/latch, False for unlock/unlatch) and made into ``Action`` records when
+    asked: a search builds tens of thousands of joint plans, and only its returned path's
+    plans become actions (making them for every plan was a quarter of ``plan_joint``)."""
+
+    joint: str
+    steps: tuple[Step, ...]
     label: JointLabel
     turn: tuple[int, int] | None  # (start, end) of its turn, if any
     distance: int = 0
     direction_change: int = 0
     locks: int = 0
 
+    @property
+    def actions(self) -> list[Action]:
+        """The plan's actions, in the order they were placed."""
+        joint = self.joint
+        return [Action(start, name if isinstance(name, str) else _lock_name(joint, name),
+                       (joint, *[angle_name(a) for a in angles]), duration)
+                for start, name, angles, duration in self.steps]
+
 
 def _overlaps(a: int, b: int, windows: list[tuple[int, int]]) -> tuple[int, int] | None:
     """The first no-turn window that the turn [a, b) overlaps. ``windows`` are configurations
     in time order (disjoint, so sorted by end too): a bisection, not a scan — the scan was 23 %
-    of a 52-week solve (docs/scale.md), quadratic in the horizon."""
-    i = bisect.bisect_right(windows, a, key=lambda w: w[1])
+    of a 52-week solve (docs/scale.md), quadratic in the horizon. The first window ending
+    after ``a`` is the last one starting by ``a`` if that one ends after it (disjoint windows:
+    no other can), else the next; the pairs are compared as tuples (a ``key`` function was
+    called at every step)."""
+    i = bisect.bisect_right(windows, (a, _AFTER_ALL))  # windows starting by a
+    if i and windows[i - 1][1] > a:
+        i -= 1
     if i < len(windows) and windows[i][0] < b:
         return windows[i]
     return None
@@ -88,34 +114,32 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     lo = max(lo, label.free_at)
     if target.mode == A:
         if label.mode == A:
-            return JointPlan([], label, None)
-        acts: list[Action] = []
+            return JointPlan(joint, (), label, None)
         earliest = max(lo + (LOCK_SECONDS if label.mode == K else 0),
                        deadline if mode_from is None else mode_from)
         start = earliest
         if start > deadline:
             return None
+        steps: tuple[Step, ...] = ()
         if label.mode == K:
-            acts.append(Action(start - LOCK_SECONDS, _lock_name(joint, False),
-                               (joint, angle_name(label.angle)), LOCK_SECONDS))
+            steps = ((start - LOCK_SECONDS, False, (label.angle,), LOCK_SECONDS),)
         change = int(label.last_dir == -1)
         new = JointLabel(A, label.angle, start, start, +1)
-        return JointPlan(acts, new, None, direction_change=change)
+        return JointPlan(joint, steps, new, None, direction_change=change)
 
     b = target.angle
     assert b is not None
     lock_after = LOCK_SECONDS if target.mode == K else 0
     if label.mode != A and label.angle == b:
         if label.mode == target.mode:
-            return JointPlan([], label, None)
+            return JointPlan(joint, (), label, None)
         # only a mode change at the same angle: as late as possible
         t0 = deadline - LOCK_SECONDS
         if t0 < lo:
             return None
         on = target.mode == K
-        act = Action(t0, _lock_name(joint, on), (joint, angle_name(b)), LOCK_SECONDS)
-        new = replace(label, mode=target.mode, since=deadline, free_at=deadline)
-        return JointPlan([act], new, None, locks=int(on))
+        new = JointLabel(target.mode, label.angle, deadline, deadline, label.last_dir)
+        return JointPlan(joint, ((t0, on, (b,), LOCK_SECONDS),), new, None, locks=int(on))
 
     unlock = LOCK_SECONDS if label.mode == K else 0
     if ride_from is not None and label.mode != A:
@@ -131,26 +155,24 @@ def plan_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     if found is None:
         return None
     s, a, dist, positive, d = found
-    acts = []
+    acts: list[Step] = []
     if label.mode == A:
-        acts.append(Action(label.since, "autotrack", (joint, angle_name(label.angle),
-                                                      angle_name(a)), s - label.since))
+        acts.append((label.since, "autotrack", (label.angle, a), s - label.since))
     if unlock:
-        acts.append(Action(s - unlock, _lock_name(joint, False), (joint, angle_name(a)), unlock))
+        acts.append((s - unlock, False, (a,), unlock))
     direction = 0
     change = 0
     last = label.last_dir if label.mode != A else +1
     if dist:
         direction = +1 if positive else -1
-        acts.append(Action(s, TURN_POS if positive else TURN_NEG,
-                           (joint, angle_name(a), angle_name(b)), d))
+        acts.append((s, TURN_POS if positive else TURN_NEG, (a, b), d))
         change = int(last != 0 and direction != last)
     end = s + d
     if lock_after:
-        acts.append(Action(end, _lock_name(joint, True), (joint, angle_name(b)), lock_after))
+        acts.append((end, True, (b,), lock_after))
     free = end + lock_after
     new = JointLabel(target.mode, b, free, free, direction or last)
-    return JointPlan(acts, new, (s, end) if dist else None, distance=dist,
+    return JointPlan(joint, tuple(acts), new, (s, end) if dist else None, distance=dist,
                      direction_change=change, locks=int(bool(lock_after)))
 
 
@@ -169,20 +191,17 @@ def ride_joint(joint: str, label: JointLabel, target: Target, rate: int, lo: int
     end_max = deadline - lock_after
     if end_max - start < AUTOTRACK_MIN_SECONDS:
         return None
-    tracking = JointLabel(A, label.angle, start, start, +1)
-    end = _ride_to(tracking, b, rate, start + AUTOTRACK_MIN_SECONDS, end_max)
+    end = _ride_to(label.angle, start, b, rate, start + AUTOTRACK_MIN_SECONDS, end_max)
     if end is None:
         return None
-    acts = []
+    acts: list[Step] = []
     if unlock:
-        acts.append(Action(start - unlock, _lock_name(joint, False),
-                           (joint, angle_name(label.angle)), unlock))
-    acts.append(Action(start, "autotrack", (joint, angle_name(label.angle), angle_name(b)),
-                       end - start))
+        acts.append((start - unlock, False, (label.angle,), unlock))
+    acts.append((start, "autotrack", (label.angle, b), end - start))
     if lock_after:
-        acts.append(Action(end, _lock_name(joint, True), (joint, angle_name(b)), lock_after))
+        acts.append((end, True, (b,), lock_after))
     free = end + lock_after
-    return JointPlan(acts, JointLabel(target.mode, b, free, free, +1), None,
+    return JointPlan(joint, tuple(acts), JointLabel(target.mode, b, free, free, +1), None,
                      locks=int(bool(lock_after)))
 
 
@@ -195,18 +214,9 @@ def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
     keeping the joint's direction first (a direction change outranks distance, RULINGS §6).
     """
     last = +1 if label.mode == A else label.last_dir or first
-
-    def options(a: int) -> list[tuple[int, bool]]:
-        opts = [(distance(a, b, True), True), (distance(a, b, False), False)]
-        if distance_first:
-            opts.sort(key=lambda o: (o[0], last != 0 and (1 if o[1] else -1) != last))
-        else:
-            opts.sort(key=lambda o: (last != 0 and (1 if o[1] else -1) != last, o[0]))
-        return opts
-
     if label.mode != A:
         a = label.angle
-        for dist, positive in options(a):
+        for dist, positive in _ways(a, b, last, distance_first):
             d = turn_seconds(dist, rate)
             s = end_max - d
             while s >= s_min:
@@ -215,13 +225,13 @@ def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
                     return s, a, dist, positive, d
                 s = hit[0] - d
         return None
-    ride = _ride_to(label, b, rate, s_min, end_max)
+    ride = _ride_to(label.angle, label.since, b, rate, s_min, end_max)
     if ride is not None:
         return ride, b, 0, True, 0
     s = end_max
     while s >= s_min:
         a = label.angle_at(s, rate)
-        for dist, positive in options(a):
+        for dist, positive in _ways(a, b, last, distance_first):
             d = turn_seconds(dist, rate)
             if s + d <= end_max and (d == 0 or _overlaps(s, s + d, no_turn) is None):
                 return s, a, dist, positive, d
@@ -229,15 +239,32 @@ def _place_turn(label: JointLabel, b: int, rate: int, s_min: int, end_max: int,
     return None
 
 
-def _ride_to(label: JointLabel, b: int, rate: int, s_min: int, end_max: int) -> int | None:
-    """Latest time in [s_min, end_max] at which the autotracking joint passes angle ``b``.
+def _ways(a: int, b: int, last: int, distance_first: bool) -> list[tuple[int, bool]]:
+    """Both ways round from ``a`` to ``b``, (distance, positive), the one to try first
+    first: the one that keeps the joint's last direction ``last`` (0: none yet), then the
+    shorter; with ``distance_first`` the shorter, then the one keeping the direction; the
+    positive way on a tie. Compared, not sorted by a key function (the sort was about 8 % of
+    ``plan_joint``)."""
+    pos, neg = distance(a, b, True), distance(a, b, False)
+    change_pos, change_neg = last == -1, last == +1  # turning that way changes direction
+    if distance_first:
+        neg_first = (neg, change_neg) < (pos, change_pos)
+    else:
+        neg_first = (change_neg, neg) < (change_pos, pos)
+    return [(neg, False), (pos, True)] if neg_first else [(pos, True), (neg, False)]
+
+
+def _ride_to(angle: int, since: int, b: int, rate: int, s_min: int, end_max: int
+             ) -> int | None:
+    """Latest time in [s_min, end_max] at which a joint autotracking from ``angle`` since
+    ``since`` passes angle ``b``.
 
     Turning the positive way runs at the tracking rate, so stopping early and turning on ends
     exactly when tracking would have reached ``b``: riding the autotrack there is never worse
     (no distance, no direction change), and it is found without scanning.
     """
     per_rev = 360 * 60 / rate  # seconds per revolution
-    first = label.since + ((b - label.angle) % 360) * 60 / rate
+    first = since + ((b - angle) % 360) * 60 / rate
     if first > end_max:
         return None
     k = int((end_max - first) // per_rev)
@@ -245,7 +272,7 @@ def _ride_to(label: JointLabel, b: int, rate: int, s_min: int, end_max: int) -> 
         t = int(round(first + k * per_rev))
         for cand in (t, t - 1, t + 1):
             if (s_min <= cand <= end_max
-                    and autotrack_end_angle(label.angle, cand - label.since, rate) == b):
+                    and autotrack_end_angle(angle, cand - since, rate) == b):
                 return cand
         if first + k * per_rev < s_min:
             return None

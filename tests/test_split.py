@@ -73,6 +73,23 @@ def test_two_processes_give_the_serial_solution(name: str, greedy: bool, monkeyp
     _same(both, serial)
 
 
+def test_the_child_is_reaped_by_the_time_solve_returns(monkeypatch) -> None:
+    pids: list[int] = []
+    real_fork = os.fork
+
+    def fork() -> int:
+        pid = real_fork()
+        if pid:
+            pids.append(pid)
+        return pid
+
+    monkeypatch.setattr(os, "fork", fork)
+    solve(load("easy-2"), DEFAULT, workers=2)
+    assert len(pids) == 1
+    with pytest.raises(ChildProcessError):  # waited for already: no zombie left behind
+        os.waitpid(pids[0], os.WNOHANG)
+
+
 def test_moved_start_times_reach_the_starboard_side(monkeypatch) -> None:
     # test_flexible's instance: the port side must move the Water Dump earlier; the
     # starboard side plans with the moved start, which only the pipe can tell it
@@ -129,21 +146,50 @@ def test_settler_sends_a_start_once_every_node_descends_from_it() -> None:
     settler = split.Settler(lambda ci, t: sent.append((ci, t)), options)
     root = Node(Candidate((), ()), [], 0, None)
     a0, a1 = _chain([0, 50], root)  # configurations 0 and 1
-    # configuration 2: two nodes with one parent: configurations 0 and 1 are settled
+    # configuration 2: two nodes with one parent: configurations 0 and 1 are settled, and 2
+    # too (its one option)
     b, c = _chain([200], a1)[0], _chain([200], a1)[0]
     settler(2, [b, c])
-    assert sent == [(1, 50)]  # configuration 0 has one option: nothing to send
-    assert settler.settled == 1
-    # configuration 3: children of b and c (different parents): nothing more is settled
+    assert sent == [(1, 50)]  # configurations 0 and 2 have one option: nothing to send
+    assert settler.settled == 2
+    # configuration 3: children of b and c (different parents) at different starts: 3 is
+    # open
     d, e = _chain([300], b)[0], _chain([250], c)[0]
     settler(3, [d, e])
-    assert sent == [(1, 50)] and settler.settled == 1
+    assert sent == [(1, 50)] and settler.settled == 2
     # configuration 4: both descend from e: configurations 2 and 3 are settled, 3 at 250
     f, g = _chain([400], e)[0], _chain([350], e)[0]
     settler(4, [f, g])
     assert sent == [(1, 50), (3, 250)] and settler.settled == 3
     settler.finish([0, 50, 200, 250, 350])
     assert sent == [(1, 50), (3, 250), (4, 350)] and settler.settled == 4
+
+
+def test_settler_sends_a_start_every_path_chose_before_the_paths_join() -> None:
+    sent: list[tuple[int, int]] = []
+    options = [[0], [100, 50], [200, 150], [300, 250]]
+    settler = split.Settler(lambda ci, t: sent.append((ci, t)), options)
+    root = Node(Candidate((), ()), [], 0, None)
+    # two paths that never join after the root, both at 50 in configuration 1 and 150 in 2
+    p = _chain([0, 50, 150], root)
+    q = _chain([0, 50, 150], root)
+    settler(2, [p[-1], q[-1]])
+    assert sent == [(1, 50), (2, 150)] and settler.settled == 2
+    # configuration 3: they choose differently: 3 stays open until the search ends
+    settler(3, [_chain([300], p[-1])[0], _chain([250], q[-1])[0]])
+    assert sent == [(1, 50), (2, 150)] and settler.settled == 2
+    settler.finish([0, 50, 150, 250])
+    assert sent[-1] == (3, 250) and settler.settled == 3
+
+
+def test_settler_keeps_a_start_open_below_a_later_agreement() -> None:
+    sent: list[tuple[int, int]] = []
+    options = [[0], [100, 50], [200]]
+    settler = split.Settler(lambda ci, t: sent.append((ci, t)), options)
+    root = Node(Candidate((), ()), [], 0, None)
+    # configuration 1 differs between the paths, configuration 2 agrees: nothing is settled
+    settler(2, [_chain([0, 100, 200], root)[-1], _chain([0, 50, 200], root)[-1]])
+    assert sent == [] and settler.settled == 0
 
 
 def test_settled_starts_wait_for_the_pipe_only_where_there_is_a_choice() -> None:

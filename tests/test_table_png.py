@@ -177,3 +177,23 @@ def test_stack_reductions_and_cache_entries_equal_the_per_table_ones() -> None:
         assert np.array_equal(decode(encode(table, digest), digest).cells, cells)
         assert np.array_equal(pickle.loads(pickle.dumps(table)).cells, cells)
         assert np.array_equal(table.cells, cells)
+
+
+def test_a_cell_read_off_the_runs_is_the_expanded_cell_and_expands_nothing() -> None:
+    from sacoplan.reduce.tables import ReducedTable
+
+    rng = np.random.default_rng(7)
+    stack = np.stack([random_classes(30), np.full((360, 360), 1, np.uint8),
+                      random_classes(31)])
+    tables = ReducedTable.from_stack(stack)
+    # the corners, run ends and random cells
+    cells = [(0, 0), (0, 359), (359, 0), (359, 359)]
+    cells += [tuple(int(v) for v in rng.integers(0, 360, 2)) for _ in range(300)]
+    for cells_i, table in zip(stack, tables, strict=True):
+        for alpha, beta in cells:
+            assert table.cell(alpha, beta) == cells_i[alpha, beta]
+        assert table._cells is None  # read off the runs: never expanded
+        assert np.array_equal(table.cells, cells_i)
+        assert all(table.cell(a, b) == cells_i[a, b] for a, b in cells)  # expanded now
+    with pytest.raises(IndexError):
+        tables[0].runs().at(360, 0)

@@ -62,6 +62,15 @@ class ReducedTable:
             self._expand = None
         return self._cells
 
+    def cell(self, alpha: int, beta: int) -> int:
+        """``cells[alpha, beta]``, read off the runs where the cells are not expanded: the
+        validator reads a few cells of each table, and after a split solve (``solve.split``)
+        half the tables were only ever expanded in the other process (0.045 s of hard-1's
+        first validation was expanding them here)."""
+        if self._cells is None and isinstance(self._expand, RunLengthCells):
+            return self._expand.at(alpha, beta)
+        return int(self.cells[alpha, beta])
+
     def row_has_red(self, alpha: int) -> bool:
         """Has row ``alpha`` a red cell (a fixed SARJ there needs the BGA latched)?"""
         return bool(self.row_worst[alpha] == RED)
@@ -79,10 +88,11 @@ class ReducedTable:
 class RunLengthCells:
     """A table's cells as runs: a picklable ``expand`` for ``ReducedTable``."""
 
-    __slots__ = ("values", "lengths", "shape")
+    __slots__ = ("values", "lengths", "shape", "_ends")
 
     def __init__(self, values: np.ndarray, lengths: np.ndarray, shape: tuple[int, ...]):
         self.values, self.lengths, self.shape = values, lengths, shape
+        self._ends: np.ndarray | None = None  # where each run ends, once a cell is read
 
     @classmethod
     def of(cls, cells: np.ndarray) -> RunLengthCells:
@@ -112,6 +122,16 @@ class RunLengthCells:
 
     def __call__(self) -> np.ndarray:
         return np.repeat(self.values, self.lengths).reshape(self.shape)
+
+    def at(self, alpha: int, beta: int) -> int:
+        """The cell (alpha, beta) of a 2-D table, without expanding it."""
+        n_rows, n_cols = self.shape
+        if not (0 <= alpha < n_rows and 0 <= beta < n_cols):
+            raise IndexError(f"cell ({alpha}, {beta}) outside a {n_rows} × {n_cols} table")
+        if self._ends is None:
+            self._ends = np.cumsum(self.lengths, dtype=np.int64)
+        run = int(np.searchsorted(self._ends, alpha * n_cols + beta, side="right"))
+        return int(self.values[run])
 
     def __reduce__(self):
         return (RunLengthCells, (self.values, self.lengths, self.shape))

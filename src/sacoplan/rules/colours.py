@@ -58,7 +58,7 @@ def colours(t: ArrayTables, sarj_mode: int, alpha: int, bga_mode: int, beta: int
         elif bga_mode == A:
             out[name] = int(tab.row_worst[alpha])
         else:
-            out[name] = int(tab.cells[alpha, beta])
+            out[name] = tab.cell(alpha, beta)
     return out
 
 
@@ -91,7 +91,7 @@ def judge(t: ArrayTables, contingency: bool, sarj_mode: int, alpha: int, bga_mod
             rule = "LOADS-LOCK-LATCH" if int(L.col_worst[beta]) != RED else "LOADS-LOCK"
             v.append(Violation(rule, f"SARJ must be locked (loads at cell {alpha},{beta}: "
                                f"column has red={L.col_has_red(beta)}, cell "
-                               f"{COLOUR_NAMES[int(L.cells[alpha, beta])]}, row has red="
+                               f"{COLOUR_NAMES[L.cell(alpha, beta)]}, row has red="
                                f"{L.row_has_red(alpha)})"))
         if bga_mode < need_b:
             v.append(Violation("LOADS-LATCH", f"BGA must be latched (loads row {alpha} has red)"))
@@ -101,7 +101,7 @@ def judge(t: ArrayTables, contingency: bool, sarj_mode: int, alpha: int, bga_mod
 def required_fixed_modes(L: ReducedTable, alpha: int, beta: int) -> tuple[int, int]:
     """Least modes (SARJ, BGA) for a fixed SARJ and a fixed BGA at (alpha, beta)."""
     row_red = L.row_has_red(alpha)
-    sarj = K if (L.col_has_red(beta) or (row_red and int(L.cells[alpha, beta]) == YELLOW)) else P
+    sarj = K if (L.col_has_red(beta) or (row_red and L.cell(alpha, beta) == YELLOW)) else P
     bga = K if row_red else P
     return sarj, bga
 

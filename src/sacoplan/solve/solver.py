@@ -18,7 +18,7 @@ from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
 from sacoplan.solve.horizon import SideSolution, solve_side, start_options
 from sacoplan.solve.segments import segment_actions
-from sacoplan.solve.split import can_fork
+from sacoplan.solve.split import can_fork, reap
 from sacoplan.solve.split import solve_sides as split_sides
 
 
@@ -81,9 +81,12 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     # the search makes millions of short-lived objects and no reference cycles: the cyclic
     # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
     with collector_paused():
-        return _solve(inst, prefs, greedy=greedy, k=k, guides=guides, max_states=max_states,
-                      keep_directions=keep_directions,
-                      two_processes=_splits(inst, workers))
+        try:
+            return _solve(inst, prefs, greedy=greedy, k=k, guides=guides,
+                          max_states=max_states, keep_directions=keep_directions,
+                          two_processes=_splits(inst, workers))
+        finally:
+            reap()
 
 
 # from this many configurations on, the default solve splits the sides (bench/solve.py: the

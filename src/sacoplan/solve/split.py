@@ -56,7 +56,13 @@ def can_fork() -> bool:
 
 class Settler:
     """The port search's ``on_stage``: sends (configuration, start) for every configuration
-    whose start can no longer change, in configuration order."""
+    whose start can no longer change, in configuration order.
+
+    A start is settled once every node of the frontier has it on its path: the returned plan
+    descends from one of them. That holds where the frontier's paths join in one node, and
+    also where they differ in joint states but chose the same start (the usual case: few
+    configurations have a choice, and the search's paths rejoin slowly), so the starboard
+    search waits less."""
 
     def __init__(self, send: Callable[[int, int], None], options: Sequence[list[int]]) -> None:
         self._send = send
@@ -64,15 +70,32 @@ class Settler:
         self.settled = -1  # configurations up to this one are settled
 
     def __call__(self, ci: int, frontier: list[Node]) -> None:
-        nodes = {id(n): n for n in frontier}
+        nodes = list({id(n): n for n in frontier}.values())
         level = ci
-        # walk up until the frontier's ancestors are one node (or the settled part is hit)
-        while len(nodes) > 1 and level > self.settled:
-            nodes = {id(n.parent): n.parent for n in nodes.values() if n.parent is not None}
+        chain: list[int] = []  # the agreed start of each level walked, ci downwards
+        split_at = None  # the lowest level walked whose paths chose different starts
+        while level > self.settled and len(nodes) > 1:
+            if len(self._options[level]) > 1 and len({n.t for n in nodes}) > 1:
+                split_at = level
+            chain.append(nodes[0].t)
+            nodes = list({id(n.parent): n.parent for n in nodes
+                          if n.parent is not None}.values())
             level -= 1
-        if len(nodes) != 1 or level <= self.settled:
+        n: Node | None = nodes[0] if nodes else None
+        while level > self.settled and n is not None:  # one path from here down: agreed
+            chain.append(n.t)
+            n = n.parent
+            level -= 1
+        if level > self.settled:
+            return  # a path shorter than the configurations (not the search's)
+        top = ci if split_at is None else split_at - 1
+        if top <= self.settled:
             return
-        self._emit(next(iter(nodes.values())), level)
+        chain.reverse()  # configurations settled + 1 .. ci (as far as walked)
+        for i, t in enumerate(chain[:top - self.settled], start=self.settled + 1):
+            if len(self._options[i]) > 1:
+                self._send(i, t)
+        self.settled = top
 
     def finish(self, starts: list[int]) -> None:
         """The search's result: every start not sent yet."""
@@ -80,19 +103,6 @@ class Settler:
             if len(self._options[ci]) > 1:
                 self._send(ci, starts[ci])
         self.settled = len(starts) - 1
-
-    def _emit(self, node: Node, level: int) -> None:
-        chain = []
-        n: Node | None = node
-        for _ in range(level - self.settled):
-            assert n is not None
-            chain.append(n.t)
-            n = n.parent
-        chain.reverse()  # configurations settled + 1 .. level
-        for ci, t in enumerate(chain, start=self.settled + 1):
-            if len(self._options[ci]) > 1:
-                self._send(ci, t)
-        self.settled = level
 
 
 class SettledStarts(Sequence[list[int]]):
@@ -119,12 +129,24 @@ class SettledStarts(Sequence[list[int]]):
         return [self._known[ci]]
 
 
+_exiting: list[int] = []  # children that answered and are exiting (``reap``)
+
+
+def reap() -> None:
+    """Wait for the children that have answered. Their exit (unmapping hundreds of MB) took
+    25 ms of a hard-1 solve when waited for at once; the solver validates its plan first.
+    The solve's CPU (``RUSAGE_CHILDREN``) counts a child once it is waited for."""
+    while _exiting:
+        os.waitpid(_exiting.pop(), 0)
+
+
 def solve_sides(inst: Instance, configs: list[Configuration], prefs: Preferences,
                 cand_fn: CandidateSource, *, guides: bool, greedy: bool,
                 options: list[list[int]], **kw: Any
                 ) -> tuple[HorizonBounds, list[SideSolution]] | None:
     """The bounds and both sides' solutions as the serial solve finds them, the starboard
-    side in a forked child; None where the serial solve must decide (see the module)."""
+    side in a forked child; None where the serial solve must decide (see the module). A
+    child that answered may still be exiting: ``reap`` waits for it."""
     starts_in, starts_out = multiprocessing.Pipe(duplex=False)  # port -> starboard
     answer_in, answer_out = multiprocessing.Pipe(duplex=False)  # starboard -> port
     pid = os.fork()
@@ -162,9 +184,11 @@ def solve_sides(inst: Instance, configs: list[Configuration], prefs: Preferences
         return None  # the child died without an answer: the serial solve gives it
     finally:
         starts_out.close()
-        if not done:
+        if done:
+            _exiting.append(pid)  # reaped by ``reap``: its exit overlaps the caller's work
+        else:
             os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
+            os.waitpid(pid, 0)
         answer_in.close()
     if answer[0] != "ok":
         return None

@@ -178,6 +178,11 @@ def run_child(inst_dir: Path, *, compile_horizon: bool = True, profile: bool = F
 
 
 # ----------------------------------------------------------------------------- fits, targets
+def e2e_cpu(row: dict) -> float:
+    """CPU seconds of a row's warm load, solve and validation (the solve's child included)."""
+    return sum(row.get("cpu", {}).get(k, 0.0) for k in ("warm", "solve", "validate"))
+
+
 def fit(configs: list[int], seconds: list[float]) -> tuple[float, float, float]:
     """Least-squares seconds per configuration (with an intercept), the intercept, and the
     exponent k of t ∝ C^k (log-log fit: 1 is linear, 2 quadratic)."""
@@ -284,7 +289,7 @@ def main(argv: list[str] | None = None) -> int:
     if 52 in by_w:
         r = by_w[52]
         e2e = r["warm"] + r["solve"] + r["validate"]
-        cpu = sum(r.get("cpu", {}).get(k, 0.0) for k in ("warm", "solve", "validate"))
+        cpu = e2e_cpu(r)
         targets.append((f"52 weeks end to end ≤ {E2E_52_TARGET:.0f} s",
                         f"{e2e:.1f} s (CPU {cpu:.1f} s)", e2e <= E2E_52_TARGET))
     else:
@@ -303,12 +308,11 @@ def main(argv: list[str] | None = None) -> int:
             h["e2e"] = h["warm"] + h["solve"] + h["validate"]
             runs.append(h)
             print(f"  hard-1 end to end {h['e2e']:.2f} s (warm {h['warm']:.2f} + solve "
-                  f"{h['solve']:.2f} + validate {h['validate']:.2f}; CPU "
-                  f"{sum(h['cpu'].get(k, 0.0) for k in ('warm', 'solve', 'validate')):.2f} s; "
+                  f"{h['solve']:.2f} + validate {h['validate']:.2f}; CPU {e2e_cpu(h):.2f} s; "
                   f"load {h['load_before']:.1f}-{h['load_after']:.1f})", flush=True)
         runs.sort(key=lambda r: r["e2e"])
         h = runs[len(runs) // 2]  # the median run (the upper one of an even count)
-        cpu = sum(h.get("cpu", {}).get(k, 0.0) for k in ("warm", "solve", "validate"))
+        cpu = e2e_cpu(h)
         spread = (f"; runs {runs[0]['e2e']:.2f}-{runs[-1]['e2e']:.2f} s"
                   if len(runs) > 1 else "")
         targets.append((f"hard-1 end to end ≤ {HARD1_E2E_TARGET:.0f} s",

@@ -4,12 +4,11 @@ Why: the sides share nothing but the event times (docs/decisions.md, "The two si
 cores"). Their bounds (``bounds.side_bounds``) and their searches are independent, except that
 the starboard side plans with the start times the port side chose for the flexible events.
 Those are only known once the port side's search ends, but most of them are settled long
-before: once every node of the port frontier descends from one node of an earlier stage, every
-plan the port search can still return passes through it, so its start time, and those of its
-ancestors, are final. The port side sends each settled start time down a pipe as it learns it
-(``Settler``), and the starboard search, a few stages behind, waits only where a configuration
-has more than one start to choose from and the port side has not settled it yet
-(``SettledStarts``).
+before: every plan the port search can still return descends from a node of its current
+frontier, so a start that every frontier node's path chose is final. The port side sends
+each settled start time down a pipe as it learns it (``Settler``), and the starboard search,
+a few stages behind, waits only where a configuration has more than one start to choose from
+and the port side has not settled it yet (``SettledStarts``).
 
 The result is the serial solve's, exactly: the same searches on the same inputs, only in two
 processes. Whenever the serial solve would take another way (a bound without a path, a side
@@ -74,24 +73,20 @@ class Settler:
         level = ci
         chain: list[int] = []  # the agreed start of each level walked, ci downwards
         split_at = None  # the lowest level walked whose paths chose different starts
-        while level > self.settled and len(nodes) > 1:
-            if len(self._options[level]) > 1 and len({n.t for n in nodes}) > 1:
+        while level > self.settled and nodes:
+            if (len(nodes) > 1 and len(self._options[level]) > 1
+                    and len({n.t for n in nodes}) > 1):
                 split_at = level
             chain.append(nodes[0].t)
             nodes = list({id(n.parent): n.parent for n in nodes
                           if n.parent is not None}.values())
-            level -= 1
-        n: Node | None = nodes[0] if nodes else None
-        while level > self.settled and n is not None:  # one path from here down: agreed
-            chain.append(n.t)
-            n = n.parent
             level -= 1
         if level > self.settled:
             return  # a path shorter than the configurations (not the search's)
         top = ci if split_at is None else split_at - 1
         if top <= self.settled:
             return
-        chain.reverse()  # configurations settled + 1 .. ci (as far as walked)
+        chain.reverse()  # configurations settled + 1 .. ci
         for i, t in enumerate(chain[:top - self.settled], start=self.settled + 1):
             if len(self._options[i]) > 1:
                 self._send(i, t)

@@ -65,8 +65,8 @@ class ReducedTable:
     def cell(self, alpha: int, beta: int) -> int:
         """``cells[alpha, beta]``, read off the runs where the cells are not expanded: the
         validator reads a few cells of each table, and after a split solve (``solve.split``)
-        half the tables were only ever expanded in the other process (0.045 s of hard-1's
-        first validation was expanding them here)."""
+        half the tables were only ever expanded in the other process (expanding them here
+        was about 40 ms of hard-1's first validation)."""
         if self._cells is None and isinstance(self._expand, RunLengthCells):
             return self._expand.at(alpha, beta)
         return int(self.cells[alpha, beta])

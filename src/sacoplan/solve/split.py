@@ -59,9 +59,9 @@ class Settler:
 
     A start is settled once every node of the frontier has it on its path: the returned plan
     descends from one of them. That holds where the frontier's paths join in one node, and
-    also where they differ in joint states but chose the same start (the usual case: few
-    configurations have a choice, and the search's paths rejoin slowly), so the starboard
-    search waits less."""
+    also where they differ in joint states but chose the same start (few configurations have
+    a choice, and the search's paths may rejoin slowly): never later than the joined-paths
+    rule alone."""
 
     def __init__(self, send: Callable[[int, int], None], options: Sequence[list[int]]) -> None:
         self._send = send

@@ -76,7 +76,7 @@ def test_committed_domain_is_what_compile_writes(tmp_path):
     committed = (ROOT / "domains" / "iss-solar-arrays" / "domain.pddl").read_bytes()
     assert domain_text().encode("utf-8") == committed
     inst, model, horizon = compiled("easy-1")
-    write_compiled(tmp_path, horizon, [])
+    write_compiled(tmp_path, horizon, [], instance=inst)
     assert (tmp_path / "domain.pddl").read_bytes() == committed
 
 

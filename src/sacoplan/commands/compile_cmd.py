@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         items = complete_plan(horizon, model.plans[0], inst.initial_state)
         text = plan_text(items, [f"sacoplan compile --plan {args.plan}: {inst.name}, "
                                  f"{len(model.plans[0])} plan actions + bookkeeping"])
-    paths = write_compiled(Path(args.output), horizon, windows, text)
+    paths = write_compiled(Path(args.output), horizon, windows, text, instance=inst)
     if horizon is not None:
         st = horizon.stats
         print(f"horizon: {st['angles']} angles, {st['candidates']} candidates, about "

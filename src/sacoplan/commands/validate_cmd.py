@@ -1,7 +1,10 @@
-"""``sacoplan validate INSTANCE PLAN [--json] [--preferences FILE.toml]``.
+"""``sacoplan validate INSTANCE PLAN [--json] [--preferences FILE.toml] [--compiled DIR
+[--plan-index N] [--val] [-o PLAN.pddl]]``.
 
-Exit 0 when the plan breaks no rule, 1 when it breaks some, 2 when the instance, the plan or the
-preferences file cannot be read (the message names the file and the line).
+PLAN is a RULINGS §8 plan file, or with ``--compiled`` any planner's output for the problem in
+DIR (``planners.judge``). Exit 0 when the plan breaks no rule (and, with ``--val``, VAL agrees),
+1 when it breaks some or VAL disagrees, 2 when the instance, the plan, the compiled folder or
+the preferences file cannot be read (the message names the file and the line).
 """
 
 from __future__ import annotations
@@ -32,6 +35,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --json: add the judged state of every configuration")
     p.add_argument("--limit", type=int, default=200,
                    help="print at most this many violations (text output; default 200)")
+    p.add_argument("--compiled", metavar="DIR",
+                   help="PLAN is a planner's output for the problem in DIR (the folder "
+                   "`sacoplan compile` wrote, or one of its windows/NNN folders): its last "
+                   "complete plan is read back (bookkeeping dropped, a window's times "
+                   "shifted) and judged; a window plan over the window's span")
+    p.add_argument("--plan-index", type=int, metavar="N",
+                   help="with --compiled: judge the output's N-th plan (1 = first; default: "
+                   "the last, an anytime planner's best)")
+    p.add_argument("--val", action="store_true",
+                   help="with --compiled: also run VAL on DIR's domain and problem and the "
+                   "plan; exit 1 when VAL and the flight rules disagree")
+    p.add_argument("-o", "--output", metavar="PLAN.pddl",
+                   help="with --compiled: write the plan read back as a RULINGS §8 plan file")
     p.set_defaults(func=run)
 
 
@@ -56,7 +72,13 @@ def read_plan_file(path: str):
 
 def run(args: argparse.Namespace) -> int:
     """Validate a plan file and print the verdict; exit 1 on a violation."""
+    if args.compiled is None and (args.plan_index is not None or args.val or args.output):
+        raise InputError("--plan-index, --val and -o go with --compiled DIR")
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
+    if args.compiled is not None:
+        from sacoplan.commands.validate_compiled import run_compiled
+
+        return run_compiled(args, prefs)
     actions = read_plan_file(args.plan)
     inst = load_for_command(args.instance)
     report = validate_plan(inst, actions, prefs)

@@ -4,9 +4,11 @@ seconds, no bookkeeping)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from fractions import Fraction
 
 from sacoplan.model.joints import BOOKKEEPING_PREFIX
+from sacoplan.pddl.mapback import MapBack
 from sacoplan.pddl.problem import CompiledProblem
 from sacoplan.plan.actions import Action, angle_name
 
@@ -25,27 +27,31 @@ def whole_seconds(x: Fraction | float | int) -> int:
     return math.ceil(Fraction(x) - Fraction(1, 2))
 
 
-def to_plan_actions(problem: CompiledProblem, plan: object) -> list[Action]:
+def to_plan_actions(problem: CompiledProblem | MapBack, plan: object,
+                    lines: Sequence[int] | None = None) -> list[Action]:
     """A planner's plan for ``problem`` as RULINGS §8 actions in horizon time: bookkeeping
     (``sc-``) dropped, ``sc-untrack`` turned into the carried autotrack it ends, times shifted
     by ``offset_s`` and rounded to whole seconds (``whole_seconds``).
 
     Accepts a UP ``TimeTriggeredPlan``, ``(start, name, args, duration)`` tuples, or
-    ``Action``s in problem time."""
+    ``Action``s in problem time; ``lines``, one per item, are the plan file's line numbers
+    the actions keep (for the validator's messages)."""
     out = []
     running = dict(problem.tracks_to_end)  # carried autotracks not (yet) stopped
-    for start, name, args, dur in timed_items(plan):
+    items = timed_items(plan)
+    numbers = list(lines) if lines is not None else [0] * len(items)
+    for (start, name, args, dur), line in zip(items, numbers, strict=True):
         if name == "sc-untrack":  # the stop, within SETTLE of its whole second
             j, to = args
             t0, frm = problem.carried[j]
             end = problem.offset_s + whole_seconds(start)
-            out.append(Action(t0, "autotrack", (j, angle_name(frm), to), end - t0))
+            out.append(Action(t0, "autotrack", (j, angle_name(frm), to), end - t0, line))
             running.pop(j, None)
             continue
         if name.startswith(BOOKKEEPING_PREFIX):
             continue
         out.append(Action(problem.offset_s + whole_seconds(start), name, tuple(args),
-                          whole_seconds(dur)))
+                          whole_seconds(dur), line))
     for j, to in running.items():  # the horizon's: tracking to its end
         t0, frm = problem.carried[j]
         out.append(Action(t0, "autotrack", (j, angle_name(frm), to),
@@ -54,7 +60,7 @@ def to_plan_actions(problem: CompiledProblem, plan: object) -> list[Action]:
     return out
 
 
-def track_start(problem: CompiledProblem, start: Fraction | float | int) -> int:
+def track_start(problem: CompiledProblem | MapBack, start: Fraction | float | int) -> int:
     """Where an ``sc-track`` the engine starts at plan time ``start`` puts the autotrack's
     start, on the horizon's clock: a window's ``sc-track`` is the autotrack that starts at
     the window's end (its configuration start), whenever the engine put it."""

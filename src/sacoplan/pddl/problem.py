@@ -19,7 +19,9 @@ from sacoplan.model.vocabulary import SIDES
 from sacoplan.pddl.candidates import CandidateObject
 from sacoplan.pddl.domain import LOCK_RUNS, build_domain
 from sacoplan.pddl.facts import ProblemBuilder
+from sacoplan.pddl.mapback import MAPBACK_FILE, mapback_of
 from sacoplan.pddl.options import Options
+from sacoplan.pddl.plans import JointStart
 from sacoplan.pddl.weights import Scalarisation
 from sacoplan.pddl.writer import domain_text as _domain_text
 from sacoplan.pddl.writer import problem_text as _problem_text
@@ -63,6 +65,8 @@ class CompiledProblem:
     autotrack_initial: Mapping[tuple[str, str, str], int] = field(default_factory=_empty)
     autotrack_spans: Mapping[tuple[str, str, str], Mapping[int, str]] = field(
         default_factory=_empty)
+    # a window's joint states at plan time 0 (its previous configuration's, checked)
+    start: Mapping[str, JointStart] = field(default_factory=_empty)
 
     @property
     def is_window(self) -> bool:
@@ -116,16 +120,28 @@ def problem_stats(b: ProblemBuilder, opts: Options, cands: Mapping[tuple[str, in
 
 
 def write_compiled(out_dir: str | Path, horizon: CompiledProblem | None,
-                   windows: Sequence[CompiledProblem] = (), plan_text: str | None = None
-                   ) -> list[Path]:
+                   windows: Sequence[CompiledProblem] = (), plan_text: str | None = None,
+                   *, instance: Instance) -> list[Path]:
     """``OUT/domain.pddl``, ``OUT/problem.pddl`` (horizon), ``OUT/plan.pddl`` (its complete
-    plan, when given), ``OUT/windows/NNN/problem.pddl``; written as one set (the previous set or
-    this one, never a mix)."""
-    files = {"domain.pddl": domain_text()}
+    plan, when given), ``OUT/windows/NNN/problem.pddl``, and beside each problem its
+    ``mapback.json`` (``pddl.mapback``: how ``sacoplan validate --compiled`` reads a
+    planner's plan of it back); written as one set (the previous set or this one, never a
+    mix)."""
+    domain = domain_text()
+    files = {"domain.pddl": domain}
+
+    def problem_files(folder: str, p: CompiledProblem) -> None:
+        files[f"{folder}problem.pddl"] = p.problem_text
+        files[f"{folder}{MAPBACK_FILE}"] = mapback_of(
+            p, instance=instance.name,
+            horizon_s=(instance.horizon_end - instance.horizon_start) * 60,
+            configurations=len(instance.configurations), domain_text=domain,
+            sarj_rate=instance.timeline.sarj_rate).dumps()
+
     if horizon is not None:
-        files["problem.pddl"] = horizon.problem_text
+        problem_files("", horizon)
     if plan_text is not None:
         files["plan.pddl"] = plan_text
     for wp in windows:
-        files[f"windows/{wp.window:03d}/problem.pddl"] = wp.problem_text
+        problem_files(f"windows/{wp.window:03d}/", wp)
     return write_output_set(Path(out_dir), files)

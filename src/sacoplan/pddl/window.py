@@ -78,6 +78,7 @@ def compile_window(inst: Instance, index: int, start: dict[str, JointStart],
         stats=MappingProxyType(stats),
         candidates=MappingProxyType({(s, ci): tuple(kept[s]) for s in SIDES}),
         config_starts=MappingProxyType({ci: span}), carried=MappingProxyType(carried),
+        start=MappingProxyType(dict(start)),
         autotrack_initial=MappingProxyType(b.autotrack_initial),
         autotrack_spans=MappingProxyType(b.autotrack_spans))
 

@@ -6,7 +6,13 @@ import re
 from dataclasses import dataclass
 
 from sacoplan.errors import InputError, excerpt
-from sacoplan.model.joints import JOINT_ACTIONS, JOINTS, MOVE_ACTIONS, is_sarj
+from sacoplan.model.joints import (
+    BOOKKEEPING_PREFIX,
+    JOINT_ACTIONS,
+    JOINTS,
+    MOVE_ACTIONS,
+    is_sarj,
+)
 
 ACTIONS = JOINT_ACTIONS + ("segment",)
 
@@ -101,6 +107,11 @@ def _seconds(text: str, source: str, no: int) -> int:
 
 def _check_args(name: str, args: tuple[str, ...], source: str, no: int) -> None:
     where = f"line {no}"
+    if name.startswith(BOOKKEEPING_PREFIX):
+        raise InputError(f"({excerpt(name)} ...) is a bookkeeping action of the compiled PDDL "
+                         "model, not a plan-file action: a plan of a compiled problem is read "
+                         "with --compiled DIR (the folder `sacoplan compile` wrote)",
+                         file=source, where=where)
     if name not in ACTIONS:
         raise InputError(f"unknown action {excerpt(name)} (expected one of {', '.join(ACTIONS)})",
                          file=source, where=where)

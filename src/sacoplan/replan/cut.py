@@ -127,3 +127,28 @@ def cut_plan(actions: list[Action], t0_s: int, initial: dict[str, JointState]
                                      a.args[2])))
             cut_tracks.add(a.args[0])
     return out, cut_tracks
+
+
+def span_instance(inst: Instance, t0_s: int, t1_s: int, initial: dict[str, JointState]
+                  ) -> Instance:
+    """``inst`` from ``t0_s`` to one minute past ``t1_s`` (seconds from its horizon start,
+    whole minutes), its events fixed at their nominal times: the stretch one compiled window
+    problem covers (``sacoplan validate --compiled`` of a window plan), judged from the
+    window's joint states ``initial`` to the configuration that starts at ``t1_s``, held
+    there for a minute (the next window's plan takes over from its start)."""
+    cut = cut_instance(inst, t0_s, initial)
+    end = inst.horizon_start + t1_s // 60 + 1
+    starts = cut.timeline.nominal_boundaries()[:-1]
+    kept = [(e, s) for e, s in zip(cut.timeline.events, starts, strict=True) if s < end]
+    bounds = [s for _, s in kept[1:]] + [end]
+    events = [replace(e, start=s, stop=b, latest_start=None)
+              for (e, s), b in zip(kept, bounds, strict=True)]
+    timeline = Timeline(events=events, thrusters=list(inst.timeline.thrusters),
+                        source=inst.timeline.source, horizon_end_override=end)
+    try:
+        timeline, configs, unresolved = configure(timeline, inst.headers,
+                                                  str(inst.path / HEADERS_FILE))
+    except InputError as exc:
+        raise InputError(f"the span {format_minutes(cut.horizon_start)} - "
+                         f"{format_minutes(end)} does not hold: {exc}") from None
+    return replace(cut, timeline=timeline, configurations=configs, unresolved=unresolved)

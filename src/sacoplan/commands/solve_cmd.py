@@ -35,6 +35,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "metric; aries: its first plan; lpg, tamer, kairos; optic, popf when on "
                    "PATH) or portfolio: several engines in parallel, the best valid plan wins "
                    "(default: builtin)")
+    p.add_argument("--planner-cmd", metavar="'CMD {domain} {problem} [{plan}]'",
+                   help="any PDDL 2.1 planner binary, run on the compiled files (the whole "
+                   "horizon, or each window with --windows); its plan is read from {plan} "
+                   "(or the last numbered {plan}.N) when the command names it, else from "
+                   "standard output, the last complete plan; judged by VAL and the flight "
+                   "rules before anything is written (docs/planners.md)")
     p.add_argument("--timeout", type=float, default=None, metavar="S",
                    help="seconds per engine run (per window with --windows); the engine is "
                    "killed at S (default: 60)")
@@ -83,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
     from sacoplan.solve.solver import solve
 
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
+    if args.planner_cmd is not None:
+        _check_planner_cmd(args)
     if args.planner == "builtin" and (args.windows or args.fallback or args.engines
                                       or args.timeout is not None):
         raise InputError("--timeout, --windows, --fallback and --engines are options of the "
@@ -139,6 +147,22 @@ def run(args: argparse.Namespace) -> int:
                    bounds=sol.bounds)
     _show(args, out, extra)
     return 0
+
+
+def _check_planner_cmd(args: argparse.Namespace) -> None:
+    """``--planner-cmd`` stands for ``--planner command``; its program must be runnable."""
+    from sacoplan.planners.engines.cmdline import command_argv, executable_problem
+
+    if args.planner != "builtin":
+        raise InputError("--planner-cmd is a planner of its own: drop --planner")
+    try:
+        command_argv(args.planner_cmd, Path("."))
+    except ValueError as exc:
+        raise InputError(f"--planner-cmd: {exc}") from None
+    why = executable_problem(args.planner_cmd)
+    if why is not None:
+        raise InputError(f"--planner-cmd: {why}")
+    args.planner = "command"
 
 
 def _show(args: argparse.Namespace, out: Path, extra) -> None:
@@ -217,7 +241,8 @@ def run_external(args: argparse.Namespace, inst, prefs) -> int:
     else:
         if args.engines:
             raise InputError("--engines is an option of --planner portfolio")
-        sol = plan_external(inst, args.planner, prefs, **common)
+        options = {"command": args.planner_cmd} if args.planner_cmd else None
+        sol = plan_external(inst, args.planner, prefs, options=options, **common)
     report = sol.report
     if sol.fallbacks:
         print(f"note: window(s) {', '.join(map(str, sol.fallbacks))} use the built-in "

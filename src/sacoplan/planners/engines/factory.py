@@ -71,10 +71,15 @@ ENGINES: dict[str, EngineSpec] = {
                    up_name="kairos", up_register="up_kairos",
                    horizon_reading=UpReading(integer=True, metric=False, quiet_horizon=True),
                    horizon_candidates=1, horizon_params=(("search", "goals"),)),
-        EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
-                   executables=("optic-clp", "optic")),
-        EngineSpec("popf", "command", "POPF (popf on PATH), through UP's PDDLPlanner",
-                   executables=("popf", "popf2", "popf3")),
+        # OPTIC with -N: without it, its MILP mode calls easy-2's first window unsolvable
+        # (../shared/peers/README.md); with it every window of easy-1 and easy-2 is solved in
+        # under 0.2 s and VAL accepts each plan
+        EngineSpec("optic", "command", "OPTIC (optic-clp -N on PATH) on the compiled files",
+                   command="optic-clp -N {domain} {problem}"),
+        EngineSpec("popf", "command", "POPF (popf on PATH) on the compiled files",
+                   command="popf {domain} {problem}"),
+        # any planner binary: ``sacoplan solve --planner-cmd 'CMD {domain} {problem}'``
+        EngineSpec("command", "command", "the planner command given with --planner-cmd"),
     )
 }
 # engines the portfolio tries, best first (measured: docs/planners.md)

@@ -51,7 +51,9 @@ class EngineSpec:
     up_name: str | None = None  # the engine's name in UP's factory
     # a module whose ``register(environment)`` adds the engine to UP's factory (up-kairos)
     up_register: str | None = None
-    executables: tuple[str, ...] = ()
+    # command-line planners: the command, ``{domain}`` ``{problem}`` [``{plan}``] replaced by
+    # the run's files (``cmdline.command_argv``); None: the caller's ``--planner-cmd``
+    command: str | None = None
     # UP engines: ``to_up_problem`` with these settings; None: UP's plain ``PDDLReader``
     reading: UpReading | None = None
     # another engine that gets a window this one finds no plan for (the window's outcome and

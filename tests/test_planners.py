@@ -400,9 +400,9 @@ def test_command_line_planner_through_up(monkeypatch, tmp_path):
 
 def test_command_line_planner_stopped_mid_plan_keeps_its_last_complete_plan(monkeypatch,
                                                                            tmp_path):
-    """A stand-in that prints one plan, starts a second and hangs: UP stops it at the timeout
-    and the plan cut in the middle does not count (the adapter in this process, so that the
-    only clock is UP's timeout of a process that has printed all it will print)."""
+    """A stand-in that prints one plan, starts a second and hangs: the adapter stops it at
+    its time and the plan cut in the middle does not count (the adapter in this process, so
+    that the only clock is its own stop of a process that has printed all it will print)."""
     from sacoplan.planners.engines.cmdline import CommandLineAdapter
 
     _stand_in(tmp_path / "bin", "popf", "cat <<'OUT'\n"
@@ -415,7 +415,7 @@ def test_command_line_planner_stopped_mid_plan_keeps_its_last_complete_plan(monk
     out = adapter.solve(spec, tmp_path, seconds=8, options={})
     assert out.status == EngineStatus.SOLVED, out
     assert out.plan_lines == ("0: (go p0 p1) [10]", "10.001: (go p1 p2) [10]")
-    assert "TIMEOUT" in out.message
+    assert "stopped after" in out.message
 
 
 def test_lines_to_actions_drops_bookkeeping_and_rounds_to_whole_seconds():

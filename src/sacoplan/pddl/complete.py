@@ -140,10 +140,13 @@ def _directions(hist: dict) -> list[Item]:
 
 def _spans(problem: CompiledProblem, actions: list[Action]) -> list[Item]:
     """An autotrack grounding used again with another duration (whole revolutions apart) is
-    switched half a second before its start."""
+    switched half a second before its start. A carried autotrack is no use of one (it was
+    once switched at -0.5 s, before the plan starts, when its duration differed)."""
     out: list[Item] = []
     current = dict(problem.autotrack_initial)
     for a in sorted((x for x in actions if x.name == "autotrack"), key=lambda x: x.start):
+        if problem.carried.get(a.joint) == (a.start, a.from_angle):
+            continue  # carried in: no autotrack action of the problem (its stop is sc-untrack)
         key = (a.args[0], a.args[1], a.args[2])
         span = problem.autotrack_spans.get(key, {}).get(a.duration)
         if current.get(key) != a.duration and span is not None:

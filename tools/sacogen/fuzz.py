@@ -301,6 +301,57 @@ def mutate_plan(rng: random.Random, text: str) -> tuple[str, str]:
     return "\n".join(lines) + "\n", ", ".join(what)
 
 
+CHATTER = ["Parsing domain... done", "; Plan found with metric 12.000", "; Time 0.04",
+           "b (233.000 | 1.000)b (232.000 | 1.000)", ";;;; Solution Found", "Segmentation fault",
+           "", "Initial heuristic = 234.000", "12: (", "0.5: (turn-pos", "x" * 5000]
+
+
+def mutate_planner_output(rng: random.Random, text: str) -> tuple[str, str]:
+    """A planner's output for a compiled problem, damaged the ways an untrusted planner's
+    can be: cut anywhere, chatter around and inside it, several plans, names of another
+    problem, unknown actions, hostile times, or the plan-file damage of ``mutate_plan``."""
+    how = rng.randrange(8)
+    if how == 0:
+        cut = rng.randrange(len(text))
+        return text[:cut], f"cut at byte {cut}"
+    if how == 1:
+        lines = text.splitlines()
+        for _ in range(rng.randint(1, 5)):
+            lines.insert(rng.randrange(len(lines) + 1), rng.choice(CHATTER))
+        return "\n".join(lines) + "\n", "chatter inserted"
+    if how == 2:
+        return (rng.choice(CHATTER) + "\n" + text) * rng.randint(2, 3), "several plans"
+    if how == 3:
+        return text.replace("k000", f"k{rng.randrange(900, 1000)}"), "another problem's objects"
+    if how == 4:
+        return text.replace("(sc-check", "(sc-chek", 1), "an unknown action"
+    if how == 5:
+        bad = rng.choice(["nan", "inf", "-1", "1e400", "99999999", "1e-400", "0x10"])
+        lines = text.splitlines()
+        i = rng.randrange(1, len(lines))
+        lines[i] = bad + lines[i][lines[i].find(":"):]
+        return "\n".join(lines) + "\n", f"line {i + 1} starts at {bad}"
+    if how == 6:
+        return "", "empty output"
+    return mutate_plan(rng, text)
+
+
+_COMPILED: dict[Path, Path] = {}
+
+
+def compiled_folder(base: Path, work: Path) -> Path:
+    """``sacoplan compile BASE --plan builtin`` once per base instance (a folder with the
+    horizon problem, its map-back record and a complete plan of it)."""
+    if base not in _COMPILED or not (_COMPILED[base] / "plan.pddl").exists():
+        from sacoplan.cli import main
+
+        out = work.parent / f"compiled-{base.name}"
+        with contextlib.redirect_stderr(io.StringIO()):
+            assert main(["compile", str(base), "-o", str(out), "--plan", "builtin"]) == 0
+        _COMPILED[base] = out
+    return _COMPILED[base]
+
+
 # --- cases ---------------------------------------------------------------------------------
 
 def _copy(base: Path, work: Path) -> Path:
@@ -359,13 +410,20 @@ def make_case(kind: str, rng: random.Random, base: Path, work: Path, plan: Path)
         mutated.write_text(text, encoding="utf-8")
         argv = ["validate", str(inst), str(mutated)]
         files.append(str(mutated))
+    elif kind == "planner-output":
+        folder = compiled_folder(base, work)
+        text, what = mutate_planner_output(rng, (folder / "plan.pddl").read_text("utf-8"))
+        mutated = work / "planner-output.txt"
+        mutated.write_text(text, encoding="utf-8")
+        argv = ["validate", str(inst), str(mutated), "--compiled", str(folder)]
+        files.append(str(mutated))
     else:
         raise ValueError(f"unknown mutation kind {kind!r}")
     return Case(kind, what, tuple(argv), tuple(files))
 
 
 KINDS = ("pdf-bytes", "pdf-cells", "xlsx-bytes", "xlsx-cells", "png-bytes", "png-forged",
-         "initial-state", "preferences", "plan")
+         "initial-state", "preferences", "plan", "planner-output")
 
 
 class _Hang(Exception):

@@ -13,7 +13,6 @@ line, so a planner's hundreds of megabytes of chatter cost time, not memory.
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -36,6 +35,7 @@ _STEP = re.compile(
 )
 _DURATION = re.compile(rf"^(?:{_NUMBER})$")
 MAX_LINE = 4000  # characters of a plan line (ours are ~60, grounded names ~200)
+MAX_SECONDS = 10**8  # about three years: far beyond any horizon (as plan files)
 MAX_PLAN_STEPS = 2_000_000  # over every plan of one output: far past any horizon's plan
 
 
@@ -77,10 +77,13 @@ def _number(text: str, what: str, source: str, no: int) -> Fraction:
     if not _DURATION.match(text):
         raise InputError(f"{what} {excerpt(text)} is not a number of seconds", file=source,
                          where=f"line {no}")
-    value = Fraction(text)
-    if not math.isfinite(float(value)):
-        raise InputError(f"{what} {excerpt(text)} is out of range", file=source,
+    if len(text) > 40:  # no float is made of it: 400 nines overflow one
+        raise InputError(f"{what} of {len(text)} characters is out of range", file=source,
                          where=f"line {no}")
+    value = Fraction(text)
+    if value > MAX_SECONDS:
+        raise InputError(f"{what} {excerpt(text)} s is out of range (at most {MAX_SECONDS})",
+                         file=source, where=f"line {no}")
     return value
 
 

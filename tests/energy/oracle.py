@@ -93,10 +93,9 @@ def _rejected(a: Act) -> Job:
 
 
 def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
-    """The ground's fully instantiated plan of ``jobs`` (docs/energy.md, decision rules 1-6):
-    ground durations for what the ground does, the onboard's for the decisions it anticipates
-    (the return to Standby with a switch-off, what a pending optional activity holds)."""
-    r = sc.ground_rules
+    """The ground's prediction of the onboard for ``jobs`` (docs/energy.md, decision rules 1-6):
+    the onboard's own durations throughout, for the pointing (leave Standby maxDuFromStandby
+    before) and for the payload (switch on ``payload_on`` before, off when DuMinOff fits)."""
     onb = sc.onboard_rules
     sysm = sc.system
     t0 = sc.start
@@ -107,9 +106,12 @@ def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
     def lead(job: Job) -> int:
         return job.from_sb  # leaving Standby is the onboard's decision: its own lead
 
+    # the onboard sends nothing before the end of its first commit period
+    first = sc.initial_commit_end if sc.initial_commit_end is not None else t0 + sc.latency
+
     def at(t: int, what: str) -> int:
-        if t < t0:
-            raise Unplaceable(f"{what} at {t} before the start")
+        if t < first:
+            raise Unplaceable(f"{what} at {t} before the onboard's first commit end {first}")
         return t
 
     for job in sorted(jobs, key=lambda j: (j.start, j.busy_until)):
@@ -117,7 +119,7 @@ def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
         if job.pending_only:
             onboard_back = pointing != STANDBY and (
                 target != pointing
-                or job.start - job.from_sb - (pt_free + to_sb) >= r.du_min_standby)
+                or job.start - job.from_sb - (pt_free + to_sb) >= onb.du_min_standby)
             if pointing != STANDBY and not onboard_back:
                 continue  # decided (rejected) at once, nothing happens
             go_back = pointing != STANDBY
@@ -126,19 +128,19 @@ def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
                 raise Unplaceable(f"payload busy at {job.start}")
             go_back = pointing != STANDBY and (
                 target != pointing
-                or job.start - lead(job) - (pt_free + to_sb) >= r.du_min_standby)
-        switch_off = powered and job.start - r.lead_on - cu_free >= r.du_min_off
-        onboard_off = powered and job.start - onb.lead_on - cu_free >= onb.du_min_off
+                or job.start - lead(job) - (pt_free + to_sb) >= onb.du_min_standby)
+        switch_off = powered and job.start - onb.lead_on - cu_free >= onb.du_min_off
         t_off = cu_free
         if switch_off:
             out.append((t_off, "OFF", ()))
             powered, cu_free = False, t_off + sysm.du_off
         if go_back:
-            t_sb = max(pt_free, t_off) if switch_off or onboard_off else pt_free
+            # rule 4: with a switch-off, Standby waits for the last payload operation
+            t_sb = max(pt_free, t_off) if switch_off else pt_free
             out.append((t_sb, "PTG", STANDBY))
             pointing, standby_reached = STANDBY, t_sb + to_sb
         if job.pending_only:
-            if powered and not onboard_off:  # kept on until the onboard decides
+            if powered and not switch_off:  # kept on until the onboard decides
                 cu_free = max(cu_free, job.start - max(job.from_sb, onb.lead_on))
             continue
         if job.needs is not None and job.needs != pointing:
@@ -150,7 +152,7 @@ def instantiate_jobs(jobs: list[Job], sc) -> list[tuple[int, str, tuple]]:
         elif job.needs is not None and job.start < pt_free:
             raise Unplaceable("pointing busy")
         if not powered:
-            t = at(job.start - r.lead_on, "switch-on")
+            t = at(job.start - onb.lead_on, "switch-on")
             if t < cu_free:
                 raise Unplaceable("payload still switching off")
             out.append((t, "ON", ()))

@@ -69,7 +69,7 @@ def test_bad_scenario_exits_2(tmp_path, capsys):
     bad.write_text((FIG9 / "scenario.toml").read_text().replace("emax = 10.0", "emax = oops"))
     assert main(["energy", "plan", str(bad)]) == 2
     assert "not valid TOML" in capsys.readouterr().err
-    bad.write_text((FIG9 / "scenario.toml").read_text().replace("initial = 2.4", "initial = 12.0"))
+    bad.write_text((FIG9 / "scenario.toml").read_text().replace("initial = 3.2", "initial = 12.0"))
     assert main(["energy", "plan", str(bad)]) == 2
     assert "energy.initial" in capsys.readouterr().err
 
@@ -104,3 +104,28 @@ def test_simulate_small(capsys):
         assert data[name]["invalid_runs"] == 0
         assert data[name]["min_energy"] >= data["emin"] - 1e-9
     assert data["hybrid"]["acquisitions_mean"] >= data["robust"]["acquisitions_mean"]
+
+
+def test_plan_json_robust_list_carries_the_synthetic_plans_file_ids(tmp_path, capsys):
+    """Figure 9 with acquisition 3 moved before 2 and no preferred identifiers: phase 1 gives
+    acquisition 2 identifier 0, phase 2 puts the optional one first and renumbers 2 to 1; the
+    robust list is the synthetic plan's mandatory activities, identifiers included."""
+    lines = (FIG9 / "scenario.toml").read_text().splitlines()
+    text = "\n".join(ln for ln in lines if not ln.startswith("file_id")) + "\n"
+    path = tmp_path / "renumbered.toml"
+    path.write_text(text.replace("start = 180\nduration = 20", "start = 150\nduration = 20"))
+    assert main(["energy", "plan", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    mandatory = [s for s in out["synthetic"] if ",-1," in s]
+    assert out["robust"] == mandatory == ["TC_CU_ACQ+(170,1,10,-1,10,10)",
+                                          "TC_CU_DL+(680,1,0,-1,10,10)"]
+    # phase 1 alone (the optional candidate removed) numbers acquisition 2 as 0
+    alone = tmp_path / "alone.toml"
+    alone.write_text(_without_a3(text))
+    assert main(["energy", "plan", str(alone), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["robust"][0] == "TC_CU_ACQ+(170,0,10,-1,10,10)"
+
+
+def _without_a3(text: str) -> str:
+    head, rest = text.split('[[acquisition]]\nname = "A3"')
+    return head + "[[window]]" + rest.split("[[window]]", 1)[1]

@@ -46,7 +46,8 @@ def scenarios(draw) -> dict:
     man = {k: draw(i(3, 15)) for k in ("sb", "mis", "dl")}
     from_sb = max(man["mis"], man["dl"]) + draw(i(0, 5))
     to_sb = man["sb"] + draw(i(0, 5))
-    payload_on, payload_off = draw(i(2, 8)), draw(i(2, 8))
+    # the payload's lead (payload_on) shorter or longer than the platform's (maxDuFromStandby)
+    payload_on, payload_off = draw(i(2, 30)), draw(i(2, 8))
     du_min_off = draw(i(20, 300))
     on = draw(i(1, 10)) / 1000
     standby = draw(i(15, 50)) / 1000
@@ -79,11 +80,12 @@ def scenarios(draw) -> dict:
                          "lead_downlink": from_sb + draw(i(0, 40)),
                          "lead_payload_on": payload_on + draw(i(0, 30)),
                          "du_min_off": du_min_off + draw(i(0, 200))},
-        # Standby produces most, the payload costs least when off (docs/energy.md, "Ground
-        # margins"): the ground's margins are conservative only then
+        # any payload power table: switching (OFF_ON, ON_OFF) from free to ten times ON, OFF
+        # from free to above ON (the ground predicts the onboard's switching exactly)
         "power": {"platform": draw(i(1, 8)) / 1000,
-                  "payload": {"OFF": 0.0, "ON": on, "OFF_ON": on * draw(i(0, 100)) / 100,
-                              "ON_OFF": on * draw(i(0, 100)) / 100,
+                  "payload": {"OFF": on * draw(st.sampled_from([0, 0, 50, 150])) / 100,
+                              "ON": on, "OFF_ON": on * draw(i(0, 1000)) / 100,
+                              "ON_OFF": on * draw(i(0, 1000)) / 100,
                               # one acquisition or download costs a good share of the battery
                               "ACQUISITION": (emax - emin) * draw(i(5, 40)) / 1000,
                               "DOWNLOAD": (emax - emin) * draw(i(2, 20)) / 1000,
@@ -102,6 +104,21 @@ def scenarios(draw) -> dict:
     }
 
 
+def payload_cases(sc) -> list[str]:
+    """Which of the payload cases the old safety argument excluded this scenario has."""
+    pay = sc.system.power.payload
+    cases = []
+    if pay["OFF_ON"] > pay["ON"]:
+        cases.append("OFF_ON above ON")
+    if pay["ON_OFF"] > pay["ON"]:
+        cases.append("ON_OFF above ON")
+    if pay["OFF"] > pay["ON"]:
+        cases.append("OFF above ON")
+    lead = "longer" if sc.system.du_on > sc.max_du_from_standby else "not longer"
+    cases.append(f"payload lead {lead} than the platform's")
+    return cases
+
+
 def check_thresholds(sc, plan) -> int:
     """Every written θ is safe and tight by the oracle; returns the number checked."""
     acts = oracle.acts_of(plan)
@@ -117,8 +134,10 @@ def check_thresholds(sc, plan) -> int:
         assert seg is not None and not math.isinf(required), f"{a}: no segment"
         assert oracle.reaches(seg.pieces, a.threshold, sc, required), (
             f"{a}: θ = {a.threshold} too low, the oracle needs {theta[i]:.6g}")
-        if a.threshold > emin:
-            below = max(emin, a.threshold - delta)
+        below = max(emin, a.threshold - delta)
+        # tight: one step lower does not reach, unless the oracle's θ sits on that step up to
+        # floating-point error (then rounding up from either side of it is right)
+        if a.threshold > emin and abs(theta[i] - below) > 1e-9:
             assert not oracle.reaches(seg.pieces, below, sc, required, tol=0.0), (
                 f"{a}: θ = {a.threshold} not tight, the oracle needs {theta[i]:.6g}")
         checked += 1
@@ -134,7 +153,7 @@ def check_onboard(sc, plan, actual: EnergyModel) -> None:
         event(f"onboard {actual.name}: optional {'accepted' if d.accepted else 'rejected'} "
               f"({d.reason})")
         if d.accepted:
-            assert d.projected >= d.syn.threshold - 1e-9, d
+            assert d.projected >= d.syn.threshold, d
         else:
             assert d.projected < d.syn.threshold or d.reason != "threshold", d
     assert not res.mandatory_lost, res.mandatory_lost
@@ -171,6 +190,8 @@ def test_thresholds_and_onboard_against_the_oracle(data):
     event(f"deletions {'on' if sc.ground_rules.delete else 'off'}")
     if sc.system.nights:
         event("nights")
+    for label in payload_cases(sc):
+        event(label)
     if any(len(c) > 1 for c in _merged(g.synthetic, sc)):
         event("merged acquisitions")
     check_onboard(sc, g.synthetic, sc.m1)

@@ -16,10 +16,9 @@ import oracle
 import pytest
 
 from sacoplan.energy.onboard import run_onboard
-from sacoplan.energy.rules import instantiate
 from sacoplan.energy.scenario import scenario_from_dict
 from sacoplan.energy.tc import SyntheticTC
-from sacoplan.energy.thresholds import segment_activities, thresholds
+from sacoplan.energy.thresholds import predict, segment_activities, thresholds
 
 BASE = {
     "nights": [[450, 1000]],
@@ -65,7 +64,7 @@ def scenario(nights=None, remove_power=None, **ground_rules):
 
 def segment_tcs(sc, i: int) -> list[str]:
     acts, end = segment_activities(sc, PLAN, i)
-    tcs = instantiate(acts, sc.system, sc.prediction_rules, sc.start)
+    tcs = predict(sc, acts)
     return [str(tc) for tc in tcs if PLAN[i].time <= tc.time <= end]
 
 

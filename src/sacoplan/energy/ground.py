@@ -20,10 +20,10 @@ from dataclasses import dataclass, field
 
 from sacoplan.energy.model import DOWNLINK, MISSION, EnergyModel, timeline
 from sacoplan.energy.propagation import consistent
-from sacoplan.energy.rules import Infeasible, Rules, activity, instantiate
+from sacoplan.energy.rules import Infeasible, activity, instantiate
 from sacoplan.energy.scenario import Candidate, Scenario
 from sacoplan.energy.tc import MANDATORY, N_IDS, SyntheticTC
-from sacoplan.energy.thresholds import round_up, start_requirement, thresholds
+from sacoplan.energy.thresholds import predict, round_up, start_requirement, thresholds
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,9 @@ class GroundPlan:
     left out."""
 
     synthetic: list[SyntheticTC]
-    robust: list[SyntheticTC]  # π1: the mandatory activities only
+    # π1: the mandatory activities only, under the synthetic plan's file identifiers (phase 2
+    # may reassign the ones phase 1 gave; the activities and their dates are phase 1's)
+    robust: list[SyntheticTC]
     rejected: list[Candidate] = field(default_factory=list)
     thresholds: list[float] = field(default_factory=list)
 
@@ -175,13 +177,15 @@ class GroundPlanner:
         return True
 
     def _energy_ok(self, plan: list[SyntheticTC], model: EnergyModel,
-                   rules: Rules | None = None) -> bool:
-        """Φ from E0 never below Emin and at least ``final_min`` at the end, on the fully
-        instantiated plan of ``rules`` (default: the ground's own, the autonomy-free plan)."""
+                   predicted: bool = False) -> bool:
+        """Φ from E0 never below Emin and at least ``final_min`` at the end, on the ground's
+        fully instantiated plan (the autonomy-free plan) or, ``predicted``, on its prediction of
+        the onboard (``thresholds.predict``)."""
         sc = self.sc
+        acts = [activity(s, self.sysm, self.rules.delete) for s in plan]
         try:
-            tcs = instantiate([activity(s, self.sysm, self.rules.delete) for s in plan], self.sysm,
-                              rules or self.rules, sc.start)
+            tcs = (predict(sc, acts) if predicted
+                   else instantiate(acts, self.sysm, self.rules, sc.start))
         except Infeasible:
             return False
         pieces, state = timeline(self.sysm, model, tcs, sc.start, sc.end)
@@ -194,7 +198,7 @@ class GroundPlanner:
         autonomy-free plan) and as the ground predicts the onboard to run it (the hybrid plan
         with every optional activity rejected)."""
         m1 = self.sc.m1
-        return self._energy_ok(plan, m1) and self._energy_ok(plan, m1, self.sc.prediction_rules)
+        return self._energy_ok(plan, m1) and self._energy_ok(plan, m1, predicted=True)
 
     # -- insertion -----------------------------------------------------------------------------
 
@@ -229,7 +233,7 @@ class GroundPlanner:
         theta = thresholds(sc, plan, sc.m1)
         if any(math.isinf(t) for t in theta):
             return None
-        if start_requirement(sc, plan, sc.m1) > sc.e0 + 1e-9:
+        if start_requirement(sc, plan, sc.m1) > sc.e0:
             return None
         return theta
 
@@ -275,7 +279,7 @@ class GroundPlanner:
             thr = min(sc.system.emax, max(sc.system.emin, round_up(t, sc.threshold_decimals)))
             final.append(SyntheticTC(s.kind, s.time, s.acq_id, thr, s.max_du_from_standby,
                                      s.max_du_to_standby, s.duration, s.station))
-        return GroundPlan(final, robust, still_rejected, theta)
+        return GroundPlan(final, [s for s in final if s.mandatory], still_rejected, theta)
 
 
 def plan_ground(sc: Scenario) -> GroundPlan:

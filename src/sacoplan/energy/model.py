@@ -20,6 +20,19 @@ MANEUVER = 3  # transient: an ongoing TC_PF_PTG
 
 PAYLOAD_MODES = ("OFF", "ON", "OFF_ON", "ON_OFF", "ACQUISITION", "DOWNLOAD", "REMOVE")
 
+# The one allowance for floating-point error on an energy level (docs/energy.md, "Tolerance").
+# Two computations of the same level (the ground's recursion over pieces, the simulator's sums
+# step by step) differ by ~1e-13 over a day; every decision (thresholds rounded up, the
+# onboard's comparison with θ, the ground's checks) is exact, and only the state model, the
+# judge of a trace, allows this much below Emin, so noise never flags a plan and a flag is a
+# real shortfall.
+ENERGY_TOLERANCE = 1e-9
+
+
+def below_emin(level: float, emin: float) -> bool:
+    """Is ``level`` below Emin by more than floating-point error (``ENERGY_TOLERANCE``)?"""
+    return level < emin - ENERGY_TOLERANCE
+
 
 @dataclass(frozen=True)
 class Power:
@@ -175,7 +188,7 @@ class Simulator:
                 state.energy = e
                 state.time = nxt
                 state.min_energy = min(state.min_energy, e)
-                if self.check_energy and e < sysm.emin - 1e-9:
+                if self.check_energy and below_emin(e, sysm.emin):
                     state.fail(f"energy {e:.4g} below Emin {sysm.emin:g}")
             self._fire_clocks(state)
         self._fire_clocks(state)

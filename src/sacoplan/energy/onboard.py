@@ -185,7 +185,8 @@ class OnboardPlanner:
                     self.proj_sim.apply(s2, tc)
             self.proj_sim.advance(s2, p.act.end)
             if not p.syn.mandatory and not p.internal:
-                ok = s2.valid and e_start >= p.syn.threshold - 1e-9
+                # exact: θ is written rounded up, and the state model alone allows for noise
+                ok = s2.valid and e_start >= p.syn.threshold
                 reason = "threshold" if s2.valid else "state"
             elif p.syn.kind == "DL" and not p.internal:
                 ok = s2.valid or "no data recorded" not in (s2.error or "")

@@ -60,8 +60,11 @@ def forward(pieces: list[Piece], e0: float, emax: float, start: int | None = Non
 
 
 def consistent(pieces: list[Piece], e0: float, emin: float, emax: float, e_end: float,
-               tol: float = 1e-9) -> bool:
-    """e0 ∈ Θ_{π,E} (eq. 1): never below Emin, at least ``e_end`` at the end."""
+               tol: float = 0.0) -> bool:
+    """e0 ∈ Θ_{π,E} (eq. 1): never below Emin, at least ``e_end`` at the end.
+
+    Exact by default: the ground decides on the safe side, and only the state model allows
+    for floating-point error (``model.ENERGY_TOLERANCE``); tests pass their own ``tol``."""
     prof = forward(pieces, e0, emax)
     return prof.minimum >= emin - tol and prof.final >= e_end - tol
 
@@ -74,11 +77,11 @@ def psi_recursion(pieces: list[Piece], e_end: float, emin: float, emax: float) -
     end, hence the check on β_{k+1} before stepping back over a charging piece.
     """
     beta = max(e_end, emin)
-    if beta > emax + 1e-12:
+    if beta > emax:
         return INFEASIBLE
     for p in reversed(pieces):
         beta = max(emin, beta - p.net * (p.t1 - p.t0))
-        if beta > emax + 1e-12:
+        if beta > emax:
             return INFEASIBLE
     return beta
 

@@ -287,13 +287,16 @@ class Engine:
 
 
 def instantiate(activities: list[Activity], system: System, rules: Rules,
-                start: int = 0) -> list[BasicTC]:
+                start: int = 0, not_before: int | None = None) -> list[BasicTC]:
     """Fully instantiated plan (Figure 9b) of chronologically ordered activities.
 
-    Raises ``Infeasible`` when the activities cannot be chained under the rules.
+    ``not_before``: no TC earlier (default ``start``; the onboard's first commit end when the
+    ground predicts the onboard). Raises ``Infeasible`` when the activities cannot be chained
+    under the rules.
     """
     eng = Engine(rules)
-    cur = Cursor(not_before=start, pt_free=start, cu_free=start, standby_at=start)
+    first = start if not_before is None else max(start, not_before)
+    cur = Cursor(not_before=first, pt_free=start, cu_free=start, standby_at=start)
     out: list[BasicTC] = []
     for a in sorted(activities, key=lambda x: (x.start, x.end)):
         out.extend(eng.step(cur, a, system))

@@ -6,7 +6,6 @@ See ``docs/energy.md`` for every key. Everything a user can get wrong is reporte
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -81,11 +80,20 @@ class Scenario:
 
     @property
     def prediction_rules(self) -> Rules:
-        """The rules of the ground's prediction of the onboard (π[a_i → a_j]): the onboard's
-        decisions where they set the pointing — it leaves Standby maxDuFromStandby before an
-        activity — and the ground's margins on the payload (switched on earlier, off less often),
-        which cost at least as much at every instant when ON is the costliest idle mode."""
-        return dataclasses.replace(self.ground_rules, lead_mission=None, lead_downlink=None)
+        """The rules of the ground's prediction of the onboard (π[a_i → a_j], phase 1's second
+        check): the onboard's own, pointing and payload alike — it leaves Standby
+        maxDuFromStandby before an activity, switches the payload on ``payload_on`` before it
+        and off after DuMinOff — so the prediction holds whatever the power table (a margin
+        on the payload is safe only when ON is the costliest idle payload mode)."""
+        return self.onboard_rules
+
+    @property
+    def first_commit_end(self) -> int:
+        """T1 of the onboard's first episode: it sends no TC before (the ground's prediction
+        places none there either; it assumes the scenario's latency)."""
+        if self.initial_commit_end is not None:
+            return self.initial_commit_end
+        return self.start + self.latency
 
     @property
     def no_production(self) -> EnergyModel:

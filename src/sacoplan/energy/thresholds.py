@@ -21,7 +21,7 @@ from sacoplan.energy.model import EnergyModel, Piece, timeline
 from sacoplan.energy.propagation import INFEASIBLE, psi_bisection, psi_recursion, restrict
 from sacoplan.energy.rules import Activity, Infeasible, activity, cancelled, instantiate, removal
 from sacoplan.energy.scenario import Scenario
-from sacoplan.energy.tc import SyntheticTC
+from sacoplan.energy.tc import BasicTC, SyntheticTC
 
 START = -1  # index of the fictitious first activity, at the horizon start
 
@@ -79,13 +79,21 @@ def segment_activities(sc: Scenario, plan: list[SyntheticTC], i: int, files: boo
     return acts + extra, end
 
 
+def predict(sc: Scenario, activities: list[Activity]) -> list[BasicTC]:
+    """The ground's prediction of what the onboard sends for ``activities``: the onboard's own
+    decision rules (``Scenario.prediction_rules``), nothing before its first commit end.
+    Raises ``Infeasible`` when the onboard could not chain them."""
+    return instantiate(activities, sc.system, sc.prediction_rules, sc.start,
+                       not_before=sc.first_commit_end)
+
+
 def segment(sc: Scenario, plan: list[SyntheticTC], i: int, required_next: float,
             model: EnergyModel, files: bool = True) -> Segment | None:
     """π[a_i → a_j] of the (time-ordered) ``plan`` under ``model``; ``None`` if the rules cannot
     chain a_i with the mandatory activities."""
     acts, end = segment_activities(sc, plan, i, files)
     try:
-        tcs = instantiate(acts, sc.system, sc.prediction_rules, sc.start)
+        tcs = predict(sc, acts)
     except Infeasible:
         return None
     pieces, _ = timeline(sc.system, model, tcs, sc.start, sc.end)
@@ -141,6 +149,12 @@ def start_requirement(sc: Scenario, plan: list[SyntheticTC],
 
 
 def round_up(x: float, decimals: int) -> float:
-    """Thresholds are sent rounded up: a rounded threshold is never less safe."""
+    """Thresholds are sent rounded up: the written value is never below ``x`` (no slack: the
+    floating-point error of ``x * 10**decimals`` is corrected in ``x``'s own terms)."""
     f = 10**decimals
-    return math.ceil(x * f - 1e-9) / f
+    k = math.ceil(x * f)
+    if (k - 1) / f >= x:  # x * f rounded up past an integer
+        k -= 1
+    elif k / f < x:  # x * f rounded down onto one
+        k += 1
+    return k / f

@@ -22,10 +22,20 @@ def _emit(text: str, out: str | None) -> None:
         sys.stdout.write(text)
 
 
+def write_page(path: str, text: str) -> None:
+    """Write a report page atomically and say so on stderr (stdout carries the plan)."""
+    write_text(path, text)
+    print(f"wrote {path} ({len(text.encode('utf-8')) / 1e6:.1f} MB)", file=sys.stderr)
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     """``sacoplan energy plan``: the ground's synthetic plan with its thresholds."""
     sc = load_scenario(args.scenario)
     g = plan_ground(sc)
+    if args.report:
+        from sacoplan.energy.pages import plan_page
+
+        write_page(args.report, plan_page(sc, g, args.scenario))
     if args.json:
         text = json.dumps({
             "synthetic": [str(s) for s in g.synthetic],
@@ -54,10 +64,18 @@ def cmd_onboard(args: argparse.Namespace) -> int:
         raise InputError(f"--latency must be > 0, got {args.latency}")
     if args.instantiate:
         acts = [activity(s, sc.system, sc.ground_rules.delete) for s in plan]
-        _emit(format_basic_plan(instantiate(acts, sc.system, sc.ground_rules, sc.start)),
-              args.output)
+        tcs = instantiate(acts, sc.system, sc.ground_rules, sc.start)
+        if args.report:
+            from sacoplan.energy.pages import instantiated_page
+
+            write_page(args.report, instantiated_page(sc, plan, tcs, args.plan))
+        _emit(format_basic_plan(tcs), args.output)
         return 0
     res = run_onboard(sc, plan, args.latency)
+    if args.report:
+        from sacoplan.energy.pages import onboard_page
+
+        write_page(args.report, onboard_page(sc, plan, res, args.plan, args.latency))
     if args.json:
         _emit(json.dumps(res.to_json(), indent=2) + "\n", args.output)
     else:
@@ -75,6 +93,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
     report = simulate(args.scenario, runs=args.runs, seed=args.seed, latency=args.latency,
                       scheduler=args.scheduler, workers=args.workers)
+    if args.report:
+        from sacoplan.energy.pages import simulate_page
+
+        write_page(args.report, simulate_page(report, args.scenario))
     if args.json:
         _emit(json.dumps(report.to_json(), indent=2) + "\n", args.output)
     else:
@@ -94,6 +116,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     pp.add_argument("--instantiate", action="store_true",
                     help="print the fully instantiated plan (every activity activated)")
     pp.add_argument("-o", "--output", help="write to this file instead of stdout")
+    pp.add_argument("--report", metavar="FILE.html",
+                    help="also write the energy story as one offline HTML page")
     pp.set_defaults(func=cmd_plan)
 
     po = sub.add_parser("onboard", help="run the onboard loop over a synthetic plan")
@@ -104,6 +128,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     po.add_argument("--instantiate", action="store_true",
                     help="print the fully instantiated plan instead (every activity activated)")
     po.add_argument("-o", "--output", help="write to this file instead of stdout")
+    po.add_argument("--report", metavar="FILE.html",
+                    help="also write the energy story as one offline HTML page")
     po.set_defaults(func=cmd_onboard)
 
     ps = sub.add_parser("simulate", help="Monte-Carlo: robust ground plan vs hybrid plan")
@@ -118,4 +144,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     help="local pool size (default: all cores; 1: in this process)")
     ps.add_argument("--json", action="store_true")
     ps.add_argument("-o", "--output")
+    ps.add_argument("--report", metavar="FILE.html",
+                    help="also write the energy story as one offline HTML page")
     ps.set_defaults(func=cmd_simulate)

@@ -3,8 +3,9 @@
 The ground (fully instantiated plans, Figure 9b) and the onboard planner (Figure 10) apply the
 same rules; they differ only in the durations they assume (``Rules``). Where a rule decides what
 the platform does next (the return to Standby, what happens while an optional TC is pending),
-the ground follows the onboard's durations, carried in ``Rules.onboard``: the ground anticipates
-the onboard's decisions, its own margins only make its plan consume more.
+the ground's autonomy-free plan follows the onboard's durations, carried in ``Rules.onboard``.
+(The ground's prediction of the onboard, ``thresholds.predict``, uses the onboard's rules
+outright: a margin is not conservative for every power table.)
 
 - an activity needs its pointing (Mission, or Downlink to its station) from its start to its end;
   the platform leaves Standby ``lead(a)`` before the start (as late as possible, rule 3);

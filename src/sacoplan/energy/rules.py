@@ -3,8 +3,9 @@
 The ground (fully instantiated plans, Figure 9b) and the onboard planner (Figure 10) apply the
 same rules; they differ only in the durations they assume (``Rules``). Where a rule decides what
 the platform does next (the return to Standby, what happens while an optional TC is pending),
-the ground follows the onboard's durations, carried in ``Rules.onboard``: the ground anticipates
-the onboard's decisions, its own margins only make its plan consume more.
+the ground's autonomy-free plan follows the onboard's durations, carried in ``Rules.onboard``.
+(The ground's prediction of the onboard, ``thresholds.predict``, uses the onboard's rules
+outright: a margin is not conservative for every power table.)
 
 - an activity needs its pointing (Mission, or Downlink to its station) from its start to its end;
   the platform leaves Standby ``lead(a)`` before the start (as late as possible, rule 3);
@@ -287,13 +288,16 @@ class Engine:
 
 
 def instantiate(activities: list[Activity], system: System, rules: Rules,
-                start: int = 0) -> list[BasicTC]:
+                start: int = 0, not_before: int | None = None) -> list[BasicTC]:
     """Fully instantiated plan (Figure 9b) of chronologically ordered activities.
 
-    Raises ``Infeasible`` when the activities cannot be chained under the rules.
+    ``not_before``: no TC earlier (default ``start``; the onboard's first commit end when the
+    ground predicts the onboard). Raises ``Infeasible`` when the activities cannot be chained
+    under the rules.
     """
     eng = Engine(rules)
-    cur = Cursor(not_before=start, pt_free=start, cu_free=start, standby_at=start)
+    first = start if not_before is None else max(start, not_before)
+    cur = Cursor(not_before=first, pt_free=start, cu_free=start, standby_at=start)
     out: list[BasicTC] = []
     for a in sorted(activities, key=lambda x: (x.start, x.end)):
         out.extend(eng.step(cur, a, system))

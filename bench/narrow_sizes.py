@@ -1,10 +1,10 @@
-"""Benchmark (not a test): how much TAMER's narrowed copy (``pddl.narrow``) takes away.
+"""Benchmark (not a test): how much TAMER's narrowed copy (``profiles.tamer.narrow``) takes away.
 
     python bench/narrow_sizes.py [--instances easy-1,medium-2] [-k 1]
 
 Every window of each instance, compiled from the state the built-in plan leaves at its start
 (the chain's windows start from the engine's own states, so theirs differ), with TAMER's k:
-ground actions (``pddl.ground.ground_costs``: the groundings the static facts allow) of
+ground actions (``profiles.ground.ground_costs``: the groundings the static facts allow) of
 TAMER's closed reading before and after narrowing, the turns and stops narrowing took away,
 and the compiler's own count (``stats["ground_actions"]``). Prints per window and a median /
 max line per instance. No engine runs.
@@ -20,10 +20,11 @@ from pathlib import Path
 from sacoplan.instance import load_instance
 from sacoplan.pddl import build_model, compile_window
 from sacoplan.pddl.candidates import plan_window_starts
-from sacoplan.pddl.ground import ground_costs
-from sacoplan.pddl.narrow import narrow_window
-from sacoplan.pddl.up import to_up_problem
 from sacoplan.planners.engines.factory import ENGINES
+from sacoplan.planners.engines.profiles.ground import ground_costs
+from sacoplan.planners.engines.profiles.reading import to_up_problem
+from sacoplan.planners.engines.profiles.tamer.closed_end import ClosedEnd
+from sacoplan.planners.engines.profiles.tamer.narrow import narrow_window
 from sacoplan.rules.preferences import DEFAULT
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,7 +42,7 @@ def main(argv: list[str]) -> int:
         before, after = [], []
         for ci in range(1, len(model.cfgs)):
             p = compile_window(inst, ci, starts[ci - 1], DEFAULT, args.k, model=model)
-            pb = to_up_problem(p, metric=False, closed_end=True)
+            pb = ClosedEnd().compile(to_up_problem(p, metric=False)).problem
             n0 = len(ground_costs(pb)[0].actions)
             took = narrow_window(pb)
             n1 = len(ground_costs(pb)[0].actions)

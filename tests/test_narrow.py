@@ -1,7 +1,8 @@
 """TAMER's engine profile on the windows it used to fail (issue 9, item 3): the narrowed copy
-of a window problem (``pddl.narrow``) is a sub-problem of the written one that still reaches
-every target, its search guide (``pddl.guide``) counts a turn as progress only toward the chosen
-candidate, and TAMER solves those windows with plans VAL accepts for the written problem."""
+of a window problem (``profiles.tamer.narrow``) is a sub-problem of the written one that still
+reaches every target, its search guide (``profiles.tamer.guide``) counts a turn as progress
+only toward the chosen candidate, and TAMER solves those windows with plans VAL accepts for the
+written problem."""
 
 from __future__ import annotations
 
@@ -13,11 +14,19 @@ import pytest
 from sacoplan.instance import load_instance
 from sacoplan.pddl import build_model, compile_window
 from sacoplan.pddl.candidates import plan_window_starts
-from sacoplan.pddl.narrow import narrow_window
-from sacoplan.pddl.up import to_up_problem
+from sacoplan.planners.engines.profiles.reading import to_up_problem
+from sacoplan.planners.engines.profiles.tamer.closed_end import ClosedEnd
+from sacoplan.planners.engines.profiles.tamer.narrow import narrow_window
 from sacoplan.rules.preferences import DEFAULT
 
 INSTANCES = Path(__file__).resolve().parents[1] / "instances"
+
+
+def closed(problem):
+    """TAMER's reading of a window before the narrowing: no metric, ``ClosedEnd``."""
+    return ClosedEnd().compile(to_up_problem(problem, metric=False)).problem
+
+
 # generous: TAMER took 1.6–6 s of CPU on these windows (docs/planners.md); the limit only
 # stops a run that has lost its way
 TIMEOUT_S = 300
@@ -96,11 +105,11 @@ def test_narrowed_window_is_a_sub_problem_that_reaches_every_target(name, index)
     written one's); of two turns between the same angles the longer one goes; a carried
     autotrack keeps one stop per target, and every target reachable before still is."""
     problem = window(name, index)
-    before = to_up_problem(problem, metric=False, closed_end=True)
-    after = to_up_problem(problem, metric=False, closed_end=True)
+    before = closed(problem)
+    after = closed(problem)
     took = narrow_window(after)
     # the guide's markers are the only additions, and no condition reads them
-    from sacoplan.pddl.narrow import HEADING, PAST
+    from sacoplan.planners.engines.profiles.tamer.narrow import HEADING, PAST
 
     marks = {(t, f, v) for t, f, v in timed(after) if f.startswith(PAST)}
     assert facts(after) <= facts(before) and timed(after) - marks <= timed(before)
@@ -166,10 +175,10 @@ def test_guide_counts_a_turn_toward_the_chosen_candidate_and_ends_at_the_closed_
     where every goal is held is 0."""
     from unified_planning.model import UPState
 
-    from sacoplan.pddl.guide import window_guide
-    from sacoplan.pddl.narrow import HEADING
+    from sacoplan.planners.engines.profiles.tamer.guide import window_guide
+    from sacoplan.planners.engines.profiles.tamer.narrow import HEADING
 
-    pb = to_up_problem(window("medium-2", 12), metric=False, closed_end=True)
+    pb = closed(window("medium-2", 12))
     narrow_window(pb)
     em = pb.environment.expression_manager
     fl, ob = pb.fluent, pb.object
@@ -213,10 +222,10 @@ def test_guide_calls_a_carried_autotrack_whose_stops_have_passed_a_dead_end():
     from its target."""
     from unified_planning.model import UPState
 
-    from sacoplan.pddl.guide import window_guide
-    from sacoplan.pddl.narrow import PAST
+    from sacoplan.planners.engines.profiles.tamer.guide import window_guide
+    from sacoplan.planners.engines.profiles.tamer.narrow import PAST
 
-    pb = to_up_problem(window("medium-1", 1), metric=False, closed_end=True)
+    pb = closed(window("medium-1", 1))
     narrow_window(pb)
     em = pb.environment.expression_manager
     guide = window_guide(pb)
@@ -263,10 +272,10 @@ def test_guide_counts_a_turn_toward_a_lock_target_as_progress():
     to a lock target looked alike; 1.2 s since)."""
     from unified_planning.model import UPState
 
-    from sacoplan.pddl.guide import window_guide
-    from sacoplan.pddl.narrow import HEADING
+    from sacoplan.planners.engines.profiles.tamer.guide import window_guide
+    from sacoplan.planners.engines.profiles.tamer.narrow import HEADING
 
-    pb = to_up_problem(window("medium-2", 10), metric=False, closed_end=True)
+    pb = closed(window("medium-2", 10))
     narrow_window(pb)
     em = pb.environment.expression_manager
     guide = window_guide(pb)

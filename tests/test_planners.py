@@ -31,7 +31,7 @@ from sacoplan.planners.engines import (
     ENGINES,
     EngineStatus,
     PddlText,
-    UpReading,
+    Reading,
     available_engines,
     proc,
     run_engine,
@@ -107,7 +107,9 @@ def test_registry_names_the_issue_engines():
     assert "tamer" in INSTALLED  # a dependency of sacoplan
     assert {spec.kind for spec in ENGINES.values()} == set(ADAPTERS)  # every kind in use
     assert all(adapter_for(kind) is adapter_for(kind) for kind in ADAPTERS)
-    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground=True)
+    from sacoplan.planners.engines.profiles.ground import GroundCosts
+
+    assert ENGINES["aries"].reading == Reading(metric=False, transforms=(GroundCosts(),))
     assert dataclasses.is_dataclass(ENGINES["aries"])
     with pytest.raises(dataclasses.FrozenInstanceError):
         ENGINES["aries"].kind = "lpg"  # type: ignore[misc]
@@ -360,8 +362,8 @@ def test_pickled_up_problem_is_well_formed_in_a_fresh_process(tmp_path):
         folder = tmp_path / engine
         folder.mkdir()
         env = Writer().write_inputs(ENGINES[engine], pigeonhole(4), folder)
-        assert "ARIES_PLANNING_HORIZON" in env
-        code = ("import pickle, sys; pb = pickle.load(open(sys.argv[1], 'rb')); "
+        assert ("ARIES_PLANNING_HORIZON" in env) == (engine == "aries")  # Aries' profile
+        code = ("import pickle, sys; pb, reading = pickle.load(open(sys.argv[1], 'rb')); "
                 "print(pb.kind.has_continuous_time(), len(pb.actions))")
         out = subprocess.run([sys.executable, "-c", code, str(folder / PICKLE_FILE)],
                              capture_output=True, text=True, timeout=ENGINE_TIMEOUT_S)
@@ -456,7 +458,8 @@ class FakeProblem:
 
 
 def fake_compiler(inst, builtin_actions, problem_text: str = TOY_PROBLEM):
-    """A stand-in for the compiler (``planners.compiler.PDDL_API``): every window is the toy
+    """A stand-in for the compiler (its functions the planning run imports from
+    ``sacoplan.pddl``, patched where they are used: ``_install_fake``): every window is the toy
     problem; its ``to_plan_actions`` returns the built-in plan's actions of the window (the
     autotracks it starts and that run on are open tracks, as an engine's ``sc-track``), so
     the stitched plan
@@ -523,8 +526,10 @@ def easy1():
 def _install_fake(monkeypatch, easy1, problem_text=TOY_PROBLEM):
     inst, builtin = easy1
     mod = fake_compiler(inst, builtin.actions, problem_text)
-    monkeypatch.setitem(sys.modules, "fake_pddl_compiler", mod)
-    monkeypatch.setattr("sacoplan.planners.compiler.PDDL_API", "fake_pddl_compiler")
+    monkeypatch.setattr("sacoplan.planners.windows.build_model", mod.build_model)
+    monkeypatch.setattr("sacoplan.planners.windows.compile_window", mod.compile_window)
+    monkeypatch.setattr("sacoplan.planners.run.compile_horizon", mod.compile_horizon)
+    monkeypatch.setattr("sacoplan.planners.convert.to_plan_actions", mod.to_plan_actions)
     monkeypatch.setattr("sacoplan.planners.windows.open_after", mod.open_after)
     return mod
 
@@ -695,3 +700,22 @@ def test_portfolio_takes_a_valid_plan_and_reports_failures(monkeypatch, easy1):
     _install_fake(monkeypatch, easy1, TOY_UNSOLVABLE)
     with pytest.raises(PlanningError, match="no engine found a valid plan"):
         plan_portfolio(inst, engines=engines, windows=True, timeout=3)
+
+
+def test_the_worker_does_not_load_up_for_lpg():
+    """The engine worker imports the registry, and with it every engine profile; for LPG
+    (the binary on our text, its plan read back with ``profiles.lpg``) nothing of that may
+    load UP or the compiler, so the worker starts fast (the profiles import them inside the
+    transforms, which run in the parent or in a UP engine's worker)."""
+    import subprocess
+
+    code = ("import sys; import sacoplan.planners.engines.worker; "
+            "from sacoplan.planners.engines.factory import ENGINES, adapter_for; "
+            "adapter_for(ENGINES['lpg'].kind); "
+            "from sacoplan.planners.engines.profiles.lpg import after_timed_literals; "
+            "print(sorted(m for m in sys.modules if m.startswith('unified_planning') "
+            "or m.startswith('sacoplan.pddl')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=ENGINE_TIMEOUT_S)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"

@@ -136,15 +136,16 @@ def _easy1_window1():
 
 @pytest.mark.skipif("aries" not in available_engines(), reason="up-aries is not installed")
 def test_aries_solves_a_compiled_window_through_the_integer_problem():
-    """Aries reads ``to_up_problem(integer=True, metric=False)`` (the plain reading has real
+    """Aries reads the engines' reading without the metric (the plain reading has real
     fluents and fluent action costs, both rejected), grounded in the worker; window 1 of
     easy-1 is solved and its plan, mapped back to the lifted actions, converts to actions
     inside the window."""
     from sacoplan.planners.attempt import solve_problem
     from sacoplan.planners.convert import outside_window
-    from sacoplan.planners.engines import ENGINES, UpReading
+    from sacoplan.planners.engines import ENGINES, Reading
+    from sacoplan.planners.engines.profiles.ground import GroundCosts
 
-    assert ENGINES["aries"].reading == UpReading(integer=True, metric=False, ground=True)
+    assert ENGINES["aries"].reading == Reading(metric=False, transforms=(GroundCosts(),))
     inst, problem = _easy1_window1()
     out = solve_problem("aries", problem, timeout=WINDOW_TIMEOUT_S)
     assert out.solved, out.error
@@ -158,9 +159,9 @@ def test_engines_solve_a_horizon_as_one_problem_val_accepts(engine, name):
     """The whole horizon as one problem (no windows): the plan as the engine gave it is valid
     under PDDL 2.1's semantics (VAL) for the problem text we write, and the stitched plan under
     our validator. LPG crashed here until its copy of the problem added back the timed
-    literals it cannot count (``lpg_input``) and spans lost their arity-4 fact; it finds no
+    literals it cannot count (``profiles.lpg``) and spans lost their arity-4 fact; it finds no
     plan for easy-2's horizon (docs/planners.md, open issue 3). Kairos plans the quiet copy
-    (``pddl.narrow.quiet_horizon``); VAL judges its plan against the written problem."""
+    (``profiles.kairos``); VAL judges its plan against the written problem."""
     from sacoplan.instance import load_instance
     from sacoplan.pddl.val import val_binary, validate_plan_text
     from sacoplan.planners import plan_external

@@ -1,4 +1,4 @@
-"""The quiet copy of a horizon problem (``pddl.narrow.quiet_horizon``, Kairos' horizon
+"""The quiet copy of a horizon problem (``profiles.kairos.quiet_horizon``, Kairos' horizon
 reading): the facts the checks need are changed by timed literals only (``quiet``,
 ``check-slot``) or by actions only (``unheld``); the copy keeps the built-in plan and is
 stricter than the written problem. VAL judges both, the copy written by UP's ``PDDLWriter``."""
@@ -13,9 +13,15 @@ import pytest
 from sacoplan.instance import load_instance
 from sacoplan.pddl import build_model, compile_horizon
 from sacoplan.pddl.complete import complete_plan, plan_text
-from sacoplan.pddl.narrow import CHECK_SLOT, QUIET, QUIET_SLOT, UNHELD, quiet_horizon
-from sacoplan.pddl.up import to_up_problem, written_fluents
 from sacoplan.pddl.val import val_binary, validate_plan_text
+from sacoplan.planners.engines.profiles.kairos import (
+    CHECK_SLOT,
+    QUIET,
+    QUIET_SLOT,
+    UNHELD,
+    quiet_horizon,
+)
+from sacoplan.planners.engines.profiles.reading import to_up_problem, written_fluents
 from sacoplan.rules.preferences import DEFAULT
 
 INSTANCES = Path(__file__).resolve().parents[1] / "instances"
@@ -34,7 +40,7 @@ def quiet(name: str):  # noqa: ANN201
         model = build_model(inst, DEFAULT, 1)
         horizon = compile_horizon(inst, DEFAULT, k=1, model=model)
         items = complete_plan(horizon, model.plans[0], inst.initial_state)
-        pb = to_up_problem(horizon, integer=True, metric=False)
+        pb = to_up_problem(horizon, metric=False)
         assert quiet_horizon(pb) > 0
         w = PDDLWriter(pb)
         _cache[name] = (inst, horizon, items, pb, w.get_domain(), w.get_problem())
@@ -50,7 +56,7 @@ def _action_fluents(pb) -> set[str]:  # noqa: ANN001
 
 
 def _mentioned(pb) -> set[str]:  # noqa: ANN001
-    from sacoplan.pddl.up import action_exprs
+    from sacoplan.planners.engines.profiles.reading import action_exprs
 
     fve = pb.environment.free_vars_extractor
     exprs = [x for a in pb.actions for x in action_exprs(a)]
@@ -104,7 +110,7 @@ def test_the_quiet_copy_keeps_the_action_costs():
     """A reading with the metric (UP action costs, which name the actions) keeps each
     action's cost on the copy's action of the same name."""
     _, horizon, _, _, _, _ = quiet("easy-2")
-    pb = to_up_problem(horizon, integer=True, metric=True)
+    pb = to_up_problem(horizon, metric=True)
     (before,) = pb.quality_metrics
     costs = {a.name: str(before.get_action_cost(a)) for a in pb.actions}
     assert quiet_horizon(pb) > 0

@@ -12,10 +12,9 @@ from sacoplan.pddl.horizon import compile_horizon
 from sacoplan.pddl.mapping import to_plan_actions, track_start
 from sacoplan.pddl.plans import JointStart
 from sacoplan.pddl.problem import CompiledProblem, domain_text, write_compiled
-from sacoplan.pddl.up import engine_env, to_up_problem
 from sacoplan.pddl.window import compile_window, compile_windows
 
 __all__ = ["CandidateObject", "PlanningModel", "build_model", "plan_window_starts",
            "complete_plan", "plan_text", "compile_horizon", "to_plan_actions", "track_start",
-           "JointStart", "CompiledProblem", "domain_text", "write_compiled", "engine_env",
-           "to_up_problem", "compile_window", "compile_windows"]
+           "JointStart", "CompiledProblem", "domain_text", "write_compiled",
+           "compile_window", "compile_windows"]

@@ -81,6 +81,71 @@ _FUNCTIONS = {
 
 
 @dataclass(frozen=True)
+class FluentHandle:
+    """A fluent of the domain as code outside the model finds it in a problem (the engines'
+    profiles, ``sacoplan.planners.engines.profiles``). Named once, here, and checked against
+    the domain's declarations when made: a transform that found facts by string literals
+    found nothing after a rename and switched itself off without a word (issue 27)."""
+
+    name: str
+
+    def __post_init__(self) -> None:
+        if self.name not in _PREDICATES and self.name not in _FUNCTIONS:
+            raise ValueError(f"{self.name!r} is no fluent of the domain")
+
+    def in_problem(self, problem: up_model.Problem) -> bool:
+        """Does ``problem`` declare this fluent (an engine's copy may have left it out)?"""
+        return problem.has_fluent(self.name)
+
+    def of(self, problem: up_model.Problem) -> Fluent:
+        """``problem``'s fluent of this name (``KeyError`` when it has none)."""
+        if not problem.has_fluent(self.name):
+            raise KeyError(f"problem {problem.name!r} has no fluent {self.name!r}")
+        return problem.fluent(self.name)
+
+    def names(self, node: object) -> bool:
+        """Is ``node`` (an expression) a fact or value of this fluent?"""
+        return node.is_fluent_exp() and node.fluent().name == self.name  # type: ignore
+
+
+@dataclass(frozen=True)
+class ActionHandle:
+    """An action of the domain as code outside the model finds it in a problem or a plan
+    (engines' profiles, the window chain); every handle names an action of ``build_domain``
+    (a test checks)."""
+
+    name: str
+
+    def in_problem(self, problem: up_model.Problem) -> bool:
+        """Does ``problem`` have this action (an engine's copy may have left it out)?"""
+        return problem.has_action(self.name)
+
+
+RELEASED, DUE, CURRENT, HELD = (FluentHandle(n) for n in ("released", "due", "current", "held"))
+MAY_TURN, PARKED, LOCKED = (FluentHandle(n) for n in ("may-turn", "parked", "locked"))
+TRACKING, CARRY, STOP_OPEN = (FluentHandle(n) for n in ("tracking", "carry", "stop-open"))
+IDLE_TURN, IDLE_LOCK = FluentHandle("idle-turn"), FluentHandle("idle-lock")
+CHOSEN, CAND_PARK, CAND_TRACK = (FluentHandle(n) for n in ("chosen", "cand-park",
+                                                            "cand-track"))
+CAND_LOCK = (FluentHandle("cand-lock-free"), FluentHandle("cand-lock-req"))
+# a candidate's side: (cand-port k c), (cand-stbd k c)
+CAND_SIDE = (FluentHandle("cand-port"), FluentHandle("cand-stbd"))
+PLAN_COST = FluentHandle("plan-cost")
+# per turning direction ("pos", "neg"): the static fact that offers the turn, its seconds,
+# the fact true while it runs, the direction it leaves the joint with
+TURN_SIGNS = ("pos", "neg")
+CAN_TURN = {s: FluentHandle(f"can-turn-{s}") for s in TURN_SIGNS}
+TURN_SECONDS = {s: FluentHandle(f"turn-{s}-seconds") for s in TURN_SIGNS}
+TURNING = {s: FluentHandle(f"turning-{s}") for s in TURN_SIGNS}
+DIRECTION = {s: FluentHandle(f"dir-{s}") for s in TURN_SIGNS}
+TURN = {s: ActionHandle(f"turn-{s}") for s in TURN_SIGNS}
+# ``(sc-track J FROM)`` starts an autotrack that may run on past its window (an open
+# track); ``(sc-untrack J TO)`` ends the autotrack carried into a window
+TRACK, UNTRACK = ActionHandle("sc-track"), ActionHandle("sc-untrack")
+AUTOTRACK_SPAN = ActionHandle("sc-autotrack-span")
+
+
+@dataclass(frozen=True)
 class Domain:
     """The domain's UP objects: types, fluents by name, actions in writing order, the joint
     constants, and a comment per action (the ``;;`` lines of the written domain)."""

@@ -10,7 +10,8 @@ Two layers, the second built on the first:
   validate), ``windows`` (chained windows, retries, fallback), ``chain`` (the state a window
   plan leaves), ``attempt`` (one engine on one compiled problem), ``convert`` (plan lines →
   plan actions), ``portfolio``, ``solution`` (records), ``scores``, ``progress``;
-  ``compiler``: everything taken from ``sacoplan.pddl``, in one place.
+  ``engines/profiles``: what each engine's problems get (the model itself comes from
+  ``sacoplan.pddl``).
 
 The planning names are imported on first use, so that the engine worker, which imports this
 package, does not load the compiler and the validator. See docs/planners.md.
@@ -27,7 +28,7 @@ from sacoplan.planners.engines import (
     EngineSpec,
     EngineStatus,
     PddlText,
-    UpReading,
+    Reading,
     available_engines,
     run_engine,
 )
@@ -45,7 +46,7 @@ _LAZY = {
     "stderr_progress": "sacoplan.planners.progress",
 }
 
-__all__ = ["ENGINES", "EngineResult", "EngineSpec", "EngineStatus", "PddlText", "UpReading",
+__all__ = ["ENGINES", "EngineResult", "EngineSpec", "EngineStatus", "PddlText", "Reading",
            "available_engines", "run_engine", *_LAZY]
 
 

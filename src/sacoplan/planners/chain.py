@@ -6,7 +6,7 @@ the built-in plan autotracks); a window compiled from the built-in plan's state 
 start from a state the stitched plan never reaches, and the stitched plan is invalid.
 
 The state at a configuration start is read the way the compiler reads its embedded plans
-(``sacoplan.pddl.plans``: ``histories``, ``lock_runs``, through ``planners.compiler``; the
+(``sacoplan.pddl.plans``: ``histories``, ``lock_runs``; the
 same reading as ``compile.plan_window_starts``), so a chained window is compiled exactly as
 ``compile_windows`` would compile it for a plan that is the engine's. An autotrack the engine
 starts in a window and that runs on past it (``sc-track``) has no end yet: it is an *open
@@ -17,9 +17,9 @@ and closed at the horizon end after the last window.
 from __future__ import annotations
 
 from sacoplan.instance import Instance
-from sacoplan.model.joints import JOINTS
+from sacoplan.model.joints import JOINTS, SIDE_JOINTS
+from sacoplan.pddl.plans import histories, joint_starts_at, lock_runs
 from sacoplan.plan.actions import Action, angle_name
-from sacoplan.planners import compiler
 from sacoplan.rules import timing
 from sacoplan.rules.timing import autotrack_end_angle
 
@@ -64,18 +64,18 @@ def chained_start(inst: Instance, model: object, actions: list[Action],
     state needs the configurations' required locks, which ``model.find`` knows for states that
     are candidates (others require none)."""
     acts = [a for a in with_open_tracks(inst, actions, open_tracks) if a.name != "segment"]
-    hist = compiler.histories(acts, inst.initial_state)
+    hist = histories(acts, inst.initial_state)
     starts = [c.start_s for c in inst.configurations][:ci + 1]
     states = [{j: hist[j].state_at(t).target for j in JOINTS} for t in starts]
     find = getattr(model, "find", None)
     req: list[dict[str, bool]] = []
     for c, st in enumerate(states):
         row: dict[str, bool] = {}
-        for side, joints in compiler.side_joints().items():  # SARJ first, then its BGAs
+        for side, joints in SIDE_JOINTS.items():  # SARJ first, then its BGAs
             tg = tuple(st[j] for j in joints)
             cand = find(side, c, tg) if find is not None else None
             if cand is not None:
                 row.update(cand.required)
         req.append(row)
-    runs = compiler.lock_runs(states, req, hist, starts)
-    return compiler.joint_starts_at(hist, runs, req, ci, starts[ci])
+    runs = lock_runs(states, req, hist, starts)
+    return joint_starts_at(hist, runs, req, ci, starts[ci])

@@ -5,7 +5,7 @@ Times are snapped to whole seconds first (``snap_seconds``); the compiler's
 ``to_plan_actions`` then drops the bookkeeping actions and rebuilds carried autotracks.
 ``lines_to_actions`` is the reading for a problem that is not compiled (toys, tests): the same
 snapping, bookkeeping dropped by name, the offset added. The bookkeeping names the chain reads
-(``sc-track``, ``sc-untrack``) come from ``planners.compiler``.
+(``sc-track``, ``sc-untrack``) are the domain's handles (``pddl.domain``).
 """
 
 from __future__ import annotations
@@ -13,8 +13,10 @@ from __future__ import annotations
 from fractions import Fraction
 
 from sacoplan.model.joints import BOOKKEEPING_PREFIX
+from sacoplan.pddl import to_plan_actions, track_start
+from sacoplan.pddl.domain import TRACK, UNTRACK
+from sacoplan.pddl.mapping import whole_seconds
 from sacoplan.plan.actions import Action, angle_value
-from sacoplan.planners import compiler
 from sacoplan.planners.chain import OpenTracks
 from sacoplan.planners.engines.planlines import read_plan_lines
 
@@ -24,7 +26,7 @@ def snap_seconds(x: Fraction | float) -> int:
     (``pddl.mapping.whole_seconds``: the nearest second). Engines' fractions are their
     epsilon separations (LPG 0.0002, TAMER 0.01, Aries 0.1) and the model's timed literals
     sit a tenth of a second off the whole seconds, never on them (docs/pddl.md, Time)."""
-    return compiler.whole_seconds(x)
+    return whole_seconds(x)
 
 
 def lines_to_actions(lines: list[str] | tuple[str, ...], offset_s: int = 0) -> list[Action]:
@@ -38,9 +40,9 @@ def lines_to_actions(lines: list[str] | tuple[str, ...], offset_s: int = 0) -> l
 def convert(problem: object, lines: list[str] | tuple[str, ...]) -> list[Action]:
     """Engine lines → plan actions on the horizon's clock, through the compiler's
     ``to_plan_actions`` (it knows its bookkeeping actions and rounds to whole seconds)."""
-    return compiler.to_plan_actions(problem, [
+    return list(to_plan_actions(problem, [  # type: ignore[arg-type]
         (r.start, r.name, r.args, r.duration)
-        for r in read_plan_lines(lines)])
+        for r in read_plan_lines(lines)]))
 
 
 def open_after(problem: object, lines: list[str] | tuple[str, ...]) -> OpenTracks:
@@ -48,10 +50,10 @@ def open_after(problem: object, lines: list[str] | tuple[str, ...]) -> OpenTrack
     by ``sc-untrack``, and those the plan starts with ``sc-track`` (absolute start, FROM)."""
     tracks: OpenTracks = dict(getattr(problem, "carried", None) or {})
     for r in sorted(read_plan_lines(lines), key=lambda r: r.start):
-        if r.name == compiler.UNTRACK_ACTION and r.args:
+        if r.name == UNTRACK.name and r.args:
             tracks.pop(r.args[0], None)
-        elif r.name == compiler.TRACK_ACTION and len(r.args) == 2:
-            start = compiler.track_start(problem, r.start)
+        elif r.name == TRACK.name and len(r.args) == 2:
+            start = track_start(problem, r.start)
             tracks[r.args[0]] = (start, angle_value(r.args[1]))
     return tracks
 

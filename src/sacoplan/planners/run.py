@@ -13,8 +13,8 @@ import time
 
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
+from sacoplan.pddl import compile_horizon
 from sacoplan.plan.actions import Action
-from sacoplan.planners import compiler
 from sacoplan.planners.attempt import solve_problem
 from sacoplan.planners.engines.factory import ENGINES
 from sacoplan.planners.progress import Progress, quiet
@@ -75,7 +75,7 @@ def plan_external(inst: Instance, engine: str, prefs: Preferences = DEFAULT, *,
             first=first_window)
     else:
         plans = [builtin_actions] if builtin_actions is not None else None
-        problem = compiler.compile_horizon(inst, prefs, k, plans=plans)
+        problem = compile_horizon(inst, prefs, k, plans=plans)
         progress(f"{engine}: the whole horizon as one problem")
         outcomes = [solve_problem(engine, problem, timeout, progress, options)]
         if not outcomes[0].solved:

@@ -7,8 +7,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 from sacoplan.instance import Instance
+from sacoplan.pddl import build_model, compile_window
 from sacoplan.plan.actions import Action
-from sacoplan.planners import compiler
 from sacoplan.planners.attempt import solve_in_window
 from sacoplan.planners.chain import OpenTracks, chained_start, close_open_tracks
 from sacoplan.planners.convert import open_after
@@ -103,7 +103,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
         raise ExternalPlanningError(f"planning from window {first} needs the built-in plan "
                                     "for the windows before it")
     plans = [builtin_actions] if builtin_actions is not None else None
-    model = compiler.build_model(inst, prefs, k, plans=plans)
+    model = build_model(inst, prefs, k, plans=plans)
     C = len(inst.configurations)
     total = C - 1
     if total < 1:
@@ -127,7 +127,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
     while ci < C:
         before[ci] = (list(done), dict(open_tracks))
         start = chained_start(inst, model, done, open_tracks, ci - 1)
-        problem = compiler.compile_window(inst, ci, start, prefs, k, model=model)
+        problem = compile_window(inst, ci, start, prefs, k, model=model)
         lo, hi = int(problem.offset_s), inst.configurations[ci].start_s
         if ci < first:
             acts, open_tracks = builtin_window(problem, lo, hi)

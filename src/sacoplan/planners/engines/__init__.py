@@ -23,9 +23,9 @@ from sacoplan.planners.engines.factory import (
 from sacoplan.planners.engines.problem import EngineProblem, PddlText
 from sacoplan.planners.engines.result import EngineResult
 from sacoplan.planners.engines.runner import run_engine
-from sacoplan.planners.engines.spec import EngineSpec, UpReading
+from sacoplan.planners.engines.spec import EngineSpec, Reading
 from sacoplan.planners.engines.status import EngineStatus
 
 __all__ = ["ENGINES", "PORTFOLIO_ORDER", "EngineProblem", "EngineResult", "EngineSpec",
-           "EngineStatus", "PddlText", "UpReading", "available_engines", "run_engine",
+           "EngineStatus", "PddlText", "Reading", "available_engines", "run_engine",
            "unavailable_reason"]

@@ -13,7 +13,8 @@ import importlib
 from functools import cache
 
 from sacoplan.planners.engines.adapter import EngineAdapter
-from sacoplan.planners.engines.spec import EngineSpec, UpReading
+from sacoplan.planners.engines.profiles import aries, kairos, lpg, tamer
+from sacoplan.planners.engines.spec import EngineSpec
 
 ADAPTERS: dict[str, tuple[str, str]] = {
     "up-oneshot": ("sacoplan.planners.engines.up_oneshot", "UpOneshotAdapter"),
@@ -24,52 +25,46 @@ ADAPTERS: dict[str, tuple[str, str]] = {
 
 ENGINES: dict[str, EngineSpec] = {
     spec.name: spec for spec in (
-        # TAMER: satisficing (with the metric it took 103 s on easy-1 window 1, 19 s without)
-        # and one optimizer candidate per side (k = 1: 3.9 s; its forward search tries the
-        # alternative goal candidates one after the other); windows closed by one timed
-        # literal (``closed_end``)
+        # TAMER: its problems' changes and why in ``profiles.tamer``; one optimizer candidate
+        # per side (easy-1 window 1, no metric: 19 s with k = 4, 3.9 s with k = 1; its forward
+        # search tries the alternative goal candidates one after the other)
         EngineSpec("tamer", "up-oneshot",
                    "TAMER (up-tamer): temporal forward search; ignores timeouts",
                    module="up_tamer", up_name="tamer",
-                   reading=UpReading(integer=True, metric=False, ground_horizon=True,
-                                     closed_end=True, narrow=True, guide=True),
+                   reading=tamer.WINDOWS, horizon_reading=tamer.HORIZONS,
                    candidates=1,
                    # greedy best-first (weight 1: f = h): easy-2 window 3 2.6 s of CPU
                    # against 17 s with TAMER's default weight; medium-1 window 1 28 s
                    params=(("weight", 1.0),)),
-        # Aries: "Real types are not supported" and only constant action costs (the turn
-        # costs are fluents), so integer fluents and no metric (satisficing); one candidate
-        # per side (medium-1 window 1, loaded machine: 12 s with k = 1, 30 s with 2, 50 s
-        # with 4 — a satisficing engine gains nothing from more goal states); grounded, each
-        # window too: lifted, its search deepens per action template (ten checks of one
-        # template), and medium-2 window 4 from its own chained state timed out at 90 and
-        # 120 s, grounded 5.2 s (docs/planners.md, "Issue 9, engines session")
+        # Aries: its problems' changes and why in ``profiles.aries`` (grounded, no metric);
+        # one candidate per side (medium-1 window 1, loaded machine: 12 s with k = 1, 30 s
+        # with 2, 50 s with 4 — a satisficing engine gains nothing from more goal states)
         EngineSpec("aries", "up-oneshot", "Aries (up-aries): constraint-based temporal planner",
                    module="up_aries", up_name="aries",
-                   reading=UpReading(integer=True, metric=False, ground=True),
+                   reading=aries.SATISFICING, environment=aries.planning_horizon,
                    candidates=1),
         # the same engine optimising the metric: the grounded problem has constant action
-        # costs (pddl.ground.ground_costs), and its anytime mode improves on its first plan
+        # costs (``profiles.ground``), and its anytime mode improves on its first plan
         EngineSpec("aries-anytime", "up-anytime", "Aries optimising the metric (grounded, "
                    "constant action costs; anytime: stops 5 s after its last improvement)",
                    module="up_aries", up_name="aries",
-                   reading=UpReading(integer=True, metric=True, ground=True),
+                   reading=aries.METRIC, environment=aries.planning_horizon,
                    # with the metric, Aries' search now and then finds no first plan
                    # (medium-1 window 12: no plan in 20 s once in two runs; then measured
                    # against the lifted reading); the second is Aries without the metric
                    # (grounded too since issue 9's engines session)
                    second="aries"),
+        # LPG: horizons padded, plans read in PDDL 2.1's time (``profiles.lpg``)
         EngineSpec("lpg", "lpg", "LPG-td (binary of up-lpg): local search, metric-aware",
-                   module="up_lpg"),
-        # Kairos re-writes the UP problem as PDDL for its own parser, which rejected the
-        # rebuilt one (domain.pddl:244: error in durative action; first model); windows keep
-        # the plain reading. Horizons: the quiet copy, no metric, one candidate per side and
-        # Kairos' "goals" search (easy-2: 3.0 s; as written no plan in 40 s; the default
-        # search took 16 s at k = 0 and longer the longer its timeout: its phases share it)
+                   module="up_lpg", horizon_reading=lpg.HORIZONS),
+        # Kairos: windows as written, horizons the quiet copy without the metric
+        # (``profiles.kairos``); on horizons one candidate per side and Kairos' "goals"
+        # search (easy-2: 3.0 s; as written no plan in 40 s; the default search took 16 s at
+        # k = 0 and longer the longer its timeout: its phases share it)
         EngineSpec("kairos", "up-oneshot", "Kairos (up-kairos / kairos-planner): temporal and "
                    "numeric planner, anytime with a metric", module="up_kairos",
                    up_name="kairos", up_register="up_kairos",
-                   horizon_reading=UpReading(integer=True, metric=False, quiet_horizon=True),
+                   horizon_reading=kairos.HORIZONS,
                    horizon_candidates=1, horizon_params=(("search", "goals"),)),
         EngineSpec("optic", "command", "OPTIC (optic-clp on PATH), through UP's PDDLPlanner",
                    executables=("optic-clp", "optic")),

@@ -10,21 +10,16 @@ plan with the shared plan-line reader (``planlines``).
 
 from __future__ import annotations
 
-import bisect
 import importlib.util
-import math
-import re
 import subprocess
 import sys
 import time
-from dataclasses import replace
-from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sacoplan.planners.engines.adapter import DOMAIN_FILE, PROBLEM_FILE, EngineAdapter
-from sacoplan.planners.engines.lpg_input import lpg_problem_text
 from sacoplan.planners.engines.planlines import PlanLine, last_complete_plan
+from sacoplan.planners.engines.profiles.lpg import after_timed_literals
 from sacoplan.planners.engines.result import EngineOutcome
 from sacoplan.planners.engines.spec import EngineSpec
 from sacoplan.planners.engines.status import EngineStatus
@@ -50,37 +45,6 @@ def read_lpg_plan(text: str) -> list[PlanLine]:
     """The plan of an LPG ``.SOL`` file or of the "Plan computed:" block of its standard
     output (a file LPG has finished: its last block counts)."""
     return last_complete_plan(text, ended=True)
-
-
-_TIL = re.compile(r"\(at ([0-9.]+) ")
-AFTER_TIL = Fraction(1, 1000)  # how far after a timed literal an action is put back
-FOLLOWS = Fraction(3, 1000)  # an action starting this close after another's end follows it
-
-
-def after_timed_literals(plan: list[PlanLine], problem_text: str) -> list[PlanLine]:
-    """LPG's plan in PDDL 2.1's reading of time. LPG keeps times in single precision and
-    starts an action at the very instant of the timed literal that enables it (at 9000.1,
-    which it holds and prints as 9000.0996): in PDDL 2.1 (VAL) the two are mutex, and at
-    9000.0996 the literal has not happened yet. Such an action is put back a millisecond after
-    the literal (``AFTER_TIL``), and so is every action LPG started right after the end of a
-    moved one (within ``FOLLOWS``: medium-1 window 8, the BGA phase switch after a SARJ turn),
-    so LPG's order stays; every other time is LPG's."""
-    tils = sorted({Fraction(t) for t in _TIL.findall(problem_text)})
-    start = [p.start for p in plan]
-    moved = [False] * len(plan)
-    for i, p in enumerate(plan):
-        t = _literal_at(tils, p.start)
-        if t is not None:
-            start[i], moved[i] = t + AFTER_TIL, True
-    queue = [i for i, m in enumerate(moved) if m]
-    while queue:
-        i = queue.pop()
-        end_before = plan[i].start + plan[i].duration
-        for k, q in enumerate(plan):
-            if not moved[k] and end_before - FOLLOWS / 3 <= q.start <= end_before + FOLLOWS:
-                start[k], moved[k] = q.start + (start[i] - plan[i].start), True
-                queue.append(k)
-    return [replace(p, start=s) if m else p for p, s, m in zip(plan, start, moved, strict=True)]
 
 
 def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,
@@ -123,17 +87,19 @@ def run_lpg(domain: Path, problem: Path, workdir: Path, timeout: float,
                          f"LPG exited {proc.returncode} without a plan: {tail}")
 
 
-def _literal_at(tils: list[Fraction], x: Fraction) -> Fraction | None:
-    """The timed literal LPG meant by a start printed as ``x``, if any: LPG's single-precision
-    times land within a few units in the last place of the literal's (30599.9 came back as
-    30599.8984, one unit below the nearest single, 30599.9004)."""
-    i = bisect.bisect_left(tils, x)
-    near = tils[max(0, i - 1):i + 1]
-    if not near:
-        return None
-    t = min(near, key=lambda t: abs(t - x))
-    ulp = 2.0 ** (math.frexp(float(t) or 1.0)[1] - 24)
-    return t if abs(float(x - t)) <= max(5e-4, 3 * ulp) else None
+def lpg_problem_text(spec: EngineSpec, problem: EngineProblem) -> str:
+    """The problem text LPG gets: ``spec``'s transforms of the problem's UP objects, written
+    by the model's writer (``pddl.writer``), or the text as written when there are none."""
+    reading = spec.reading_for(problem)
+    source = getattr(problem, "up_problem", None)
+    if reading is None or not reading.transforms or source is None:
+        return problem.problem_text
+    from sacoplan.pddl.domain import build_domain
+    from sacoplan.pddl.writer import problem_text
+    from sacoplan.planners.engines.profiles.transform import apply_transforms
+
+    changed, _ = apply_transforms(reading.transforms, source)
+    return problem_text(changed, build_domain(), list(problem.header))  # type: ignore
 
 
 class LpgAdapter(EngineAdapter):
@@ -148,10 +114,11 @@ class LpgAdapter(EngineAdapter):
 
     def write_inputs(self, spec: EngineSpec, problem: EngineProblem, workdir: Path
                      ) -> dict[str, str]:
-        """Our text, with the timed literals LPG cannot count added back (``lpg_input``)."""
+        """Our text, written from the problem after the reading's transforms
+        (``profiles.lpg``: horizons padded with the timed literals LPG cannot count); a
+        problem that is only text (``PddlText``), or one without transforms, as written."""
         (workdir / DOMAIN_FILE).write_text(problem.domain_text, encoding="utf-8")
-        (workdir / PROBLEM_FILE).write_text(lpg_problem_text(problem.problem_text),
-                                            encoding="utf-8")
+        (workdir / PROBLEM_FILE).write_text(lpg_problem_text(spec, problem), encoding="utf-8")
         return {}
 
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict

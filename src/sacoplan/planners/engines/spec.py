@@ -1,37 +1,43 @@
-"""The records that say how to run one engine: ``EngineSpec`` and, for UP engines, how the
-problem is read (``UpReading``). Registered by name in ``factory.ENGINES``."""
+"""The records that say how to run one engine: ``EngineSpec`` and how it reads each kind of
+problem (``Reading``: its engine profile's transforms). Registered by name in
+``factory.ENGINES``."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+from sacoplan.planners.engines.problem import is_horizon, is_window
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sacoplan.planners.engines.problem import EngineProblem
+    from sacoplan.planners.engines.profiles.transform import Transform
 
 
 @dataclass(frozen=True)
-class UpReading:
-    """How a UP engine gets the problem: ``sacoplan.pddl.up.to_up_problem(compiled,
-    integer=…, metric=…)``, built in the parent; ``ground``: then grounded in the worker with
-    constant action costs (``sacoplan.pddl.ground.ground_costs``)."""
+class Reading:
+    """How an engine reads one kind of problem (a window, or the whole horizon): its engine
+    profile (``profiles/``). UP engines get the engines' reading of the compiled model
+    (``profiles.reading.to_up_problem``: with ``metric``, the cost as UP action costs; without,
+    none), built in the parent and pickled; the worker then applies ``transforms`` in order
+    and maps the engine's plan back through them, and gives the engine's search ``guide``'s
+    heuristic. LPG's ``transforms`` are applied in the parent before the text is written.
+    An engine with no ``Reading`` for a problem gets it as written (UP engines: UP's
+    ``PDDLReader`` of the text)."""
 
-    integer: bool
-    metric: bool
-    ground: bool = False
-    # ground the whole-horizon problem only (Aries: the lifted easy-1 horizon timed out at
-    # 100 s, 60 checks of one template; grounded it solves in 1.6 s)
-    ground_horizon: bool = False
-    # window problems: one timed literal closes the window instead of one per joint
-    # (``to_up_problem``'s ``closed_end``; TAMER: easy-2 window 3 from 67 s of CPU with no
-    # plan to 2.4 s)
-    closed_end: bool = False
-    # window problems: a stricter copy with fewer turns and stops (``pddl.narrow``; TAMER:
-    # medium-1 window 7 from no plan in 90 s of CPU to 4 s)
-    narrow: bool = False
-    # window problems: the engine's search guided by our heuristic (``pddl.guide``; TAMER:
-    # medium-2 window 12 from no plan in 300 s to a few seconds)
-    guide: bool = False
-    # horizon problems: a stricter copy in which no fact the checks need is changed both by
-    # actions and by timed literals (``pddl.narrow.quiet_horizon``; Kairos, k = 1: easy-2's
-    # horizon from no plan in 40 s to 3 s)
-    quiet_horizon: bool = False
+    metric: bool = False
+    transforms: tuple[Transform, ...] = ()
+    guide: SearchGuide | None = None
+
+
+class SearchGuide(Protocol):
+    """A search heuristic of our own for an engine that takes one (up-tamer's ``solve(...,
+    heuristic=…)``), made for the problem the engine solves."""
+
+    def heuristic(self, problem: Any) -> Callable[[Any], int | None]:
+        """The heuristic for ``problem``: a search state's value, None for a dead end."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -52,8 +58,9 @@ class EngineSpec:
     # a module whose ``register(environment)`` adds the engine to UP's factory (up-kairos)
     up_register: str | None = None
     executables: tuple[str, ...] = ()
-    # UP engines: ``to_up_problem`` with these settings; None: UP's plain ``PDDLReader``
-    reading: UpReading | None = None
+    # window problems (and problems that are only text): the engine profile's reading; None:
+    # the problem as written
+    reading: Reading | None = None
     # another engine that gets a window this one finds no plan for (the window's outcome and
     # the solution's label say so)
     second: str | None = None
@@ -65,13 +72,22 @@ class EngineSpec:
     params: tuple[tuple[str, object], ...] = ()
     # whole-horizon problems: the reading, the candidates and more parameters when they
     # differ from ``reading``, ``candidates`` and ``params`` (windows keep those)
-    horizon_reading: UpReading | None = None
+    horizon_reading: Reading | None = None
     horizon_candidates: int | None = None
     horizon_params: tuple[tuple[str, object], ...] = ()
+    # environment variables the engine process needs for a problem (Aries' planning horizon)
+    environment: Callable[[EngineProblem], dict[str, str]] | None = None
 
-    def reading_for(self, horizon: bool) -> UpReading | None:
-        """The reading of a horizon problem (``horizon``) or of a window problem."""
-        return self.horizon_reading if horizon and self.horizon_reading else self.reading
+    def reading_for(self, problem: object) -> Reading | None:
+        """The reading of ``problem``: a horizon's (``horizon_reading``, else ``reading``), a
+        window's, or — for a problem that is only text (``PddlText``: toys, benchmarks) —
+        the window reading's metric without its transforms and guide, which find the
+        model's facts in the problem and a text problem need not have them."""
+        if is_horizon(problem):
+            return self.horizon_reading or self.reading
+        if is_window(problem) or self.reading is None:
+            return self.reading
+        return Reading(metric=self.reading.metric)
 
     def candidates_for(self, horizon: bool) -> int:
         """The optimizer candidates of a horizon problem (``horizon``) or of a window."""

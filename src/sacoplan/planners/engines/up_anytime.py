@@ -29,7 +29,8 @@ class UpAnytimeAdapter(UpAdapter):
               ) -> EngineOutcome:
         """Run the engine in anytime mode until the deadline."""
         t_end = time.monotonic() + seconds
-        pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
+        given, left = self.input_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
+        pb = given.problem
         state: dict = {"best": None, "last": None, "at": time.monotonic()}
         done = threading.Event()
 
@@ -41,7 +42,7 @@ class UpAnytimeAdapter(UpAdapter):
                     for res in p.get_solutions(pb, timeout=left):
                         state["last"] = res
                         if res.plan is not None:
-                            plan = res.plan.replace_action_instances(back) if back else res.plan
+                            plan = given.plan_back(res.plan)
                             lines = tuple(up_plan_lines(plan))
                             write_result(workdir, EngineOutcome(
                                 EngineStatus.SOLVED, lines, "anytime: best plan so far"))

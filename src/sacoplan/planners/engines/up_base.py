@@ -1,10 +1,15 @@
-"""What the UP engine adapters share: the problem is built as a UP ``Problem`` in the parent
-and pickled to ``WORKDIR/problem.pkl``; the worker unpickles it, runs the engine in the
-problem's own UP environment and returns the plan as plan lines.
+"""What the UP engine adapters share: the engines' reading of the problem is built as a UP
+``Problem`` in the parent and pickled to ``WORKDIR/problem.pkl`` with the engine's
+``Reading``; the worker unpickles it, applies the reading's transforms (``profiles``), runs the
+engine in the problem's own UP environment, maps the plan back through the transforms and
+returns it as plan lines.
 
-Why in the parent: the compiler's object problem is the engine's input, not text written,
-parsed back and rebuilt in each child (issue 9, item 4); a problem the compiler cannot turn
-into a UP problem is reported before any engine process starts.
+Why the reading in the parent: the compiler's object problem is the engine's input, not text
+written, parsed back and rebuilt in each child (issue 9, item 4); a problem the compiler
+cannot turn into a UP problem is reported before any engine process starts. Why the
+transforms in the worker: the grounded problem is several times the lifted one (medium-1's
+overflowed gRPC's 4 MB limit before its unused fluents went), and the plan is mapped back
+where the transforms' results are.
 """
 
 from __future__ import annotations
@@ -14,20 +19,18 @@ import os
 import pickle
 import threading
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sacoplan.planners.engines.adapter import EngineAdapter
 from sacoplan.planners.engines.planlines import PlanLine
-from sacoplan.planners.engines.problem import is_horizon, is_window
 
 if TYPE_CHECKING:  # pragma: no cover
     from sacoplan.planners.engines.problem import EngineProblem
-    from sacoplan.planners.engines.spec import EngineSpec
+    from sacoplan.planners.engines.spec import EngineSpec, Reading
 
-PICKLE_FILE = "problem.pkl"
-GROUND_FILE = "ground"  # present: the worker grounds the problem (``UpReading``)
-GUIDE_FILE = "guide"  # present: the engine's search gets ``pddl.guide``'s heuristic
+PICKLE_FILE = "problem.pkl"  # (the UP problem, its ``Reading`` or None)
 
 # the parent builds problems for several engines at once (the portfolio's threads) and must
 # not keep one problem's environment values for the next (``to_up_problem`` once set them in
@@ -37,30 +40,25 @@ _ENVIRON_LOCK = threading.Lock()
 
 
 def build_up_problem(spec: EngineSpec, problem: EngineProblem) -> tuple[object, dict[str, str]]:
-    """``spec``'s UP problem for ``problem`` and the environment variables its engine process
-    needs (``engine_env``; a value the user set in the environment wins)."""
-    from sacoplan.planners import compiler
-
+    """The engines' reading of ``problem`` for ``spec`` (``profiles.reading``; UP's
+    ``PDDLReader`` of the text when ``spec`` has no reading for it) and the environment
+    variables its engine process needs (``EngineSpec.environment``; a value the user set in
+    the environment wins)."""
     with _ENVIRON_LOCK:
         saved = dict(os.environ)
         try:
-            window, horizon = is_window(problem), is_horizon(problem)
-            reading = spec.reading_for(horizon)
+            reading = spec.reading_for(problem)
             if reading is None:
                 from unified_planning.io import PDDLReader
 
                 pb = PDDLReader().parse_problem_string(problem.domain_text,
                                                        problem.problem_text)
-                env: dict[str, str] = {}
             else:
-                pb = compiler.to_up_problem(problem, integer=reading.integer,
-                                            metric=reading.metric,
-                                            closed_end=reading.closed_end)
-                if reading.narrow and window:
-                    compiler.narrow_window(pb)
-                if reading.quiet_horizon and horizon:
-                    compiler.quiet_horizon(pb)
-                env = {k: saved.get(k, v) for k, v in compiler.engine_env(problem).items()}
+                from sacoplan.planners.engines.profiles.reading import to_up_problem
+
+                pb = to_up_problem(problem, metric=reading.metric)  # type: ignore[arg-type]
+            wanted = spec.environment(problem) if spec.environment else {}
+            env = {k: saved.get(k, v) for k, v in wanted.items()}
         finally:  # key by key: another thread may be copying os.environ
             for k in [k for k in os.environ if k not in saved]:
                 del os.environ[k]
@@ -101,18 +99,38 @@ def dump_up_problem(pb: object, path: Path) -> None:
         pickler.dump(pb)
 
 
-def load_up_problem(spec: EngineSpec, workdir: Path) -> object:
-    """Worker side: the pickled problem, its UP environment made ready for ``spec``'s engine
-    (credits off; the engine registered when UP does not know it by itself)."""
+def load_up_problem(spec: EngineSpec, workdir: Path) -> tuple[object, Reading | None]:
+    """Worker side: the pickled problem and its reading, the problem's UP environment made
+    ready for ``spec``'s engine (credits off; the engine registered when UP does not know it
+    by itself)."""
     import importlib
 
     with open(workdir / PICKLE_FILE, "rb") as f:
-        pb = pickle.load(f)
+        pb, reading = pickle.load(f)
     env = pb.environment
     env.credits_stream = None
     if spec.up_register:
         importlib.import_module(spec.up_register).register(env)
-    return pb
+    return pb, reading
+
+
+@dataclass(frozen=True)
+class EngineInput:
+    """Worker side: the problem the engine solves (after the reading's transforms), the
+    transforms' results to map its plan back through, and the search heuristic (None: the
+    engine's own)."""
+
+    problem: object
+    results: tuple = ()
+    heuristic: object = None
+
+    def plan_back(self, plan: object) -> object:
+        """The engine's plan as a plan of the pickled problem."""
+        if not self.results:
+            return plan
+        from sacoplan.planners.engines.profiles.transform import map_plan_back
+
+        return map_plan_back(plan, self.results)  # type: ignore[arg-type]
 
 
 def up_plan_lines(plan: object) -> list[str]:
@@ -143,41 +161,28 @@ class UpAdapter(EngineAdapter):
 
     def write_inputs(self, spec: EngineSpec, problem: EngineProblem, workdir: Path
                      ) -> dict[str, str]:
-        """Pickle the UP problem for the worker, so that the worker need not build it."""
+        """Pickle the UP problem and its reading for the worker, so that the worker need not
+        build it."""
         pb, env = build_up_problem(spec, problem)
-        dump_up_problem(pb, workdir / PICKLE_FILE)
-        horizon = is_horizon(problem)
-        reading = spec.reading_for(horizon)
-        if reading is not None and (reading.ground or (reading.ground_horizon and horizon)):
-            (workdir / GROUND_FILE).write_text("", encoding="utf-8")
-        if reading is not None and reading.guide and not horizon:
-            (workdir / GUIDE_FILE).write_text("", encoding="utf-8")
+        dump_up_problem((pb, spec.reading_for(problem)), workdir / PICKLE_FILE)
         return env
 
-    def guide(self, workdir: Path, pb: object) -> object:
-        """Worker side: the heuristic for the engine's search when the parent asked for it
-        (``GUIDE_FILE``), else None."""
-        if not (workdir / GUIDE_FILE).exists():
-            return None
-        from sacoplan.planners import compiler
-
-        return compiler.window_guide(pb)
-
-    def problem_and_time(self, spec: EngineSpec, workdir: Path, seconds: float,
-                         margin: float) -> tuple[object, object, float]:
-        """``problem_for_engine`` and the seconds left for the engine once it is loaded (and
-        grounded), ``margin`` kept back for the worker to write its result."""
+    def input_and_time(self, spec: EngineSpec, workdir: Path, seconds: float,
+                       margin: float) -> tuple[EngineInput, float]:
+        """``engine_input`` and the seconds left for the engine once it is loaded (and
+        transformed), ``margin`` kept back for the worker to write its result."""
         t_end = time.monotonic() + seconds
-        pb, back = self.problem_for_engine(spec, workdir)
-        return pb, back, max(0.5, t_end - time.monotonic() - margin)
+        given = self.engine_input(spec, workdir)
+        return given, max(0.5, t_end - time.monotonic() - margin)
 
-    def problem_for_engine(self, spec: EngineSpec, workdir: Path) -> tuple[object, object]:
-        """Worker side: the problem the engine solves and the map of its action instances
-        back to the pickled problem's (None when it is that problem): grounded with constant
-        action costs when the parent asked for it (``GROUND_FILE``)."""
-        pb = load_up_problem(spec, workdir)
-        if (workdir / GROUND_FILE).exists():
-            from sacoplan.planners import compiler
+    def engine_input(self, spec: EngineSpec, workdir: Path) -> EngineInput:
+        """Worker side: the pickled problem through its reading's transforms, and the
+        reading's search heuristic for the problem they give."""
+        pb, reading = load_up_problem(spec, workdir)
+        if reading is None:
+            return EngineInput(pb)
+        from sacoplan.planners.engines.profiles.transform import apply_transforms
 
-            return compiler.ground_costs(pb)
-        return pb, None
+        pb, results = apply_transforms(reading.transforms, pb)  # type: ignore[arg-type]
+        heuristic = reading.guide.heuristic(pb) if reading.guide is not None else None
+        return EngineInput(pb, tuple(results), heuristic)

@@ -19,19 +19,17 @@ class UpOneshotAdapter(UpAdapter):
     def solve(self, spec: EngineSpec, workdir: Path, seconds: float, options: dict
               ) -> EngineOutcome:
         """Run the one-shot engine within the time left."""
-        pb, back, left = self.problem_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
+        given, left = self.input_and_time(spec, workdir, seconds, RESULT_MARGIN_S)
+        pb = given.problem
         factory = pb.environment.factory  # type: ignore[attr-defined]
         params = {**dict(spec.params), **options}
-        guide = self.guide(workdir, pb)
         with factory.OneshotPlanner(name=spec.up_name, params=params or None) as planner:
             planner.skip_checks = True  # engines under-declare TILs (UP #670); we validate
-            if guide is None:
+            if given.heuristic is None:
                 res = planner.solve(pb, timeout=left)
             else:
-                res = planner.solve(pb, heuristic=guide, timeout=left)
-        plan = res.plan
-        if plan is not None and back is not None:
-            plan = plan.replace_action_instances(back)
+                res = planner.solve(pb, heuristic=given.heuristic, timeout=left)
+        plan = given.plan_back(res.plan) if res.plan is not None else None
         lines = up_plan_lines(plan) if plan is not None else []
         status = EngineStatus.SOLVED if lines else EngineStatus.from_up(res.status)
         return EngineOutcome(status, tuple(lines), up_message(res, bool(lines)))

@@ -1,5 +1,6 @@
-"""LPG's copy of a problem (``planners.engines.lpg_input``): every timed delete LPG-td cannot
-count gets a timed add before it, and nothing else changes but the end of ``current``.
+"""LPG's copy of a horizon problem (``profiles.lpg.PadRepeatedDeletes`` on the UP timed
+effects, then the model's writer): every timed delete LPG-td cannot count gets a timed add
+before it, and nothing else changes but the end of ``current``.
 
 LPG sizes its interval table as "each timed add, plus one per fact whose first timed literal is
 a delete" and needs one entry per add and per delete that closes no open interval
@@ -15,7 +16,9 @@ import pytest
 from support import INSTANCES
 
 from sacoplan.instance import load_instance
-from sacoplan.planners.engines.lpg_input import CURRENT_LEAD, PAD, lpg_problem_text
+from sacoplan.planners.engines.factory import ENGINES
+from sacoplan.planners.engines.lpg import lpg_problem_text
+from sacoplan.planners.engines.profiles.lpg import CURRENT_LEAD, PAD, PadRepeatedDeletes
 from sacoplan.rules.preferences import DEFAULT
 
 LITERAL = re.compile(r"\(at ([0-9.]+) (\(not )?\(([^()]+)\)\)?\)")
@@ -51,23 +54,30 @@ def lpg_table(text: str) -> tuple[int, int]:
 
 
 @pytest.fixture(scope="module")
-def horizon_text():
-    from sacoplan.pddl import build_model, compile_horizon
+def compiled():
+    from sacoplan.pddl import build_model, compile_horizon, compile_windows
 
     inst = load_instance(INSTANCES / "easy-2")
     model = build_model(inst, DEFAULT, 1)
-    return compile_horizon(inst, DEFAULT, 1, model=model).problem_text
+    return (compile_horizon(inst, DEFAULT, 1, model=model),
+            compile_windows(inst, DEFAULT, 1, model=model)[0])
 
 
-def test_our_horizon_overflows_lpgs_table_and_its_copy_does_not(horizon_text):
+def lpg_text(problem) -> str:
+    """The problem text LPG's adapter writes for ``problem``."""
+    return lpg_problem_text(ENGINES["lpg"], problem)
+
+
+def test_our_horizon_overflows_lpgs_table_and_its_copy_does_not(compiled):
+    horizon_text = compiled[0].problem_text
     allocated, filled = lpg_table(horizon_text)
     assert filled > allocated  # what made LPG crash (malloc(): corrupted top size)
-    allocated, filled = lpg_table(lpg_problem_text(horizon_text))
+    allocated, filled = lpg_table(lpg_text(compiled[0]))
     assert filled <= allocated
 
 
-def test_the_copy_only_adds_facts_back_just_before_they_are_deleted(horizon_text):
-    before, after = literals(horizon_text), literals(lpg_problem_text(horizon_text))
+def test_the_copy_only_adds_facts_back_just_before_they_are_deleted(compiled):
+    before, after = literals(compiled[0].problem_text), literals(lpg_text(compiled[0]))
     added = sorted(set(after) - set(before))
     deleted_at = {(t, fact) for t, add, fact in before if not add}
     assert added
@@ -83,6 +93,23 @@ def test_the_copy_only_adds_facts_back_just_before_they_are_deleted(horizon_text
                                          for t, _, f in moved_current}
 
 
-def test_a_window_is_left_as_it_is():
-    text = "\n".join(["(:init", "(at 5.1 (not (released j1)))", "(at 5.1 (due j1))", ")"])
-    assert lpg_problem_text(text) == text
+def test_a_window_is_left_as_it_is(compiled):
+    """LPG's windows are written as they are; and the transform, given a window (one
+    configuration start: no delete repeats), finds nothing to pad there."""
+    window = compiled[1]
+    assert lpg_text(window) == window.problem_text
+    pb = window.up_problem
+    padded = PadRepeatedDeletes().compile(pb).problem
+    assert literal_set(padded) == literal_set(pb)
+
+
+def test_the_problem_given_is_left_as_it_is(compiled):
+    pb = compiled[0].up_problem
+    before = literal_set(pb)
+    padded = PadRepeatedDeletes().compile(pb).problem
+    assert literal_set(pb) == before and literal_set(padded) != before
+
+
+def literal_set(pb) -> set[tuple[Fraction, str, str]]:
+    return {(Fraction(t.delay), str(e.fluent), str(e.value))
+            for t, es in pb.timed_effects.items() for e in es}

@@ -1,66 +1,45 @@
-"""The compiled problem in the reading an engine takes: a copy of the object model with the
-cost carried as UP action costs (or not at all), and without what the engine need not see.
+"""The engines' reading of a compiled problem, which every UP engine's transforms start from:
+a copy of the object model with the cost carried as UP action costs (or not at all), and
+without what the engine need not see.
 
 Why a copy: the written model keeps ``plan-cost`` as an ordinary fluent that actions
 increase (PDDL 2.1 has no action costs), but Aries takes only constant action costs and
 rejects numeric effects it cannot handle, and TAMER optimises ``MinimizeActionCosts``. Actions
 no problem fact enables (in a window ``autotrack`` and ``sc-autotrack-span``) and fluents no
 kept action mentions are dropped: engines that ground eagerly see less, and pytamer fails on a
-fluent over a type without objects.
+fluent over a type without objects. Built in the parent (``up_base``), pickled to the worker.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from sacoplan.pddl.domain import AUTOTRACK_SPAN, PLAN_COST
+
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
 
     from sacoplan.pddl.problem import CompiledProblem
 
-__all__ = ["to_up_problem", "engine_env", "action_exprs", "rebuild_action", "written_fluents",
-           "WINDOW_OPEN"]
+__all__ = ["to_up_problem", "action_exprs", "rebuild_action", "written_fluents", "ENGINE_DROPS"]
 
-COST = "plan-cost"
 # sc-autotrack-span makes an autotrack's duration a fluent that actions change, which TAMER
 # rejects ("InternalError: (duration == autotrack-seconds(...))"); without it each autotrack
-# grounding keeps one duration (its first use in the embedded plan), which is static
-ENGINE_DROPS = frozenset({"sc-autotrack-span"})
-# the one fact that closes a window in the ``closed_end`` reading
-WINDOW_OPEN = "window-open"
-RELEASED = "released"
+# grounding keeps one duration (its first use in the embedded plan), which is static. Every
+# UP engine's reading leaves it out (TAMER's reason; Aries and Kairos were never measured
+# with it, and their plans are what they were)
+ENGINE_DROPS = frozenset({AUTOTRACK_SPAN.name})
 
 
-def engine_env(problem: CompiledProblem) -> dict[str, str]:
-    """Environment an engine process needs for ``problem``. Aries bounds plan time by its
-    own planning horizon (ARIES_PLANNING_HORIZON): measured here, windows spanning more than
-    about 10 000 s (easy-1 window 2: 18 000 s) were never solved while shorter ones took a few
-    seconds, and with the bound raised they solve. The engine runner puts it in the engine
-    process's environment (a value the user set wins). ``to_up_problem`` no longer sets it in
-    its own process: the first problem's value stayed for every later one (a test suite that
-    built an easy-1 window first left 100 000, and Aries then timed out on easy-2's horizon,
-    which needs 1 089 100; measured: 60 s without a plan, against 6–7 s)."""
-    return {"ARIES_PLANNING_HORIZON": str(max(100_000, 10 * (int(problem.end_s) + 10)))}
-
-
-def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: bool = True,
-                  closed_end: bool = False) -> unified_planning.model.Problem:
-    """``problem.up_problem`` for an engine: every numeric fluent is already an integer
-    (``integer`` is accepted for callers; the model has no real values); with ``metric``
-    the ``plan-cost`` increases become the actions' costs (``MinimizeActionCosts``), without
-    it they are dropped; dead actions, ``ENGINE_DROPS`` and unused fluents are left out.
-
-    ``closed_end`` (window problems only; a horizon is left as it is): the timed literals
-    that take every joint's ``released`` away at the window's end become one, which ends
-    ``window-open``, a fact every action also needs where it needs ``released``. A
-    stricter problem: no joint acts after the window's end, not even after its check (which
-    the original allows and the window chain rejects, ``outside_window``), so each of its plans
-    is a plan of the original. Why: TAMER's forward search, measured on easy-2 window 3 (70
-    ground actions, a 19-action plan), found no plan in 67 s of CPU with the ten deletes and
-    one in 2.4 s with the one fact (``weight`` 1.0; docs/planners.md)."""
+def to_up_problem(problem: CompiledProblem, *, metric: bool = True
+                  ) -> unified_planning.model.Problem:
+    """``problem.up_problem`` for an engine: every numeric fluent is already an integer (the
+    model has no real values, docs/pddl.md); with ``metric`` the ``plan-cost`` increases
+    become the actions' costs (``MinimizeActionCosts``), without it they are dropped; dead
+    actions, ``ENGINE_DROPS`` and unused fluents are left out. A problem that is only text
+    (a user's or a test's) is read with UP's ``PDDLReader`` first."""
     import unified_planning.model as m
 
-    del integer  # every quantity of the model is an integer (docs/pddl.md)
     src = getattr(problem, "up_problem", None)
     if src is None:  # PDDL text we did not compile (a user's or a test's): UP's reader
         from unified_planning.io import PDDLReader
@@ -79,10 +58,10 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
         if statics & dead_static or a.name in ENGINE_DROPS:
             continue
         na = rebuild_action(a, a.name, {p.name: p.type for p in a.parameters}, lambda x: x,
-                            keep=lambda e: e.fluent.fluent().name != COST)
+                            keep=lambda e: not PLAN_COST.names(e.fluent))
         assert na is not None  # the identity turns no condition into a constant
         cost = [e.value for es in a.effects.values() for e in es
-                if e.fluent.fluent().name == COST]
+                if PLAN_COST.names(e.fluent)]
         if cost:
             costs[na] = cost[0]
         actions.append(na)
@@ -100,19 +79,10 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
     for k, v in src.explicit_initial_values.items():
         if k.fluent().name in used:
             out.set_initial_value(k, v)
-    closing = closed_end and getattr(problem, "window", None) is not None
-    if closing:
-        actions = _closed_end(out, actions)
     for a in actions:
         out.add_action(a)
-    closed_at = set()
     for t, effs in src.timed_effects.items():
         for e in effs:
-            if closing and e.fluent.fluent().name == RELEASED and e.value.is_false():
-                if t not in closed_at:
-                    closed_at.add(t)
-                    out.add_timed_effect(t, out.fluent(WINDOW_OPEN)(), False)
-                continue
             out.add_timed_effect(t, e.fluent, e.value)
     for g in src.goals:
         out.add_goal(g)
@@ -127,28 +97,6 @@ def to_up_problem(problem: CompiledProblem, *, integer: bool = True, metric: boo
                     default=q.default, environment=env)
             out.add_quality_metric(q)
     return out
-
-
-def _closed_end(out, actions: list) -> list:  # noqa: ANN001
-    """``window-open`` (true until the window's end) added to ``out``, and to every action
-    that needs ``released``, wherever it needs it (``to_up_problem``'s ``closed_end``). Not
-    over all for every such action: ``sc-untrack`` needs ``released`` only at its start, and
-    the stop at the window's end (a carried autotrack that reaches its target there, its
-    ``stop-open`` window from end − 0.1 to end + 0.1) then fits only with an at-start
-    condition (medium-2 window 1 had no plan in TAMER's reading: 100 s of CPU without one,
-    5.5 s with it)."""
-    import unified_planning.model as m
-
-    env = out.environment
-    wo = m.Fluent(WINDOW_OPEN, env.type_manager.BoolType(), environment=env)
-    out.add_fluent(wo, default_initial_value=False)
-    out.set_initial_value(wo(), True)
-    fve = env.free_vars_extractor
-    for a in actions:
-        for when in [w for w, cs in a.conditions.items()
-                     if any(fx.fluent().name == RELEASED for c in cs for fx in fve.get(c))]:
-            a.add_condition(when, wo())
-    return actions
 
 
 def action_exprs(a: object) -> list:

@@ -1,17 +1,55 @@
-"""A compiled problem, as rebuilt by ``to_up_problem``, grounded with constant action costs:
-what Aries needs to optimise the metric (it takes only constant action costs, and ours are
-static functions of the actions' parameters). Used by the ``aries-anytime`` engine."""
+"""An engine's reading grounded with constant action costs, in the worker (the grounded
+problem is several times the lifted one's size; medium-1's overflowed gRPC's 4 MB limit before
+the unused fluents were left out).
+
+Why, measured: Aries takes only constant action costs, and ours are static functions of the
+actions' parameters (a turn's cost per joint and angles, a candidate's colour cost), so
+``aries-anytime`` needs it for the metric. Lifted, Aries' search deepens per action template
+(a window has ten checks of one template): medium-2 window 4 from its own chained state timed
+out at 90 and 120 s, grounded 5.2 s; the lifted easy-1 horizon timed out at 100 s (60 checks
+of one template), grounded 1.6 s. So every Aries reading is grounded. TAMER's horizons are
+grounded too (``tamer``; measured there: no plan either way, lifted k = 1 in 100 s, grounded
+k = 0 in 90 s).
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from sacoplan.pddl.up import action_exprs, rebuild_action, written_fluents
+from sacoplan.planners.engines.profiles.transform import Transform, require
 
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
+    from unified_planning.engines.results import CompilerResult
+    from unified_planning.plans import ActionInstance
 
-__all__ = ["ground_costs"]
+__all__ = ["GroundCosts", "ground_costs"]
+
+
+@dataclass(frozen=True)
+class GroundCosts(Transform):
+    """The problem grounded with constant action costs (``ground_costs``); an action
+    instance of the ground problem maps back to its lifted action with the objects bound."""
+
+    def compile(self, problem: unified_planning.model.Problem) -> CompilerResult:
+        """The ground problem; ``TransformError`` for a problem without actions."""
+        from functools import partial
+
+        from unified_planning.engines.results import CompilerResult
+
+        require(problem.actions, self, "the problem has no actions to ground")
+        ground, origin = ground_costs(problem)
+        return CompilerResult(ground, partial(lift, origin=origin), self.name)
+
+
+def lift(ai: ActionInstance, origin: dict[str, tuple]) -> ActionInstance:
+    """A ground action instance as its lifted action with the parameters it was ground for
+    (``origin``: ground action name -> (lifted action, parameter values))."""
+    from unified_planning.plans import ActionInstance
+
+    act, params = origin[ai.action.name]
+    return ActionInstance(act, params)
 
 
 def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objects
@@ -26,12 +64,17 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
     1.5 s), this join a fraction of that. Why not only split the cost-bearing actions:
     Aries' search deepens per action template, and a plan needs ten holds of one lifted
     template — with the turns ground and the holds lifted it found nothing in 10 s on a
-    window it solves at once either way. Returns the problem and the function mapping its
-    action instances back to ``pb``'s."""
+    window it solves at once either way. Returns the problem and, per ground action name,
+    the lifted action of ``pb`` and the objects it was ground for."""
     import itertools
 
     import unified_planning.model as m
-    from unified_planning.plans import ActionInstance
+
+    from sacoplan.planners.engines.profiles.reading import (
+        action_exprs,
+        rebuild_action,
+        written_fluents,
+    )
 
     env = pb.environment
     em = env.expression_manager
@@ -114,12 +157,7 @@ def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objec
         out.add_action(ga)
     out.add_quality_metric(m.metrics.MinimizeActionCosts(new_costs, default=em.Int(0),
                                                          environment=env))
-
-    def back(ai):  # noqa: ANN001, ANN202
-        act, params = origin[ai.action.name]
-        return ActionInstance(act, params)
-
-    return out, back
+    return out, origin
 
 
 def _extend(binding: dict, args, row) -> dict | None:  # noqa: ANN001

@@ -16,7 +16,7 @@ The guide is a heuristic, not a pruning rule of the problem: TAMER still finds e
 itself and the problem is unchanged. Its ``None`` (a dead end to TAMER) is sound, in three
 cases:
 
-- ``window-open`` is false (``to_up_problem``'s ``closed_end``): no action that moves, locks
+- ``window-open`` is false (``closed_end.ClosedEnd``): no action that moves, locks
   or stops a joint can start, so a joint that is not where its candidate wants it never will
   be;
 - a joint must turn when its side's turns have passed on (SARJ-BEFORE-BGA: the SARJ after
@@ -30,20 +30,33 @@ cases:
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from sacoplan.model.joints import SIDE_JOINTS
-from sacoplan.pddl.narrow import HEADING, PAST, STOP
+from sacoplan.planners.engines.profiles.tamer.closed_end import WINDOW_OPEN
+from sacoplan.planners.engines.profiles.tamer.narrow import HEADING, PAST
 
 if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
 
-__all__ = ["window_guide"]
+__all__ = ["WindowGuide", "window_guide"]
 
 # steps counted for a joint that is not yet where its candidate wants it: each bookkeeping
 # action and each physical action is one step (the check at the window's end included)
 CHECK = 1
-WINDOW_OPEN = "window-open"
+
+
+@dataclass(frozen=True)
+class WindowGuide:
+    """up-tamer's ``heuristic`` for a window problem (``window_guide``), made in the worker
+    on the problem the engine solves (after the closed end and the narrowing, whose marks it
+    reads)."""
+
+    def heuristic(self, pb: unified_planning.model.Problem
+                  ) -> Callable[[unified_planning.model.State], int | None]:
+        """The search heuristic for ``pb``."""
+        return window_guide(pb)
 
 
 def window_guide(pb: unified_planning.model.Problem
@@ -51,22 +64,43 @@ def window_guide(pb: unified_planning.model.Problem
     """The heuristic for window problem ``pb``: per side, the chosen candidate's (or the
     cheapest candidate's, plus one to choose it) sum over the joints with a ``held`` goal of
     the steps each still needs; ``None`` in a dead end (the module docstring's three)."""
+    from sacoplan.pddl.domain import (
+        CAN_TURN,
+        CAND_LOCK,
+        CAND_PARK,
+        CAND_SIDE,
+        CAND_TRACK,
+        CARRY,
+        CHOSEN,
+        DIRECTION,
+        HELD,
+        IDLE_LOCK,
+        IDLE_TURN,
+        LOCKED,
+        MAY_TURN,
+        PARKED,
+        STOP_OPEN,
+        TRACKING,
+        TURN_SIGNS,
+        TURNING,
+    )
+
     facts = [(k.fluent().name, tuple(str(a) for a in k.args))
              for k, v in pb.explicit_initial_values.items()
              if v.is_bool_constant() and v.bool_constant_value()]
-    held = [g for g in pb.goals if g.is_fluent_exp() and g.fluent().name == "held"]
+    held = [g for g in pb.goals if HELD.names(g)]
     goals = {str(g.arg(0)): str(g.arg(1)) for g in held}
     cands: dict[str, list[str]] = {}
     for name, args in facts:
-        if name in ("cand-port", "cand-stbd") and args[1] in goals.values():
+        if name in (CAND_SIDE[0].name, CAND_SIDE[1].name) and args[1] in goals.values():
             cands.setdefault(name, []).append(args[0])
     wants: dict[str, dict[str, tuple[str, str | None]]] = {}
     for name, args in facts:
-        if name == "cand-park":
+        if name == CAND_PARK.name:
             wants.setdefault(args[0], {})[args[1]] = ("park", args[2])
-        elif name in ("cand-lock-free", "cand-lock-req"):
+        elif name in (CAND_LOCK[0].name, CAND_LOCK[1].name):
             wants.setdefault(args[0], {})[args[1]] = ("lock", args[2])
-        elif name == "cand-track":
+        elif name == CAND_TRACK.name:
             wants.setdefault(args[0], {})[args[1]] = ("track", None)
     fluents = {f.name for f in pb.fluents}
     # SARJ-BEFORE-BGA: a side's turns pass from its SARJ to its BGAs once (sc-bga-turns-*);
@@ -76,12 +110,12 @@ def window_guide(pb: unified_planning.model.Problem
     stops: dict[str, set[str]] = {}
     for es in pb.timed_effects.values():
         for e in es:
-            if e.fluent.fluent().name == STOP and e.value.is_true():
+            if STOP_OPEN.names(e.fluent) and e.value.is_true():
                 stops.setdefault(str(e.fluent.arg(0)), set()).add(str(e.fluent.arg(1)))
     leads = _turn_closure({(args[0], args[1], args[2]) for name, args in facts
-                           if name in ("can-turn-pos", "can-turn-neg")})
+                           if name in {CAN_TURN[s].name for s in TURN_SIGNS}})
     regained = {str(e.fluent.arg(0)) for es in pb.timed_effects.values() for e in es
-                if e.fluent.fluent().name == "may-turn" and e.value.is_true()}
+                if MAY_TURN.names(e.fluent) and e.value.is_true()}
     exprs: dict[tuple[str, tuple[str, ...]], object] = {}
 
     def fact(state, name: str, *args: str) -> bool:  # noqa: ANN001
@@ -95,25 +129,25 @@ def window_guide(pb: unified_planning.model.Problem
     def may_turn(state, j: str) -> bool:  # noqa: ANN001
         """Can ``j`` still turn in this window: it holds the side's turns, or (a BGA) its
         SARJ still does and will pass them on."""
-        if j in regained or fact(state, "may-turn", j):
+        if j in regained or fact(state, MAY_TURN.name, j):
             return True
         sarj = sarj_of.get(j, j)
-        return sarj != j and sarj not in regained and fact(state, "may-turn", sarj)
+        return sarj != j and sarj not in regained and fact(state, MAY_TURN.name, sarj)
 
     def parked_at(state, j: str, a: str) -> int | None:  # noqa: ANN001
         """Steps until ``j`` is parked at ``a`` and checked; None when it can no longer."""
-        if fact(state, "parked", j, a):
-            return CHECK + (0 if fact(state, "idle-turn", j) else 1)
-        if fact(state, "locked", j, a):
+        if fact(state, PARKED.name, j, a):
+            return CHECK + (0 if fact(state, IDLE_TURN.name, j) else 1)
+        if fact(state, LOCKED.name, j, a):
             return CHECK + 1  # unlock
-        for sign in ("neg", "pos"):
-            if fact(state, f"turning-{sign}", j):
+        for sign in reversed(TURN_SIGNS):
+            if fact(state, TURNING[sign].name, j):
                 if fact(state, HEADING, j, a):  # the turn ends there (+ its direction)
-                    return CHECK + 1 + (0 if fact(state, f"dir-{sign}", j) else 1)
+                    return CHECK + 1 + (0 if fact(state, DIRECTION[sign].name, j) else 1)
                 # heading elsewhere: end it, turn again
                 return CHECK + 6 if may_turn(state, j) else None
-        if fact(state, "tracking", j):
-            if not fact(state, "carry", j):
+        if fact(state, TRACKING.name, j):
+            if not fact(state, CARRY.name, j):
                 return CHECK + 4
             # its stop (then a turn when the stop is not at the target); None when every
             # stop that leads to the target has passed
@@ -123,7 +157,7 @@ def window_guide(pb: unified_planning.model.Problem
         if not may_turn(state, j):
             return None
         # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA
-        return CHECK + 3 + (0 if fact(state, "may-turn", j) else 1)
+        return CHECK + 3 + (0 if fact(state, MAY_TURN.name, j) else 1)
 
     def steps(state, j: str, want: tuple[str, str | None]) -> int | None:  # noqa: ANN001
         """Steps joint ``j`` still needs to be in state ``want`` (checked included); None
@@ -134,14 +168,14 @@ def window_guide(pb: unified_planning.model.Problem
             return parked_at(state, j, a)
         if kind == "lock":
             assert a is not None
-            if fact(state, "locked", j, a):
-                return CHECK + (0 if fact(state, "idle-lock", j) else 1)
-            if fact(state, "parked", j, a):
-                return CHECK + (2 if fact(state, "idle-lock", j) else 1)  # its lock
+            if fact(state, LOCKED.name, j, a):
+                return CHECK + (0 if fact(state, IDLE_LOCK.name, j) else 1)
+            if fact(state, PARKED.name, j, a):
+                return CHECK + (2 if fact(state, IDLE_LOCK.name, j) else 1)  # its lock
             # there first (a turn heading there counts), then the lock: started, ended
             there = parked_at(state, j, a)
             return None if there is None else there + 2
-        if fact(state, "tracking", j):
+        if fact(state, TRACKING.name, j):
             return CHECK
         return CHECK + 2
 
@@ -149,12 +183,12 @@ def window_guide(pb: unified_planning.model.Problem
         closed = WINDOW_OPEN in fluents and not fact(state, WINDOW_OPEN)
         total = 0
         for ks in cands.values():
-            chosen = [k for k in ks if fact(state, "chosen", k)]
+            chosen = [k for k in ks if fact(state, CHOSEN.name, k)]
             best = None
             for k in chosen or ks:
                 cost: int | None = 0
                 for j, want in wants.get(k, {}).items():
-                    if j not in goals or fact(state, "held", j, goals[j]):
+                    if j not in goals or fact(state, HELD.name, j, goals[j]):
                         continue
                     n = steps(state, j, want)
                     if n is None or closed and n > CHECK:  # closed: only checks are left

@@ -5,6 +5,8 @@
 - ``adapter``: the one engine interface; ``up_base``, ``up_oneshot``, ``up_anytime``, ``lpg``,
   ``cmdline``: the adapters (UP one-shot and anytime engines on the pickled UP problem; the
   LPG binary and command-line planners on the PDDL text).
+- ``profiles``: what each engine's problems get beyond the model, and why (transforms with a
+  map-back, listed by the ``EngineSpec``'s ``Reading``).
 - ``runner``: ``run_engine`` (parent side); ``worker``: the child process; ``proc``: killing
   process trees.
 - ``status``, ``result``: ``EngineStatus``, ``EngineOutcome`` / ``EngineResult`` and

@@ -52,7 +52,8 @@ def lift(ai: ActionInstance, origin: dict[str, tuple]) -> ActionInstance:
     return ActionInstance(act, params)
 
 
-def ground_costs(pb: unified_planning.model.Problem):  # noqa: ANN201 - UP objects
+def ground_costs(pb: unified_planning.model.Problem
+                 ) -> tuple[unified_planning.model.Problem, dict[str, tuple]]:
     """``pb`` grounded, with constant action costs, which Aries needs (ours are static
     functions of the action's parameters: a turn's cost per joint and angles, a candidate's
     colour cost).

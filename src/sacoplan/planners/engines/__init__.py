@@ -5,6 +5,8 @@
 - ``adapter``: the one engine interface; ``up_base``, ``up_oneshot``, ``up_anytime``, ``lpg``,
   ``cmdline``: the adapters (UP one-shot and anytime engines on the pickled UP problem; the
   LPG binary and command-line planners on the PDDL text).
+- ``profiles``: what each engine's problems get beyond the model, and why (transforms with a
+  map-back, listed by the ``EngineSpec``'s ``Reading``).
 - ``runner``: ``run_engine`` (parent side); ``worker``: the child process; ``proc``: killing
   process trees.
 - ``status``, ``result``: ``EngineStatus``, ``EngineOutcome`` / ``EngineResult`` and
@@ -23,9 +25,9 @@ from sacoplan.planners.engines.factory import (
 from sacoplan.planners.engines.problem import EngineProblem, PddlText
 from sacoplan.planners.engines.result import EngineResult
 from sacoplan.planners.engines.runner import run_engine
-from sacoplan.planners.engines.spec import EngineSpec, UpReading
+from sacoplan.planners.engines.spec import EngineSpec, Reading
 from sacoplan.planners.engines.status import EngineStatus
 
 __all__ = ["ENGINES", "PORTFOLIO_ORDER", "EngineProblem", "EngineResult", "EngineSpec",
-           "EngineStatus", "PddlText", "UpReading", "available_engines", "run_engine",
+           "EngineStatus", "PddlText", "Reading", "available_engines", "run_engine",
            "unavailable_reason"]

@@ -39,7 +39,7 @@ from sacoplan.solve.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_INSTANCES = ["easy-1", "easy-2", "medium-1", "medium-2"]
-DEFAULT_ENGINES = ["tamer", "aries", "aries-anytime", "lpg", "kairos"]
+DEFAULT_ENGINES = ["tamer", "aries", "aries-anytime", "lpg", "kairos", "optic", "popf"]
 
 
 def short(score) -> str:

@@ -1,0 +1,6 @@
+(define (domain m) (:requirements :strips :typing :durative-actions)
+  (:types j)
+  (:predicates (p ?x - j) (q ?x - j) (r ?x - j) (g))
+  (:durative-action a :parameters (?x - j) :duration (= ?duration 1)
+    :condition (and (at start (r ?x)))
+    :effect (and (at start (not (p ?x))) (at start (not (r ?x))) (at end (g)))))

@@ -7,9 +7,9 @@ returns it as plan lines.
 Why the reading in the parent: the compiler's object problem is the engine's input, not text
 written, parsed back and rebuilt in each child (issue 9, item 4); a problem the compiler
 cannot turn into a UP problem is reported before any engine process starts. Why the
-transforms in the worker: the grounded problem is several times the lifted one (medium-1's
-overflowed gRPC's 4 MB limit before its unused fluents went), and the plan is mapped back
-where the transforms' results are.
+transforms in the worker: a transform's map-back works on the action objects of the problem
+it made, which exist only where it ran, and the grounding ran there before this layout (its
+problem has an action per grounding; how much more it would cost to pickle is not measured).
 """
 
 from __future__ import annotations

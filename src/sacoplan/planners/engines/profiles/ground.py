@@ -1,6 +1,6 @@
-"""An engine's reading grounded with constant action costs, in the worker (the grounded
-problem is several times the lifted one's size; medium-1's overflowed gRPC's 4 MB limit before
-the unused fluents were left out).
+"""An engine's reading grounded with constant action costs (in the worker, as every UP
+transform). Only the fluents the ground actions, timed literals and goals still read are kept:
+sending them all overflowed gRPC's 4 MB message limit on medium-1 (Aries).
 
 Why, measured: Aries takes only constant action costs, and ours are static functions of the
 actions' parameters (a turn's cost per joint and angles, a candidate's colour cost), so

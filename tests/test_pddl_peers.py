@@ -110,3 +110,20 @@ def test_optic_plan_run_by_hand_validates_and_its_mutant_is_rejected(easy2_windo
     assert code == 1
     assert not bad["valid"] and not bad["val"]["valid"] and bad["val"]["agrees"]
     assert any(v["rule"].startswith("NO-TURN") for v in bad["violations"])
+
+
+POPF = _which("popf")
+
+
+@pytest.mark.skipif(POPF is None or val_binary() is None,
+                    reason=f"popf is not on PATH ({BUILD})")
+@pytest.mark.parametrize("name", ["easy-1", "easy-2"])
+def test_popf_window_chain_on_its_profile_copy_is_valid(name, tmp_path, capsys, peers_on_path):
+    """As written POPF segfaults on the first window of both; on its profile's copy
+    (profiles/popf.py) it solves every window, and VAL accepts each plan on the files as
+    written (solve checks it before anything is written)."""
+    out = tmp_path / "out"
+    code = main(["solve", str(INSTANCES / name), "--planner", "popf", "--windows",
+                 "--timeout", str(CEILING_S), "-o", str(out), "--quiet", "--no-report"])
+    assert code == 0, capsys.readouterr().err
+    assert main(["validate", str(INSTANCES / name), str(out / "plan.pddl")]) == 0

@@ -25,6 +25,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sacoplan.planners.engines.adapter import DOMAIN_FILE, PROBLEM_FILE, EngineAdapter
 from sacoplan.planners.engines.planlines import last_complete_plan
@@ -32,6 +33,9 @@ from sacoplan.planners.engines.proc import kill_tree
 from sacoplan.planners.engines.result import EngineOutcome
 from sacoplan.planners.engines.spec import EngineSpec
 from sacoplan.planners.engines.status import EngineStatus
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sacoplan.planners.engines.problem import EngineProblem
 
 __all__ = ["CommandLineAdapter", "command_argv", "command_template", "PLAN_FILE",
            "PLACEHOLDERS"]
@@ -172,6 +176,25 @@ def run_command(template: str, folder: Path, seconds: float, name: str) -> Engin
 class CommandLineAdapter(EngineAdapter):
     """A planner binary on the PDDL files as written (``write_inputs``: the text a user gets
     from ``sacoplan compile``, or a profile's copy of it)."""
+
+    def write_inputs(self, spec: EngineSpec, problem: EngineProblem, workdir: Path
+                     ) -> dict[str, str]:
+        """The files as written; with a profile's transforms (POPF), the copy they make,
+        written by the model's writer. A problem that is only text gets no transforms."""
+        reading = spec.reading_for(problem)
+        source = getattr(problem, "up_problem", None)
+        if reading is None or not reading.transforms or source is None:
+            return super().write_inputs(spec, problem, workdir)
+        from sacoplan.pddl.writer import domain_text, problem_text
+        from sacoplan.planners.engines.profiles.popf import domain_of
+        from sacoplan.planners.engines.profiles.transform import apply_transforms
+
+        changed, _ = apply_transforms(reading.transforms, source)
+        domain = domain_of(changed)
+        (workdir / DOMAIN_FILE).write_text(domain_text(domain), encoding="utf-8")
+        (workdir / PROBLEM_FILE).write_text(
+            problem_text(changed, domain, list(problem.header)), encoding="utf-8")
+        return {}
 
     def unavailable(self, spec: EngineSpec) -> str | None:
         """A profile needs its program on PATH; ``--planner-cmd`` names its own."""

@@ -13,7 +13,7 @@ import importlib
 from functools import cache
 
 from sacoplan.planners.engines.adapter import EngineAdapter
-from sacoplan.planners.engines.profiles import aries, kairos, lpg, tamer
+from sacoplan.planners.engines.profiles import aries, kairos, lpg, popf, tamer
 from sacoplan.planners.engines.spec import EngineSpec
 
 ADAPTERS: dict[str, tuple[str, str]] = {
@@ -71,8 +71,11 @@ ENGINES: dict[str, EngineSpec] = {
         # under 0.2 s and VAL accepts each plan
         EngineSpec("optic", "command", "OPTIC (optic-clp -N on PATH) on the compiled files",
                    command="optic-clp -N {domain} {problem}"),
-        EngineSpec("popf", "command", "POPF (popf on PATH) on the compiled files",
-                   command="popf {domain} {problem}"),
+        # POPF on a copy whose every deleted fact its grounder knows (profiles/popf.py:
+        # as written it segfaults on the first window of easy-1 and easy-2)
+        EngineSpec("popf", "command", "POPF (popf on PATH) on the compiled files, its "
+                   "profile's copy", command="popf {domain} {problem}",
+                   reading=popf.PROFILE, horizon_reading=popf.PROFILE),
         # any planner binary: ``sacoplan solve --planner-cmd 'CMD {domain} {problem}'``
         EngineSpec("command", "command", "the planner command given with --planner-cmd"),
     )

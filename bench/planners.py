@@ -5,8 +5,10 @@
                              [--from-window N]
 
 Prints per row: windows solved / total, seconds (compile + engines + validation), the plan's
-score vector, the built-in plan's, and — where the external plan is worse — the first tier
-where they differ with the ratio of the two values there. "invalid" means every window was
+score vector, the built-in plan's, the proven lower bound per tier (the built-in solver's
+bounds, ``solve/bounds.py``) and how many tiers of the engine's plan meet it ("optimal
+tiers": a tier counts when it and every tier above meet their bounds), and — where the
+external plan is worse — the first tier where they differ with the ratio of the two values there. "invalid" means every window was
 solved but the stitched plan failed ``validate_plan`` (the first violation is shown). "VAL"
 counts the engine's plans (each window's, as the engine gave it, bookkeeping included) that
 VAL (``Validate -t 0.001``) accepts for the problem the engine was given. "CPU" is the
@@ -128,8 +130,11 @@ def _run_row(inst, engine: str, mode: str, timeout: float, builtin, meter, t0,
     for eng, ws in sol.seconded.items():
         note += f"; {eng} solved window(s) {','.join(map(str, ws))}"
     taken = f" ({len(sol.fallbacks)} built-in)" if sol.fallbacks else ""
+    tiers = builtin.horizon.evaluate(sol.score) if builtin.horizon else []
+    proven = f"{sum(t.optimal for t in tiers)}/{len(tiers)}" if tiers else "-"
     return {"solved": f"{sol.windows_solved}/{len(sol.windows)}{taken}", "seconds": sol.seconds,
-            "score": short(sol.score), "val": val_column(sol.windows), "note": note}
+            "score": short(sol.score), "val": val_column(sol.windows), "note": note,
+            "proven": proven}
 
 
 def main(argv: list[str]) -> int:
@@ -149,7 +154,7 @@ def main(argv: list[str]) -> int:
         print(f"not installed, skipped: {', '.join(missing)}", file=sys.stderr)
     engines = [e for e in engines if e in have]
     cols = ("instance", "engine", "mode", "solved", "seconds", "CPU", "VAL", "score",
-            "built-in", "note")
+            "built-in", "bound", "optimal tiers", "note")
     if args.markdown:
         print("| " + " | ".join(cols) + " |")
         print("|" + "|".join("---" for _ in cols) + "|")
@@ -159,13 +164,17 @@ def main(argv: list[str]) -> int:
     for name in args.instances.split(","):
         inst = load_instance(ROOT / "instances" / name)
         builtin = solve(inst, DEFAULT)
+        bound = ("[" + ",".join("?" if b.bound is None else str(b.bound) for b in
+                                builtin.horizon.evaluate(builtin.score)) + "]"
+                 if builtin.horizon else "-")
         for engine in engines:
             for mode in args.modes.split(","):
                 r = run_row(inst, engine, mode, args.timeout, builtin, args.from_window)
                 if args.markdown:
                     print(f"| {name} | {engine} | {mode} | {r['solved']} | "
                           f"{r['seconds']:.1f} | {r['cpu']} | {r['val']} | {r['score']} | "
-                          f"{short(builtin.score)} | {r['note']} |", flush=True)
+                          f"{short(builtin.score)} | {bound} | {r.get('proven', '-')} | "
+                          f"{r['note']} |", flush=True)
                 else:
                     print(f"{name:<9} {engine:<7} {mode:<8} {r['solved']:>7} "
                           f"{r['seconds']:7.1f} CPU {r['cpu']} VAL {r['val']:>5}  "

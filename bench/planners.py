@@ -8,8 +8,8 @@ Prints per row: windows solved / total, seconds (compile + engines + validation)
 score vector, the built-in plan's, the proven lower bound per tier (the built-in solver's
 bounds, ``solve/bounds.py``) and how many tiers of the engine's plan meet it ("optimal
 tiers": a tier counts when it and every tier above meet their bounds), and — where the
-external plan is worse — the first tier where they differ with the ratio of the two values there. "invalid" means every window was
-solved but the stitched plan failed ``validate_plan`` (the first violation is shown). "VAL"
+external plan is worse — the first tier where they differ with the ratio of the two values
+there. "invalid" means every window was solved but the stitched plan failed ``validate_plan`` (the first violation is shown). "VAL"
 counts the engine's plans (each window's, as the engine gave it, bookkeeping included) that
 VAL (``Validate -t 0.001``) accepts for the problem the engine was given. "CPU" is the
 CPU seconds of the engine processes (``getrusage`` of waited-for children; Aries' server

@@ -9,16 +9,17 @@ score vector, the built-in plan's, the proven lower bound per tier (the built-in
 bounds, ``solve/bounds.py``) and how many tiers of the engine's plan meet it ("optimal
 tiers": a tier counts when it and every tier above meet their bounds), and — where the
 external plan is worse — the first tier where they differ with the ratio of the two values
-there. "invalid" means every window was solved but the stitched plan failed ``validate_plan`` (the first violation is shown). "VAL"
-counts the engine's plans (each window's, as the engine gave it, bookkeeping included) that
-VAL (``Validate -t 0.001``) accepts for the problem the engine was given. "CPU" is the
-CPU seconds of the engine processes (``getrusage`` of waited-for children; Aries' server
-binary is not counted), the row's total and its largest window's, with the window. Windows
-are solved in order, each from the engine's own state, so the first unsolved window ends the
-row (the windows after it count as unsolved). ``--from-window N``
-takes windows 1..N-1 from the built-in plan (not counted as solved) and chains the engine from
-the state they leave, to look at one late window without re-planning the ones before. Target
-(issue 4): at least two UP engines solve every window of easy-* and medium-*.
+there. "invalid" means every window was solved but the stitched plan failed
+``validate_plan`` (the first violation is shown). "VAL" counts the engine's plans (each
+window's, as the engine gave it, bookkeeping included) that VAL (``Validate -t 0.001``)
+accepts for the problem the engine was given. "CPU" is the CPU seconds of the engine
+processes (``getrusage`` of waited-for children; Aries' server binary is not counted), the
+row's total and its largest window's, with the window. Windows are solved in order, each
+from the engine's own state, so the first unsolved window ends the row (the windows after it
+count as unsolved). ``--from-window N`` takes windows 1..N-1 from the built-in plan (not
+counted as solved) and chains the engine from the state they leave, to look at one late
+window without re-planning the ones before. Target (issue 4): at least two UP engines solve
+every window of easy-* and medium-*.
 """
 
 from __future__ import annotations

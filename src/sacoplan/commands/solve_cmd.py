@@ -16,8 +16,8 @@ from sacoplan.errors import InputError, PlanningError
 from sacoplan.progress import table_progress
 from sacoplan.rules.preferences import DEFAULT, read_preferences
 
-PLANNERS = ("builtin", "aries", "aries-anytime", "lpg", "tamer", "kairos", "optic", "popf",
-            "portfolio")
+PLANNERS = ("builtin", "aries", "aries-anytime", "lpg", "tamer", "kairos", "tempest", "optic",
+            "popf", "portfolio")
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -13,7 +13,7 @@ import importlib
 from functools import cache
 
 from sacoplan.planners.engines.adapter import EngineAdapter
-from sacoplan.planners.engines.profiles import aries, kairos, lpg, popf, tamer
+from sacoplan.planners.engines.profiles import aries, kairos, lpg, popf, tamer, tempest
 from sacoplan.planners.engines.spec import EngineSpec
 
 ADAPTERS: dict[str, tuple[str, str]] = {
@@ -66,6 +66,12 @@ ENGINES: dict[str, EngineSpec] = {
                    up_name="kairos", up_register="up_kairos",
                    horizon_reading=kairos.HORIZONS,
                    horizon_candidates=1, horizon_params=(("search", "goals"),)),
+        # TemPEST: SMT-based (z3); grounded, satisficing, one candidate per side, registered
+        # by its profile (up-tempest names no engine); no plan of easy-2 window 1 in 100 s
+        EngineSpec("tempest", "up-oneshot", "TemPEST (up-tempest): SMT-based temporal "
+                   "planner (grounded, satisficing)", module="tempest", up_name="tempest",
+                   up_register="sacoplan.planners.engines.profiles.tempest",
+                   reading=tempest.READING, candidates=1),
         # OPTIC with -N: without it, its MILP mode calls easy-2's first window unsolvable
         # (../shared/peers/README.md); with it every window of easy-1 and easy-2 is solved in
         # under 0.2 s and VAL accepts each plan

@@ -175,3 +175,23 @@ def test_engines_solve_a_horizon_as_one_problem_val_accepts(engine, name):
     r = validate_plan_text(w.problem.domain_text, w.problem.problem_text,
                            "\n".join(w.result.plan_lines) + "\n")
     assert r.ok, (r.problems(), w.result.plan_lines)
+
+
+@pytest.mark.skipif("tempest" not in available_engines(), reason="up-tempest is not installed")
+def test_tempest_by_name_solves_a_small_window_and_val_accepts_it():
+    """TemPEST, registered by its profile (up-tempest names no engine), on the grounded
+    reading of easy-1's window 2 (the reboost: 24 ground actions); a ceiling, not a speed
+    test (3 s when idle)."""
+    from sacoplan.instance import load_instance
+    from sacoplan.pddl import build_model, compile_windows
+    from sacoplan.pddl.val import validate_plan_text
+    from sacoplan.planners.engines import run_engine
+    from sacoplan.rules.preferences import DEFAULT
+
+    inst = load_instance(INSTANCES / "easy-1")
+    window = compile_windows(inst, DEFAULT, 1, model=build_model(inst, DEFAULT, 1))[1]
+    res = run_engine("tempest", window, WINDOW_TIMEOUT_S)
+    assert res.solved, res.describe()
+    r = validate_plan_text(window.domain_text, window.problem_text,
+                           "\n".join(res.plan_lines) + "\n")
+    assert r.ok, r.problems()

@@ -346,3 +346,16 @@ def test_joint_targets_follow_the_candidates_order_each_once():
             first = [next(n for n, c in enumerate(cands) if c.targets[idx] == t) for t in got]
             assert isinstance(got, tuple) and len(set(got)) == len(got)
             assert first == sorted(first) and set(got) == {c.targets[idx] for c in cands}
+
+
+def test_the_model_loads_without_up_engines():
+    """``sacoplan.pddl`` takes only UP's object model: ``unified_planning.shortcuts`` pulls in
+    UP's engines package, ConfigSpace and scipy.stats (0.86 s of a 1.37 s import, issue 27)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, sacoplan.pddl; print(' '.join(m for m in ('unified_planning.shortcuts',"
+            " 'unified_planning.engines', 'scipy.stats', 'ConfigSpace') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == ""

@@ -29,7 +29,7 @@ from unified_planning.model import (
     OpenTimeInterval,
     StartTiming,
 )
-from unified_planning.shortcuts import BoolType, IntType, UserType
+from unified_planning.environment import get_environment
 
 from sacoplan.model.joints import BGAS, SARJS, SIDE_JOINTS
 
@@ -222,12 +222,13 @@ def _signature(types: dict, sig: tuple[str, ...]) -> OrderedDict:
 
 
 def _vocab() -> _Vocab:
-    types = {t: UserType(t) for t in _TYPES}
+    tm = get_environment().type_manager  # not unified_planning.shortcuts: it loads UP's engines
+    types = {t: tm.UserType(t) for t in _TYPES}
     fluents = {}
     for name, sig in _PREDICATES.items():
-        fluents[name] = Fluent(name, BoolType(), _signature(types, sig))
+        fluents[name] = Fluent(name, tm.BoolType(), _signature(types, sig))
     for name, sig in _FUNCTIONS.items():
-        fluents[name] = Fluent(name, IntType(), _signature(types, sig))
+        fluents[name] = Fluent(name, tm.IntType(), _signature(types, sig))
     joints = {j: up_model.Object(j, types["joint"]) for js in JOINT_CONSTANTS.values()
               for j in js}
     return _Vocab(types, fluents, joints)

@@ -22,6 +22,7 @@ from fractions import Fraction
 from functools import lru_cache
 
 import unified_planning.model as up_model
+from unified_planning.environment import get_environment
 from unified_planning.model import (
     DurativeAction,
     EndTiming,
@@ -29,7 +30,6 @@ from unified_planning.model import (
     OpenTimeInterval,
     StartTiming,
 )
-from unified_planning.environment import get_environment
 
 from sacoplan.model.joints import BGAS, SARJS, SIDE_JOINTS
 

@@ -203,7 +203,8 @@ def load_instance(
                              f"{HEADERS_FILE} row {h.row}")
     tick = progress(len(files), 0) if progress else None
     tables = load_tables(files.values(), cache, tick)
-    return Instance(path=path, timeline=timeline, headers=headers, configurations=configs,
-                    tables=tables, initial_state=initial, unresolved=unresolved,
+    return Instance(path=path, timeline=timeline, headers=tuple(headers),
+                    configurations=tuple(configs), tables=tables, initial_state=initial,
+                    unresolved=tuple(unresolved),
                     load_seconds=time.perf_counter() - t0, cache_hits=cache.hits,
                     cache_misses=cache.misses)

@@ -251,7 +251,7 @@ class GroundPlanner:
                 blocks = trial
             else:
                 rejected.append(c)
-        robust = self._build(blocks) if blocks else []
+        robust = (self._build(blocks) or []) if blocks else []
         fixed_dl: dict[Block, SyntheticTC] = {}
         for b in blocks:
             acq = next(s for s in robust if s.kind == "ACQ" and s.time == b.start)
@@ -267,7 +267,7 @@ class GroundPlanner:
             plan = self._build(trial, keep)
             trial_theta = (self._thresholds_if_safe(plan)
                            if plan is not None and self._energy_ok(plan, sc.m2) else None)
-            if trial_theta is not None:
+            if trial_theta is not None and plan is not None:
                 blocks, current, theta = trial, plan, trial_theta
             else:
                 still_rejected.append(c)

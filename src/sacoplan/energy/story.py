@@ -19,7 +19,7 @@ from sacoplan.energy.model import (
     Simulator,
     initial_state,
 )
-from sacoplan.energy.onboard import OnboardResult
+from sacoplan.energy.onboard import Decision, OnboardResult
 from sacoplan.energy.scenario import Scenario
 from sacoplan.energy.tc import BasicTC, SyntheticTC
 
@@ -141,11 +141,11 @@ def mode_spans(sc: Scenario, tcs: list[BasicTC]) -> tuple[Span, ...]:
         marks.append((t, pointing, state.cu_mode))
     spans: list[Span] = []
     for row, col in (("pointing", 1), ("payload", 2)):
-        run_start, run_state = marks[0][0], marks[0][col]
+        run_start, run_state = marks[0][0], str(marks[0][col])
         for mark in marks[1:]:
-            if mark[col] != run_state:
+            if str(mark[col]) != run_state:
                 spans.append(Span(row, run_state, run_start, mark[0]))
-                run_start, run_state = mark[0], mark[col]
+                run_start, run_state = mark[0], str(mark[col])
         if end > run_start:
             spans.append(Span(row, run_state, run_start, end))
     return tuple(spans)
@@ -160,10 +160,10 @@ def activity_bars(sc: Scenario, plan: list[SyntheticTC], result: OnboardResult |
     """One bar per synthetic activity. With an onboard ``result``: its decisions (a mandatory
     activity it could not place is ``rejected``, reason ``lost``); without: every activity
     activated, as the ground instantiates the plan."""
-    decided = {}
+    decided: dict[SyntheticTC, Decision] = {}
     if result is not None:
-        for d in result.decisions:
-            decided[d.syn] = d
+        for made in result.decisions:
+            decided[made.syn] = made
     bars = []
     for s in sorted(plan, key=lambda s: (s.time, s.kind != "ACQ")):
         d = decided.get(s)

@@ -9,7 +9,7 @@ boundary is kept between the thruster changes around it (see docs/decisions.md).
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
 from sacoplan.errors import InputError
@@ -66,7 +66,7 @@ class Unresolved:
         return (f"{headers_file}: array {self.array}, type {self.type}, at {self.time}: {what} "
                 f"(candidate rows: {rows})")
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, object]:
         """The JSON form ``inspect --json`` writes."""
         return {"configuration": self.configuration, "array": self.array, "type": self.type,
                 "time": self.time, "reason": self.reason, "candidate_rows": list(self.candidates)}
@@ -86,6 +86,11 @@ def thruster_state(timeline: Timeline, t: int) -> dict[str, str]:
     return state
 
 
+def _runs_past(stop: int | None, c: int) -> bool:
+    """Is a thruster row that stops at ``stop`` (None: at the next row) still on at ``c``?"""
+    return stop is None or c < stop
+
+
 def _thruster_states(timeline: Timeline, cuts: list[int]) -> list[dict[str, str]]:
     """``thruster_state`` at each of ``cuts`` (every row's start and stop, sorted), in one
     sweep: the state only changes there, and a configuration per cut scanning every row was
@@ -101,8 +106,7 @@ def _thruster_states(timeline: Timeline, cuts: list[int]) -> list[dict[str, str]
     out = []
     for c in cuts:
         active.difference_update(stopping.get(c, ()))
-        active.update(i for i in starting.get(c, ()) if rows[i].stop is None
-                      or c < rows[i].stop)
+        active.update(i for i in starting.get(c, ()) if _runs_past(rows[i].stop, c))
         state: dict[str, str] = {}
         for i in sorted(active):  # later rows override earlier ones
             state[rows[i].axis] = rows[i].value
@@ -152,7 +156,7 @@ def build_configurations(timeline: Timeline,
     return configs
 
 
-def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
+def resolve_tables(configs: list[Configuration], headers: Sequence[HeaderRow], *,
                    resolved: Iterable[Configuration] = ()
                    ) -> tuple[list[Configuration], list[Unresolved]]:
     """The configurations with the applicable table of each (array, type) attached, and what
@@ -184,7 +188,8 @@ def resolve_tables(configs: list[Configuration], headers: list[HeaderRow], *,
     out: list[Configuration] = []
     # per context, what every configuration of it gets: its tables and its misses (a year has
     # few contexts and thousands of configurations)
-    per_context: dict[Context, tuple[dict, list[tuple[str, str, str, tuple[int, ...]]]]] = {}
+    Misses = list[tuple[str, str, str, tuple[int, ...]]]
+    per_context: dict[Context, tuple[dict[tuple[str, str], HeaderRow], Misses]] = {}
     for cfg in configs:
         got = per_context.get(cfg.context)
         if got is None:

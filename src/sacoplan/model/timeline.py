@@ -46,7 +46,11 @@ class Event:
     @property
     def nominal_start(self) -> int:
         """Its start as given: the fixed start, or the latest start of a flexible event."""
-        return self.start if self.start is not None else self.latest_start  # type: ignore
+        if self.start is not None:
+            return self.start
+        if self.latest_start is None:  # the reader makes every row one or the other
+            raise ValueError(f"event row {self.number} has neither a start nor a latest start")
+        return self.latest_start
 
     @property
     def no_turn(self) -> bool:

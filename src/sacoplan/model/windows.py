@@ -55,7 +55,7 @@ def schedule_windows(timeline: Timeline) -> list[tuple[int, int]]:
         elif pinned is not None:
             earliest[i] = pinned
         elif i == 0:
-            earliest[i] = e.latest_start  # type: ignore[assignment]
+            earliest[i] = e.nominal_start
         else:
             earliest[i] = earliest[i - 1] + MIN_EVENT_MINUTES
     end = timeline.horizon_end
@@ -68,15 +68,15 @@ def schedule_windows(timeline: Timeline) -> list[tuple[int, int]]:
         elif pinned is not None:
             latest[i] = pinned
         elif i == 0:
-            latest[i] = e.latest_start  # type: ignore[assignment]
-        elif i + 1 < n and e.latest_start > nxt - MIN_EVENT_MINUTES:  # type: ignore[operator]
+            latest[i] = e.nominal_start
+        elif i + 1 < n and e.nominal_start > nxt - MIN_EVENT_MINUTES:
             raise InputError(
-                f"latest start {fm(e.latest_start)} cannot be honoured: the next event (row "
+                f"latest start {fm(e.nominal_start)} cannot be honoured: the next event (row "
                 f"{events[i + 1].number}) starts by {fm(nxt)} and this one lasts at least "
                 f"{MIN_EVENT_MINUTES} minute (the start is not clamped)",
                 file=src, where=f"event row {e.number}")
         else:
-            latest[i] = min(e.latest_start, nxt - MIN_EVENT_MINUTES)  # type: ignore[type-var]
+            latest[i] = min(e.nominal_start, nxt - MIN_EVENT_MINUTES)
         if e.stop is not None and i + 1 < n and events[i + 1].start is None:
             pass  # next event pinned to this stop, handled by its own 'pinned'
     for i, e in enumerate(events):

@@ -69,7 +69,7 @@ def read_headers(path: str | Path, cache: Path | None = None) -> list[HeaderRow]
         wb.close()
     if not result:
         raise InputError("no table rows after the header row", file=src)
-    if digest is not None:
+    if digest is not None and cache is not None:
         store_values(cache, digest, (header, kept))
     return result
 

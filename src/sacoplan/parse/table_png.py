@@ -156,7 +156,8 @@ def _classify_bgr(img: np.ndarray, b: np.ndarray, g: np.ndarray, r: np.ndarray,
     if cv2.countNonZero(either) != either.size:
         row, col = _first_bad(either == 0)
         raise _bad_pixel(name, img, row, col, f"is more than {MAX_DISTANCE} from every colour")
-    classes = cv2.subtract(cv2.add(r_hi, r_hi), cv2.bitwise_and(r_hi, g_hi))
+    classes: np.ndarray = np.asarray(cv2.subtract(cv2.add(r_hi, r_hi),
+                                                 cv2.bitwise_and(r_hi, g_hi)))
     # fast path: pure colours (what the bundled palette tables hold)
     if (cv2.countNonZero(b) == 0 and cv2.countNonZero(cv2.inRange(r, 1, 254)) == 0
             and cv2.countNonZero(cv2.inRange(g, 1, 254)) == 0):

@@ -209,4 +209,4 @@ def read_timeline(path: str | Path, rows: Rows | None = None) -> Timeline:
             raise InputError(f"event rows out of order: expected #{i}, found #{e.number}",
                              file=src, where=f"event table, row {i}")
     thrusters = [_thruster(r, p, src) for p, r in tables["thrusters"]]
-    return Timeline(events=events, thrusters=thrusters, source=src)
+    return Timeline(events=tuple(events), thrusters=tuple(thrusters), source=src)

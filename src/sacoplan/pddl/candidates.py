@@ -32,8 +32,8 @@ class CandidateObject:
     side: str
     configuration: int
     targets: tuple[Target, ...]  # SARJ first, then its four BGAs
-    levels: MappingProxyType  # configuration-level preference levels (colour, plain mode)
-    required: MappingProxyType  # joint -> the loads rules require its lock/latch
+    levels: MappingProxyType[str, int]  # configuration-level preference levels (colour, plain mode)
+    required: MappingProxyType[str, bool]  # joint -> the loads rules require its lock/latch
 
 
 def merge_spans(spans: list[tuple[int, int]]) -> list[tuple[int, int]]:
@@ -80,7 +80,7 @@ class PlanningModel:
                     if all(t is not None for t in tg):
                         proposals.append(tg)  # type: ignore[arg-type]
                 for c in cand_fn(cfg, side, None):
-                    proposals.append(tuple((t.mode, t.angle) for t in c.targets))
+                    proposals.append(tuple(Target(t.mode, t.angle) for t in c.targets))
                 for tg in proposals:
                     if tg in seen:
                         continue
@@ -95,9 +95,9 @@ class PlanningModel:
                 row: dict[str, bool] = {}
                 for side in SIDES:
                     tg = tuple(st[ci][j] for j in SIDE_JOINTS[side])
-                    c = self.find(side, ci, tg)  # type: ignore[arg-type]
-                    if c is not None:
-                        row.update(c.required)
+                    match = self.find(side, ci, tg)  # type: ignore[arg-type]
+                    if match is not None:
+                        row.update(match.required)
                 req.append(row)
             self.plan_runs.append(req)
 

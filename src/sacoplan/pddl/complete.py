@@ -14,6 +14,7 @@ turn of a transition.
 from __future__ import annotations
 
 import bisect
+from collections.abc import Mapping
 from fractions import Fraction
 
 from sacoplan.model.joints import (
@@ -22,12 +23,13 @@ from sacoplan.model.joints import (
     TURN_ACTIONS,
     TURN_POS,
     A,
+    JointState,
     K,
     is_sarj,
     side_of,
 )
 from sacoplan.pddl.domain import SETTLE
-from sacoplan.pddl.plans import histories, lock_runs
+from sacoplan.pddl.plans import JointHistory, histories, lock_runs
 from sacoplan.pddl.problem import CompiledProblem
 from sacoplan.pddl.writer import number
 from sacoplan.plan.actions import Action, angle_name
@@ -41,8 +43,8 @@ STEP = Fraction(1, 100)
 __all__ = ["complete_plan", "plan_text", "Item"]
 
 
-def complete_plan(problem: CompiledProblem, actions: list[Action], initial: dict
-                  ) -> list[Item]:
+def complete_plan(problem: CompiledProblem, actions: list[Action],
+                  initial: Mapping[str, JointState]) -> list[Item]:
     """The horizon problem's plan: ``actions`` plus bookkeeping. A configuration whose state
     is not one of the problem's candidates gets no choose/checks, so VAL rejects the plan
     (its goals are not reached) — as it should."""
@@ -65,16 +67,16 @@ def _carried(problem: CompiledProblem, actions: list[Action]) -> list[Item]:
     so it becomes its stop (``sc-untrack`` at its end), or nothing if it runs to the end."""
     out: list[Item] = []
     for a in actions:
-        if a.name == "autotrack" and problem.carried.get(a.joint) == (a.start, a.from_angle):
+        if a.name == "autotrack" and problem.carried.get(a.args[0]) == (a.start, a.from_angle):
             if a.end < problem.end_s:
-                out.append((Fraction(a.end), "sc-untrack", (a.joint, a.args[2]), ONE))
+                out.append((Fraction(a.end), "sc-untrack", (a.args[0], a.args[2]), ONE))
             continue
         out.append((Fraction(a.start), a.name, a.args, Fraction(a.duration)))
     return out
 
 
-def _checks(problem: CompiledProblem, hist: dict, cfgs: list[int], starts: list[int]
-            ) -> list[Item]:
+def _checks(problem: CompiledProblem, hist: Mapping[str, JointHistory], cfgs: list[int],
+            starts: list[int]) -> list[Item]:
     states, required, chosen = [], [], []
     for ci, t in zip(cfgs, starts, strict=True):
         row = {j: hist[j].state_at(t).target for j in JOINTS}
@@ -119,7 +121,7 @@ def _checks(problem: CompiledProblem, hist: dict, cfgs: list[int], starts: list[
     return out
 
 
-def _directions(hist: dict) -> list[Item]:
+def _directions(hist: Mapping[str, JointHistory]) -> list[Item]:
     """sc-first/sc-reverse half a second into each turn whose direction is new."""
     out: list[Item] = []
     for j in JOINTS:
@@ -145,7 +147,7 @@ def _spans(problem: CompiledProblem, actions: list[Action]) -> list[Item]:
     out: list[Item] = []
     current = dict(problem.autotrack_initial)
     for a in sorted((x for x in actions if x.name == "autotrack"), key=lambda x: x.start):
-        if problem.carried.get(a.joint) == (a.start, a.from_angle):
+        if problem.carried.get(a.args[0]) == (a.start, a.from_angle):
             continue  # carried in: no autotrack action of the problem (its stop is sc-untrack)
         key = (a.args[0], a.args[1], a.args[2])
         span = problem.autotrack_spans.get(key, {}).get(a.duration)

@@ -95,7 +95,7 @@ class FluentHandle:
 
     def in_problem(self, problem: up_model.Problem) -> bool:
         """Does ``problem`` declare this fluent (an engine's copy may have left it out)?"""
-        return problem.has_fluent(self.name)
+        return bool(problem.has_fluent(self.name))
 
     def of(self, problem: up_model.Problem) -> Fluent:
         """``problem``'s fluent of this name (``KeyError`` when it has none)."""
@@ -118,7 +118,7 @@ class ActionHandle:
 
     def in_problem(self, problem: up_model.Problem) -> bool:
         """Does ``problem`` have this action (an engine's copy may have left it out)?"""
-        return problem.has_action(self.name)
+        return bool(problem.has_action(self.name))
 
 
 RELEASED, DUE, CURRENT, HELD = (FluentHandle(n) for n in ("released", "due", "current", "held"))
@@ -201,17 +201,18 @@ class _Act:
 
 @dataclass
 class _Vocab:
-    types: dict
-    fluents: dict
-    joints: dict
+    types: dict[str, up_model.Type]
+    fluents: dict[str, Fluent]
+    joints: dict[str, up_model.Object]
 
 
 _LETTER = {"joint": "j", "angle": "a", "event": "e", "config": "c", "cand": "k", "span": "o"}
 
 
-def _signature(types: dict, sig: tuple[str, ...]) -> OrderedDict:
+def _signature(types: dict[str, up_model.Type], sig: tuple[str, ...]
+               ) -> OrderedDict[str, up_model.Type]:
     """Parameters named by type (?j ?a ?a2), as a reader of the domain expects."""
-    out: OrderedDict = OrderedDict()
+    out: OrderedDict[str, up_model.Type] = OrderedDict()
     for t in sig:
         name = _LETTER[t]
         n = 2

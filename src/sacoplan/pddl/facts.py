@@ -6,6 +6,7 @@ timed literals of no-turn events and autotrack starts."""
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Sequence
 from fractions import Fraction
 
 import unified_planning.model as up_model
@@ -182,7 +183,7 @@ def configuration_starts(b: ProblemBuilder, t: Time, cname: str, previous: str |
             b.til(at, "may-turn", g, value=False)
 
 
-def write_spans(b: ProblemBuilder, fact: str, spans: list[tuple[Time, Time]]) -> None:
+def write_spans(b: ProblemBuilder, fact: str, spans: Sequence[tuple[Time, Time]]) -> None:
     """``fact`` true over each span (merged); a span that starts at or before 0 is true
     initially. The spans' ends are where the timed literals sit."""
     for s0, s1 in merge_spans(spans):  # type: ignore[arg-type]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from fractions import Fraction
 from types import MappingProxyType
 
 from sacoplan.instance import Instance
@@ -104,10 +105,10 @@ def _initial_joints(b: ProblemBuilder, inst: Instance) -> None:
             b.fact("dir-free", j)
 
 
-def _track_spans(model: PlanningModel) -> list[tuple]:
+def _track_spans(model: PlanningModel) -> list[tuple[Fraction, Fraction]]:
     """Around every configuration start, and through each Attitude Hold configuration
     (rule AUTOTRACK-START)."""
-    out: list[tuple] = []
+    out: list[tuple[Fraction, Fraction]] = []
     for c in model.cfgs:
         t = c.start_s
         end = c.end_s if c.event.name.kind == ATTITUDE_HOLD else t

@@ -21,10 +21,14 @@ the search uses those, not the solver's larger sets.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from sacoplan.model.joints import SIDE_JOINTS, A, Target
 from sacoplan.pddl.plans import JointStart
 from sacoplan.solve.transition import JointLabel, close_autotracks, plan_side
+
+if TYPE_CHECKING:  # pragma: no cover
+    from sacoplan.pddl.candidates import CandidateObject, PlanningModel
 
 DEFAULT_DEPTH = 3  # configurations looked ahead (a no-turn event and the two after it)
 MAX_FRONTIER = 24  # search states kept per configuration (one per candidate anyway)
@@ -49,7 +53,7 @@ def arrival_labels(joints: Sequence[str], start: dict[str, JointStart],
     return out
 
 
-def viable(model, side: str, ci: int, labels: list[JointLabel], depth: int) -> bool:
+def viable(model: PlanningModel, side: str, ci: int, labels: list[JointLabel], depth: int) -> bool:
     """Whether from ``labels`` at configuration ``ci``'s start some chain of the model's
     candidates of configurations ci+1 .. ci+depth can be planned."""
     joints = SIDE_JOINTS[side]
@@ -78,8 +82,9 @@ def viable(model, side: str, ci: int, labels: list[JointLabel], depth: int) -> b
     return True
 
 
-def filter_goals(model, ci: int, start: dict[str, JointStart], kept: dict[str, list],
-                 depth: int = DEFAULT_DEPTH) -> tuple[dict[str, list], dict[str, int]]:
+def filter_goals(model: PlanningModel, ci: int, start: dict[str, JointStart],
+                 kept: dict[str, list[CandidateObject]], depth: int = DEFAULT_DEPTH
+                 ) -> tuple[dict[str, list[CandidateObject]], dict[str, int]]:
     """``kept`` (per side, the window's reachable candidates) without those from which the
     next ``depth`` configurations cannot be planned. A side whose every candidate fails keeps
     them all: the window is still solvable, and the next window's failure then names the

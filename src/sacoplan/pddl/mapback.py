@@ -19,7 +19,7 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from sacoplan.model.joints import JOINTS, MODE_NAME, A, JointState, Mode
 from sacoplan.rules import timing
@@ -41,7 +41,7 @@ def digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def _frozen(d: Mapping) -> Mapping:
+def _frozen(d: Mapping[Any, Any]) -> Mapping[Any, Any]:
     return MappingProxyType(dict(d))
 
 
@@ -89,7 +89,7 @@ class MapBack:
                 return kind
         return None
 
-    def to_json(self) -> dict:
+    def to_json(self) -> dict[str, Any]:
         """The record as ``mapback.json`` holds it."""
         return {
             "format": MAPBACK_FORMAT, "problem": self.problem, "instance": self.instance,
@@ -105,7 +105,7 @@ class MapBack:
         }
 
     @classmethod
-    def from_json(cls, data: dict) -> MapBack:
+    def from_json(cls, data: dict[str, Any]) -> MapBack:
         """The record of a ``mapback.json``; KeyError/TypeError/ValueError when it is not one
         (the caller names the file)."""
         if data.get("format") != MAPBACK_FORMAT:

@@ -73,7 +73,7 @@ def timed_items(plan: object) -> list[Item]:
     """An engine's plan (UP plan object) as ``(start, name, args, duration)`` items."""
     items: list[Item] = []
     if hasattr(plan, "timed_actions"):
-        for start, ai, dur in plan.timed_actions:  # type: ignore[attr-defined]
+        for start, ai, dur in plan.timed_actions:
             items.append((Fraction(start), ai.action.name.lower(),
                           tuple(str(p).lower() for p in ai.actual_parameters),
                           Fraction(dur or 0)))

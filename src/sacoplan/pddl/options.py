@@ -163,7 +163,8 @@ def horizon_options(model: PlanningModel) -> Options:
                     continue
                 froms = {init.angle}
             else:
-                froms = {ang for m, ang in model.joint_targets(j, a - 1) if m != A}
+                froms = {ang for m, ang in model.joint_targets(j, a - 1)
+                         if m != A and ang is not None}
                 if MODE_CODE[init.mode] == A and all(
                         (A, None) in model.joint_targets(j, x) for x in range(a)):
                     continue  # tracking since the start: covered by a = 0
@@ -219,7 +220,7 @@ def window_options(model: PlanningModel, ci: int, start: dict[str, JointStart]
                     opts.untrack.setdefault((j, stop[1]), stop[0] - lo)
                     opts.add_stop(j, stop, tgt)
         else:
-            fixed_to_fixed(model, opts, j, [(st.mode, st.angle)], targets, dl - lo)
+            fixed_to_fixed(model, opts, j, [Target(st.mode, st.angle)], targets, dl - lo)
             if (A, None) in targets:
                 if st.mode == K:
                     opts.lock.add((j, st.angle))

@@ -10,9 +10,20 @@ state at instant T is the one after every action that ends or starts at T has ta
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
-from sacoplan.model.joints import JOINTS, MOVE_ACTIONS, TURN_ACTIONS, TURN_POS, A, K, P, Target
+from sacoplan.model.joints import (
+    JOINTS,
+    MOVE_ACTIONS,
+    TURN_ACTIONS,
+    TURN_POS,
+    A,
+    JointState,
+    K,
+    P,
+    Target,
+)
 from sacoplan.plan.actions import Action
 from sacoplan.rules.timing import distance
 
@@ -32,7 +43,7 @@ class StateAt:
         """The state as a target, None while the joint turns or locks."""
         if self.mode is None:
             return None
-        return (A, None) if self.mode == A else (self.mode, self.angle)
+        return Target(A, None) if self.mode == A else Target(self.mode, self.angle)
 
 
 class JointHistory:
@@ -82,7 +93,8 @@ class JointHistory:
         return last
 
 
-def histories(actions: list[Action], initial: dict) -> dict[str, JointHistory]:
+def histories(actions: list[Action], initial: Mapping[str, JointState]
+              ) -> dict[str, JointHistory]:
     """Each joint's history under ``actions`` from the initial state."""
     from sacoplan.model.joints import MODE_CODE
 
@@ -91,7 +103,7 @@ def histories(actions: list[Action], initial: dict) -> dict[str, JointHistory]:
 
 
 def lock_runs(states: list[dict[str, Target | None]], required: list[dict[str, bool]],
-              hist: dict[str, JointHistory], starts: list[int]) -> list[dict[str, str]]:
+              hist: Mapping[str, JointHistory], starts: list[int]) -> list[dict[str, str]]:
     """Per configuration and locked joint, the lock-run state *before* its hold: 'new' (no
     configuration judged in this lock yet), 'lone' (one, not required) or 'old'."""
     out: list[dict[str, str]] = []
@@ -134,8 +146,8 @@ class JointStart:
     run: str | None = None  # 'new' | 'lone' | 'old' for a locked joint
 
 
-def joint_starts_at(hist: dict, runs: list[dict[str, str]], req: list[dict[str, bool]],
-                    ci: int, t: int) -> dict[str, JointStart]:
+def joint_starts_at(hist: Mapping[str, JointHistory], runs: list[dict[str, str]],
+                    req: list[dict[str, bool]], ci: int, t: int) -> dict[str, JointStart]:
     """Every joint's start state at configuration ``ci`` (time ``t``) from its history; the
     one place that reads the lock-run state, for embedded plans and engine plans alike."""
     out = {}

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import unified_planning.model as up_model
 
@@ -34,7 +35,7 @@ def domain_text() -> str:
     return _domain_text(build_domain())
 
 
-def _empty() -> Mapping:
+def _empty() -> Mapping[Any, Any]:
     return MappingProxyType({})
 
 
@@ -99,7 +100,7 @@ def header(inst: Instance, what: str, offset: int, sc: Scalarisation) -> tuple[s
 
 
 def problem_stats(b: ProblemBuilder, opts: Options, cands: Mapping[tuple[str, int],
-                  Sequence[CandidateObject]]) -> dict[str, int]:
+                  Sequence[CandidateObject]]) -> dict[str, int | float]:
     """Sizes, and the number of ground actions the static facts allow (each §8 option, a
     choose per candidate, a check per candidate and joint — three lock-run variants for a
     locked one — the direction and phase bookkeeping)."""

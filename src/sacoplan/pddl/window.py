@@ -144,10 +144,10 @@ def _prune(model: PlanningModel, ci: int, start: dict[str, JointStart], opts: Op
     kept, dropped = filter_goals(model, ci, start, kept, lookahead)
     want: dict[str, set[int]] = {}
     for side in SIDES:
-        for c in kept[side]:
-            for j, (m, a) in zip(SIDE_JOINTS[side], c.targets, strict=True):
-                if m != A:
-                    want.setdefault(j, set()).add(a)  # type: ignore[arg-type]
+        for cand in kept[side]:
+            for j, (m, ang) in zip(SIDE_JOINTS[side], cand.targets, strict=True):
+                if m != A and ang is not None:
+                    want.setdefault(j, set()).add(ang)
     opts.turn = {key: d for key, d in opts.turn.items() if key[3] in want.get(key[1], ())}
     via = {(j, a) for _, j, a, _ in opts.turn}
     opts.untrack = {key: d for key, d in opts.untrack.items()

@@ -25,7 +25,7 @@ REQUIREMENTS = (":strips", ":typing", ":durative-actions", ":timed-initial-liter
 def _name(item: object) -> str:
     if isinstance(item, up_model.Parameter):
         return f"?{item.name}"
-    return item.name  # type: ignore[attr-defined]
+    return str(item.name)  # type: ignore[attr-defined]
 
 
 def _converter(env: object) -> ConverterToPDDLString:
@@ -46,7 +46,7 @@ def number(x: Fraction | int | float) -> str:
 
 
 def _signature(f: up_model.Fluent) -> str:
-    return "".join(f" ?{p.name} - {p.type.name}" for p in f.signature)  # type: ignore
+    return "".join(f" ?{p.name} - {p.type.name}" for p in f.signature)
 
 
 def _timing(t: object) -> str:
@@ -57,7 +57,7 @@ def _action_text(a: up_model.DurativeAction, conv: ConverterToPDDLString, commen
                  ) -> list[str]:
     out = [f"  ;; {line}" for line in textwrap.wrap(comment, 92)]
     out.append(f"  (:durative-action {a.name}")
-    out.append("    :parameters (" + " ".join(f"?{p.name} - {p.type.name}"  # type: ignore
+    out.append("    :parameters (" + " ".join(f"?{p.name} - {p.type.name}"
                                              for p in a.parameters) + ")")
     out.append(f"    :duration (= ?duration {conv.convert(a.duration.lower)})")
     conds = []
@@ -141,11 +141,11 @@ def problem_text(problem: up_model.Problem, domain: Domain, header: list[str]) -
     lines.append(f"  (:domain {DOMAIN_NAME})")
     lines.append("  (:objects")
     for typ in domain.types.values():
-        if typ.name == "joint":  # type: ignore[attr-defined]
+        if typ.name == "joint":
             continue
         names = sorted(o.name for o in problem.objects(typ))
         for i in range(0, len(names), 12):
-            lines.append(f"    {' '.join(names[i:i + 12])} - {typ.name}")  # type: ignore
+            lines.append(f"    {' '.join(names[i:i + 12])} - {typ.name}")
     lines.append("  )")
     lines.append("  (:init")
     for k, v in problem.explicit_initial_values.items():

@@ -10,10 +10,11 @@ snapping, bookkeeping dropped by name, the offset added. The bookkeeping names t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
 
 from sacoplan.model.joints import BOOKKEEPING_PREFIX
-from sacoplan.pddl import to_plan_actions, track_start
+from sacoplan.pddl import CompiledProblem, to_plan_actions, track_start
 from sacoplan.pddl.domain import TRACK, UNTRACK
 from sacoplan.pddl.mapping import whole_seconds
 from sacoplan.plan.actions import Action, angle_value
@@ -45,7 +46,7 @@ def convert(problem: object, lines: list[str] | tuple[str, ...]) -> list[Action]
         for r in read_plan_lines(lines)]))
 
 
-def open_after(problem: object, lines: list[str] | tuple[str, ...]) -> OpenTracks:
+def open_after(problem: CompiledProblem, lines: list[str] | tuple[str, ...]) -> OpenTracks:
     """The autotracks running at the end of a window plan: those carried in and not stopped
     by ``sc-untrack``, and those the plan starts with ``sc-track`` (absolute start, FROM)."""
     tracks: OpenTracks = dict(getattr(problem, "carried", None) or {})
@@ -58,7 +59,7 @@ def open_after(problem: object, lines: list[str] | tuple[str, ...]) -> OpenTrack
     return tracks
 
 
-def outside_window(actions: list[Action], lo: int, hi: int) -> str:
+def outside_window(actions: Sequence[Action], lo: int, hi: int) -> str:
     """Why a window plan does not fit its window [lo, hi] (empty when it does). The window's
     TILs close at ``hi`` (the configuration start), but an engine may ignore them (LPG does);
     an action running past ``hi`` would leave the next window a state the plan only reaches

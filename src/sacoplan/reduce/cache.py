@@ -117,11 +117,11 @@ class TableCache:
             return {}
         index = np.frombuffer(blob, dtype=_ENTRY, count=n, offset=head)
         view = memoryview(blob)
-        out = {}
+        out: dict[bytes, bytes] = {}
         for key, off, length in zip(index["key"], index["offset"], index["length"],
                                     strict=True):
             if off + length <= len(blob):
-                out[key.tobytes()] = view[off:off + length]
+                out[key.tobytes()] = bytes(view[off:off + length])
         return out
 
     def lookup(self, keys: list[str]) -> dict[str, ReducedTable]:

@@ -121,7 +121,7 @@ def joint_bars(view: PlanView) -> tuple[list[_Bars], dict]:
     kinds = {k: _Bars(label, COLOURS[k]) for k, label in (
         ("autotrack", "autotrack"), ("park", "park"), ("lock", "locked / latched"),
         ("turn", "turn"), ("lock action", "lock/latch, unlock/unlatch"))}
-    marks = {"x": [], "y": [], "symbol": [], "hover": []}
+    marks: dict[str, list[object]] = {"x": [], "y": [], "symbol": [], "hover": []}
     for joint in JOINT_ROWS:
         tl = view.timelines[joint]
         for r in tl.rests:

@@ -34,7 +34,8 @@ class ArrayTables:
 
     def get(self, t: str) -> ReducedTable:
         """The table of one type by its letter (P, L, S, E)."""
-        return getattr(self, t)
+        table: ReducedTable = getattr(self, t)
+        return table
 
 
 @dataclass(frozen=True)
@@ -140,10 +141,11 @@ def array_options(t: ArrayTables, contingency: bool) -> ArrayOptions:
     max_loads = YELLOW if contingency else GREEN
 
     def not_red_pls(c: np.ndarray) -> np.ndarray:
-        return (c[0] != RED) & (c[1] != RED) & (c[2] != RED)
+        ok: np.ndarray = (c[0] != RED) & (c[1] != RED) & (c[2] != RED)
+        return ok
 
     def sweep_ok(c: np.ndarray) -> np.ndarray:
-        ok = c[1] <= max_loads
+        ok: np.ndarray = c[1] <= max_loads
         if not contingency:
             ok = ok & (c[3] != RED)
         return ok

@@ -14,7 +14,7 @@
 
 from __future__ import annotations
 
-from sacoplan.model.joints import JOINTS, MODE_NAME, TURN_POS, K, P
+from sacoplan.model.joints import JOINTS, MODE_NAME, TURN_POS, K, Mode, P
 from sacoplan.rules.preferences import LEVELS, MODE_COST, PLAN_LEVELS, array_colour_levels
 from sacoplan.rules.timing import distance
 from sacoplan.validate.checks import Judged
@@ -47,7 +47,7 @@ def score_levels(placement: Placement, timelines: dict[str, JointTimeline], judg
             cost = MODE_COST[mode]
             levels["mode"] += cost
             at = judged.instants[i][j]
-            joints[j] = JudgedJoint(MODE_NAME[r.mode], r.angle_at(at), at, cost)
+            joints[j] = JudgedJoint(MODE_NAME[Mode(r.mode)], r.angle_at(at), at, cost)
         out.append(JudgedConfiguration(index=c.index, event=c.event.id, start_s=c.start_s,
                                        end_s=c.end_s, joints=joints, colours=judged.colours[i]))
     for tl in timelines.values():

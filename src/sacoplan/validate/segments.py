@@ -9,6 +9,7 @@ or out of order), the nominal times stand in, so the other rules can still be ch
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from sacoplan.instance import Instance
@@ -26,7 +27,7 @@ class Placement:
 
     starts: list[int]
     ends: list[int]
-    configurations: list[Configuration]
+    configurations: Sequence[Configuration]
     from_plan: bool  # False: the nominal times stood in
     unresolved: set[tuple[int, str]]  # (configuration index, array) without tables
 
@@ -85,7 +86,7 @@ def place_events(inst: Instance, actions: list[Action],
             out.append(PlanViolation("SEGMENTS", None, a.start,
                                      f"{name} lasts {a.duration} s, at least "
                                      f"{MIN_EVENT_SECONDS} s", a.line))
-        if e.fixed:
+        if e.start is not None:  # fixed
             want = (e.start - inst.horizon_start) * 60
             if a.start != want:
                 out.append(PlanViolation(
@@ -100,7 +101,7 @@ def place_events(inst: Instance, actions: list[Action],
                         f"{name} is fixed to stop at {format_seconds(h0 + want_end)} "
                         f"({want_end} s), the plan ends it at {a.end} s", a.line))
         else:
-            lo, hi = tl.windows[i] if tl.windows else (inst.horizon_start, e.latest_start)
+            lo, hi = tl.windows[i] if tl.windows else (inst.horizon_start, e.nominal_start)
             lo_s, hi_s = (lo - inst.horizon_start) * 60, (hi - inst.horizon_start) * 60
             if a.start > hi_s:
                 out.append(PlanViolation(
@@ -131,6 +132,7 @@ def _placement(inst: Instance, starts: list[int], horizon: int, *, from_plan: bo
     ends = starts[1:] + [horizon]
     nominal = [(b - inst.horizon_start) * 60 for b in inst.timeline.nominal_boundaries()[:-1]]
     unresolved: set[tuple[int, str]] = set()
+    configs: Sequence[Configuration]
     if starts == nominal and inst.configurations:
         configs = inst.configurations
         unresolved = {(u.configuration, u.array) for u in inst.unresolved}

@@ -193,7 +193,8 @@ class CommandLineAdapter(EngineAdapter):
         domain = domain_of(changed)
         (workdir / DOMAIN_FILE).write_text(domain_text(domain), encoding="utf-8")
         (workdir / PROBLEM_FILE).write_text(
-            problem_text(changed, domain, list(problem.header)), encoding="utf-8")
+            problem_text(changed, domain, list(getattr(problem, "header", ()))),
+            encoding="utf-8")
         return {}
 
     def unavailable(self, spec: EngineSpec) -> str | None:

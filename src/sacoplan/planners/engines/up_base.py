@@ -20,6 +20,7 @@ import pickle
 import threading
 import time
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -130,7 +131,7 @@ class EngineInput:
             return plan
         from sacoplan.planners.engines.profiles.transform import map_plan_back
 
-        return map_plan_back(plan, self.results)  # type: ignore[arg-type]
+        return map_plan_back(plan, self.results)
 
 
 def up_plan_lines(plan: object) -> list[str]:
@@ -138,13 +139,14 @@ def up_plan_lines(plan: object) -> list[str]:
     step, duration 0)."""
     lines = []
     if hasattr(plan, "timed_actions"):
-        for start, ai, dur in plan.timed_actions:  # type: ignore[attr-defined]
+        for start, ai, dur in plan.timed_actions:
             args = tuple(str(p) for p in ai.actual_parameters)
-            lines.append(PlanLine(start, ai.action.name, args, dur or 0).text())
+            lines.append(PlanLine(Fraction(start), ai.action.name, args,
+                                  Fraction(dur or 0)).text())
     else:
         for i, ai in enumerate(plan.actions):  # type: ignore[attr-defined]
             args = tuple(str(p) for p in ai.actual_parameters)
-            lines.append(PlanLine(i, ai.action.name, args).text())
+            lines.append(PlanLine(Fraction(i), ai.action.name, args).text())
     return lines
 
 
@@ -183,6 +185,6 @@ class UpAdapter(EngineAdapter):
             return EngineInput(pb)
         from sacoplan.planners.engines.profiles.transform import apply_transforms
 
-        pb, results = apply_transforms(reading.transforms, pb)  # type: ignore[arg-type]
+        pb, results = apply_transforms(reading.transforms, pb)
         heuristic = reading.guide.heuristic(pb) if reading.guide is not None else None
         return EngineInput(pb, tuple(results), heuristic)

@@ -31,18 +31,21 @@ if TYPE_CHECKING:  # pragma: no cover
     import unified_planning.model
     from unified_planning.engines.results import CompilerResult
 
+    from sacoplan.pddl.domain import Domain
+
 __all__ = ["KnownDeletes", "NEVER", "KNOWN_PREFIX", "PROFILE"]
 
 NEVER = "popf-never"
 KNOWN_PREFIX = "popf-known-"
 
 
-def deleted_fluents(problem: unified_planning.model.Problem) -> list[object]:
+def deleted_fluents(problem: unified_planning.model.Problem
+                    ) -> list[unified_planning.model.Fluent]:
     """The boolean fluents some action or timed literal of ``problem`` sets false, in the
     problem's fluent order."""
-    names = set()
+    names: set[str] = set()
     for a in problem.actions:
-        for effs in a.effects.values():  # type: ignore[attr-defined]
+        for effs in a.effects.values():
             names.update(e.fluent.fluent().name for e in effs if e.value.is_false())
     for effs in problem.timed_effects.values():
         names.update(e.fluent.fluent().name for e in effs if e.value.is_false())
@@ -85,7 +88,7 @@ class KnownDeletes(Transform):
         return CompilerResult(out, partial(replace_action, map=back), self.name)
 
 
-def domain_of(problem: unified_planning.model.Problem) -> object:
+def domain_of(problem: unified_planning.model.Problem) -> Domain:
     """The written domain of a ``KnownDeletes`` copy: the model's domain with the copy's
     extra fact and actions (``pddl.writer.domain_text`` writes it)."""
     from sacoplan.pddl.domain import Domain, build_domain

@@ -191,7 +191,7 @@ def window_guide(pb: unified_planning.model.Problem
                     if j not in goals or fact(state, HELD.name, j, goals[j]):
                         continue
                     n = steps(state, j, want)
-                    if n is None or closed and n > CHECK:  # closed: only checks are left
+                    if n is None or cost is None or closed and n > CHECK:  # closed: checks only
                         cost = None
                         break
                     cost += n

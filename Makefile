@@ -2,7 +2,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test browser lint bench fuzz mutation clean
+.PHONY: run test quick browser lint bench fuzz mutation clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -25,8 +25,13 @@ browser:
 test: $(STAMP) browser
 	$(VENV)/bin/pytest -q
 
+# everything not marked slow (engines, clusters, browsers and long runs are): the everyday loop
+quick: $(STAMP)
+	$(VENV)/bin/pytest -q -m "not slow"
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests tools bench
+	$(VENV)/bin/mypy
 
 bench: $(STAMP)
 	$(PY) bench/load.py

@@ -217,3 +217,33 @@ def test_replan_bad_input_exit_2_nothing_written(tmp_path, capsys, args, base_pl
     err = capsys.readouterr().err
     assert err.startswith("sacoplan: error: ") and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_replan_insert_a_maneuver_ahead_of_a_committed_turn(tmp_path, capsys):
+    """"A maneuver at 13:50, and the arrays are here now": easy-2's plan with a hand-written
+    turn of bga-p1 at 120/13:53:20 (test_whatif's hand-worked case), re-planned at 13:30
+    (when the hold e05 starts) from the state it has then. Without the insert the committed plan stays valid; with it, its
+    first violation is the turn inside the maneuver; the re-plan from 13:30 is valid."""
+    easy2 = load("easy-2")
+    from sacoplan.plan.actions import Action
+    plan_actions = solve(easy2, DEFAULT).actions + [
+        Action(50000, "turn-pos", ("bga-p1", "a184", "a194"), 34)]
+    plan = write(tmp_path, "plan.pddl", format_plan(plan_actions))
+    state = write(tmp_path, "s.toml", state_toml(plan_state(validate_plan(easy2, plan_actions),
+                                                            4)))
+    argv = ["replan", str(INSTANCES / "easy-2"), "--at", "120/13:30", "--state", state,
+            "--plan", plan, "--json"]
+    assert main([*argv, "--check"]) == 0
+    assert json.loads(capsys.readouterr().out)["committed_plan"]["stays_valid"]
+    out = tmp_path / "out"
+    insert = ["--insert", "Maneuver (debris-avoidance)@120/13:50+30m"]
+    assert main([*argv, *insert, "-o", str(out)]) == 1
+    data = json.loads(capsys.readouterr().out)
+    first = data["committed_plan"]["first_violation"]
+    assert (first["rule"], first["joint"], first["time"]) == (
+        "NO-TURN-MANEUVER", "bga-p1", "120/13:53:20")
+    assert data["state_legal"] and data["new_plan"]["valid"]
+    written = json.loads((out / "plan.json").read_text())
+    assert "e10" in [a["args"][0] for a in written["actions"] if a["action"] == "segment"]
+    assert main([*argv, "--check", "--insert", "Maneuver (debris-avoidance)@120/19:00+30m"]) == 2
+    assert "falls in e06 Reboost" in capsys.readouterr().err

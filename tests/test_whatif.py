@@ -18,12 +18,14 @@ from sacoplan.timefmt import parse_mission_time
 from sacoplan.validate import validate_plan
 from sacoplan.whatif import (
     CancelEvent,
+    InsertEvent,
     MoveEvent,
     StuckJoint,
     apply_changes,
     changed_preferences,
     changes_from_table,
     parse_cancel,
+    parse_insert,
     parse_move,
     parse_stuck,
 )
@@ -269,4 +271,194 @@ def test_whatif_bad_input_exit_2_nothing_written(tmp_path, capsys, args):
     assert main(["whatif", str(INSTANCES / "easy-1"), *args, "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("sacoplan: error: ") and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+# --- an inserted event (issue 26) ---------------------------------------------------------
+
+DEBRIS = "Maneuver (debris-avoidance)"
+
+
+@pytest.fixture(scope="module")
+def easy2():
+    return load("easy-2")
+
+
+@pytest.fixture(scope="module")
+def turn_plan(easy2):
+    """easy-2's built-in plan (every joint autotracking, then parked) and one hand-written
+    10-degree turn of bga-p1 at 120/13:53:20, inside the Attitude Hold e05 (13:30-18:30):
+    easy-2 has no red cell, so the plan stays valid."""
+    base = solve(easy2, DEFAULT).actions
+    from sacoplan.plan.actions import Action
+    turn = Action(50000, "turn-pos", ("bga-p1", "a184", "a194"), 34)
+    assert validate_plan(easy2, base).configurations[4].joints["bga-p1"].angle == 184
+    return base + [turn]
+
+
+def _rows(inst):
+    b = inst.timeline.nominal_boundaries()
+    return [(e.id, str(e.name), b[i], b[i + 1]) for i, e in enumerate(inst.timeline.events)]
+
+
+def test_insert_text_round_trips_and_pickles(tmp_path):
+    spec = (f"{DEBRIS}@201/05:00+1h30m,ypr=10/2.5/0,attitude=xph/lvlh,beta=-20,"
+            "thrusters=R:ISS-SM/Y:Docked Progress DC1,contingency=y")
+    ch = parse_insert(spec)
+    assert (ch.kind.kind, ch.kind.params, ch.minutes) == ("Maneuver", ("debris-avoidance",), 90)
+    assert ch.start == parse_mission_time("201/05:00") and ch.stop == ch.start + 90
+    assert (ch.ypr, ch.attitude, ch.frame, ch.beta, ch.contingency) == (
+        (10.0, 2.5, 0.0), "XPH", "LVLH", -20, True)
+    assert ch.thrusters == (("R", "ISS-SM"), ("Y", "Docked Progress DC1"))
+    assert parse_insert(ch.spec()) == ch
+    assert ch.text().startswith("--insert '") and pickle.loads(pickle.dumps(ch)) == ch
+    assert [parse_insert(f"Reboost@201/05:00+{d}").minutes for d in
+            ("30m", "2h", "1:15", "45")] == [30, 120, 75, 45]
+    table = changes_from_table({"insert": f"{DEBRIS}@201/05:00+30m"})
+    assert table == [InsertEvent(ch.kind, ch.start, 30)]
+
+
+@pytest.mark.parametrize("text, words", [
+    ("Maneuver@201/05:00+30m", "lacks its parameters"),
+    ("Spacewalk@201/05:00+30m", "unknown event name"),
+    (f"{DEBRIS}@201/05:00", "duration is missing"),
+    (f"{DEBRIS}+30m", "expected KIND@"),
+    (f"{DEBRIS}@201/05:00+0m", "at least 1 minute"),
+    (f"{DEBRIS}@201/05:00+soon", "duration 'soon'"),
+    (f"{DEBRIS}@201/25:00+30m", "out of range"),
+    (f"{DEBRIS}@201/05:00+30m,ypr=1/2", "three angles"),
+    (f"{DEBRIS}@201/05:00+30m,attitude=ZZZ", "attitude="),
+    (f"{DEBRIS}@201/05:00+30m,beta=61", "-60 to 60"),
+    (f"{DEBRIS}@201/05:00+30m,thrusters=Q:ISS-SM", "AXIS:VALUE"),
+    (f"{DEBRIS}@201/05:00+30m,thrusters=R:warp", "unknown thruster"),
+    (f"{DEBRIS}@201/05:00+30m,colour=red", "expected key=value"),
+    (f"{DEBRIS}@201/05:00+30m,beta=1,beta=2", "given twice"),
+])
+def test_malformed_inserts(text, words):
+    with pytest.raises(InputError, match=words) as err:
+        parse_insert(text)
+    assert "--insert" in str(err.value)
+
+
+def test_insert_splits_a_fixed_hold(easy2):
+    """e05 Attitude Hold 120/13:30-18:30; a 30-minute maneuver from 13:50: e05 until 13:50,
+    the maneuver as e10 (the next free row), the hold's rest from 14:20 as e11; every other
+    row as it was, the input untouched."""
+    before = _rows(easy2)
+    t = parse_mission_time("120/13:50")
+    changed = apply_changes(easy2, [parse_insert(f"{DEBRIS}@120/13:50+30m")])
+    assert _rows(easy2) == before
+    rows = _rows(changed)
+    assert rows[:4] == before[:4] and rows[7:] == before[5:]
+    assert rows[4:7] == [("e05", "Attitude Hold", before[4][2], t),
+                         ("e10", DEBRIS, t, t + 30),
+                         ("e11", "Attitude Hold", t + 30, before[4][3])]
+    hold, new, rest = changed.timeline.events[4:7]
+    assert new.fixed and (new.start, new.stop) == (t, t + 30) and new.no_turn
+    for field in ("solar_beta", "yaw", "pitch", "roll", "attitude", "frame", "contingency"):
+        assert getattr(new, field) == getattr(hold, field) == getattr(rest, field)
+    cfg = next(c for c in changed.configurations if c.event.id == "e10")
+    old = next(c for c in easy2.configurations if c.event.id == "e05")
+    assert cfg.context.event == new.name and cfg.tables  # the header file chose its tables
+    assert (cfg.context.roll_thruster, cfg.context.yaw_thruster) == (
+        old.context.roll_thruster, old.context.yaw_thruster)
+    assert (cfg.start_s, cfg.end_s) == ((t - easy2.horizon_start) * 60,
+                                        (t + 30 - easy2.horizon_start) * 60)
+
+
+def test_insert_at_either_end_shortens_the_hold_and_over_all_of_it_replaces_it(easy2):
+    start, end = (parse_mission_time(x) for x in ("120/13:30", "120/18:30"))
+    front = _rows(apply_changes(easy2, [parse_insert("Reboost@120/13:30+1h")]))
+    assert front[4:6] == [("e10", "Reboost", start, start + 60),
+                          ("e05", "Attitude Hold", start + 60, end)]
+    back = _rows(apply_changes(easy2, [parse_insert("Reboost@120/17:30+1h")]))
+    assert back[4:6] == [("e05", "Attitude Hold", start, end - 60),
+                         ("e10", "Reboost", end - 60, end)]
+    whole = _rows(apply_changes(easy2, [parse_insert("Reboost@120/13:30+5h")]))
+    assert whole[4] == ("e10", "Reboost", start, end) and len(whole) == len(_rows(easy2))
+    assert "e05" not in [r[0] for r in whole]
+
+
+def test_insert_into_a_flexible_hold_keeps_its_window(easy2):
+    """e03 Attitude Hold: flexible (latest start 120/05:55, window 03:01-05:55), before the
+    fixed purge e04 at 11:00. An hour from 08:00: e03 keeps its window, the rest of it is
+    pinned at 09:00."""
+    i = 2
+    assert not easy2.timeline.events[i].fixed
+    changed = apply_changes(easy2, [parse_insert(f"{DEBRIS}@120/08:00+1h")])
+    t = parse_mission_time("120/08:00")
+    assert changed.timeline.windows[i] == easy2.timeline.windows[i]
+    assert [e.id for e in changed.timeline.events[i:i + 4]] == ["e03", "e10", "e11", "e04"]
+    assert changed.timeline.windows[i + 1] == (t, t) and changed.timeline.windows[i + 2] == (
+        t + 60, t + 60)
+
+
+def test_insert_with_its_own_attitude_and_thrusters(easy2):
+    changed = apply_changes(easy2, [parse_insert(
+        f"{DEBRIS}@120/13:50+30m,ypr=355/357.3/358,thrusters=R:ISS-SM/P:ISS-SM")])
+    at = [c.context for c in changed.configurations if c.event.id in ("e10", "e11")]
+    assert (at[0].roll_thruster, at[0].pitch_thruster, at[0].yaw_thruster) == (
+        "ISS-SM", "ISS-SM", "ISS-CMG")
+    assert (at[1].roll_thruster, at[1].pitch_thruster) == ("ISS-CMG", "ISS-CMG")  # after it
+    assert len(changed.timeline.thrusters) == len(easy2.timeline.thrusters) + 2
+
+
+@pytest.mark.parametrize("text, words", [
+    (f"{DEBRIS}@120/03:50+30m", "falls in e02 Water Dump"),
+    (f"{DEBRIS}@120/18:10+30m", "overlaps e06 Reboost"),
+    (f"{DEBRIS}@121/06:00+30m", "after the horizon end"),
+    (f"{DEBRIS}@119/23:00+30m", "outside the horizon"),
+    (f"{DEBRIS}@120/13:50+30m,beta=40", "array P1 has no power .P. table .* solar beta 40"),
+    (f"{DEBRIS}@120/13:50+30m,attitude=XPH", "array P1 has no power .P. table .* XPH/LVLH"),
+])
+def test_inserts_that_do_not_fit_the_instance(easy2, text, words):
+    with pytest.raises(InputError, match=words):
+        apply_changes(easy2, [parse_insert(text)])
+
+
+def test_maneuver_inserted_over_a_turn_breaks_the_plan_and_the_replan_is_valid(easy2, turn_plan):
+    """The hand-worked case: the plan turns bga-p1 at 120/13:53:20 (50000 s) for 34 s; a
+    debris-avoidance maneuver 13:50-14:20 (49800-51600 s) forbids turns, so the plan breaks
+    NO-TURN-MANEUVER there and nowhere else; the re-plan is valid and turns nothing then. A
+    maneuver at 15:00, after the turn, leaves the plan valid."""
+    assert validate_plan(easy2, turn_plan).valid
+    changed = apply_changes(easy2, [parse_insert(f"{DEBRIS}@120/13:50+30m")])
+    report = validate_plan(changed, plan_under_change(easy2, changed, turn_plan))
+    assert [(v.rule, v.joint, v.time_s) for v in report.violations] == [
+        ("NO-TURN-MANEUVER", "bga-p1", 50000)]
+    new = solve(changed, DEFAULT)
+    assert new.report.valid and validate_plan(changed, new.actions).valid
+    assert not [a for a in new.actions if a.name.startswith("turn")
+                and a.start < 51600 and a.end > 49800]
+    later = apply_changes(easy2, [parse_insert(f"{DEBRIS}@120/15:00+30m")])
+    assert validate_plan(later, plan_under_change(easy2, later, turn_plan)).valid
+    moved = state_changes(validate_plan(easy2, turn_plan), new.report)
+    assert {m.event for m in moved} <= {"e06", "e07", "e08", "e09", "e10", "e11"}
+    assert all(m.before != "-" for m in moved)  # the new rows compared by time
+
+
+def test_whatif_insert_command(tmp_path, capsys, turn_plan):
+    from sacoplan.plan.actions import format_plan
+    plan = tmp_path / "turn.pddl"
+    plan.write_text(format_plan(turn_plan))
+    out = tmp_path / "out"
+    code = main(["whatif", str(INSTANCES / "easy-2"), "--plan", str(plan), "--insert",
+                 f"{DEBRIS}@120/13:50+30m", "--json", "-o", str(out)])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 1 and data["feasible"] and not data["given_plan"]["valid"]
+    assert [v["rule"] for v in data["given_plan"]["violations"]] == ["NO-TURN-MANEUVER"]
+    assert [(e["event"], e["name"]) for e in data["new_events"]] == [
+        ("e10", DEBRIS), ("e11", "Attitude Hold")]
+    written = json.loads((out / "plan.json").read_text())
+    segs = [a["args"][0] for a in written["actions"] if a["action"] == "segment"]
+    assert segs[3:8] == ["e04", "e05", "e10", "e11", "e06"]
+
+
+@pytest.mark.parametrize("insert", [f"{DEBRIS}@120/03:50+30m", f"{DEBRIS}@120/13:50+30m,beta=40",
+                                    "Maneuver@120/13:50+30m", f"{DEBRIS}@120/13:50"])
+def test_whatif_insert_bad_input_exit_2_nothing_written(tmp_path, capsys, insert):
+    out = tmp_path / "out"
+    assert main(["whatif", str(INSTANCES / "easy-2"), "--insert", insert, "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sacoplan: error: --insert") and len(err.strip().splitlines()) == 1
     assert not out.exists()

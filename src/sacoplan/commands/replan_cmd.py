@@ -35,6 +35,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--state", required=True, metavar="STATE.toml",
                    help="each joint's mode and angle now (docs/formats.md, live state)")
     p.add_argument("--plan", help="the committed plan (a plan of the whole instance)")
+    p.add_argument("--insert", action="append", default=[],
+                   metavar="KIND@DDD/HH:MM+DURATION[,key=value...]",
+                   help="a new event in the timeline, as sacoplan whatif --insert (it splits "
+                   "or shortens the Attitude Hold it lands in); the committed plan's segments "
+                   "follow it")
     p.add_argument("-o", "--output", help="write the new plan here (plan.pddl, plan.json, "
                    "summary.txt); required unless --check")
     p.add_argument("--check", action="store_true", help="only report; write nothing")
@@ -72,13 +77,21 @@ def run(args: argparse.Namespace) -> int:
     from sacoplan.solve.solver import solve
     from sacoplan.validate import validate_plan
     from sacoplan.validate.segments import place_events
+    from sacoplan.whatif import apply_changes, parse_insert
+    from sacoplan.whatif.apply import plan_under_change
 
     if not args.check and not args.output:
         raise InputError("-o OUT is required unless --check")
+    inserts = [parse_insert(i) for i in args.insert]
     prefs = read_preferences(args.preferences) if args.preferences else DEFAULT
     live = read_live_state(args.state)
     committed = read_plan_file(args.plan) if args.plan else None
     inst = load_for_command(args.instance)
+    if inserts:  # the timeline as it is now: the committed plan's segments follow the change
+        changed = apply_changes(inst, inserts)
+        if committed is not None:
+            committed = plan_under_change(inst, changed, committed)
+        inst = changed
     at = _at(inst, args.at)
     h0_s = inst.horizon_start * 60
     at_s = (at - inst.horizon_start) * 60
@@ -93,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
                        starts)
     now = turn_violations(configs, turns, h0_s) + state_violations(cut)
     result: dict = {"instance": inst.name, "at": format_minutes(at),
+                    "inserted": [ch.text() for ch in inserts],
                     "replan_start": format_seconds(h0_s + t0_s),
                     "running_turns": [{"joint": t.joint, "to": t.to,
                                        "ends": format_seconds(h0_s + t.end_s)} for t in turns],
@@ -149,7 +163,8 @@ def _print(args, result: dict) -> None:
     if args.json:
         print(json.dumps(result, indent=2))
         return
-    lines = [f"{result['instance']} at {result['at']}"]
+    lines = [f"{result['instance']} at {result['at']}"
+             + (f", with {' '.join(result['inserted'])}" if result["inserted"] else "")]
     for t in result["running_turns"]:
         lines.append(f"  {t['joint']} is turning to a{t['to']:03d} until {t['ends']}")
     if result["running_turns"]:

@@ -18,16 +18,18 @@ from pathlib import Path
 from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError, PlanningError
 from sacoplan.rules.preferences import DEFAULT
+from sacoplan.timefmt import format_minutes as fm
 from sacoplan.timefmt import format_seconds
 from sacoplan.whatif import (
     apply_changes,
     changed_preferences,
     parse_cancel,
+    parse_insert,
     parse_move,
     parse_stuck,
     read_preferences_change,
 )
-from sacoplan.whatif.apply import plan_under_change
+from sacoplan.whatif.apply import new_events, plan_under_change
 from sacoplan.whatif.compare import compare_scores, state_changes
 
 
@@ -48,6 +50,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "Holds beside it give or take the time)")
     p.add_argument("--cancel", action="append", default=[], metavar="eNN",
                    help="the event becomes an Attitude Hold with the same attitude")
+    p.add_argument("--insert", action="append", default=[],
+                   metavar="KIND@DDD/HH:MM+DURATION[,key=value...]",
+                   help="a new event (e.g. 'Maneuver (debris-avoidance)@201/05:00+30m') in "
+                   "the Attitude Hold it lands in, which it splits or shortens; keys ypr=Y/P/R,"
+                   " attitude=XVV[/LVLH], beta=N, thrusters=R:V/P:V/Y:V, contingency=Y|N "
+                   "(default: the hold's)")
     p.add_argument("--stuck", action="append", default=[], metavar="JOINT=ANGLE[@DDD/HH:MM]",
                    help="the joint fails at ANGLE from then on (default: the horizon start): "
                    "no turn or autotrack")
@@ -63,13 +71,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def read_changes(args: argparse.Namespace) -> list:
-    """The changes in command-line order of kind: moves, cancels, failures, preferences."""
+    """The changes in command-line order of kind: moves, cancels, inserts, failures,
+    preferences."""
     changes = [parse_move(m) for m in args.move] + [parse_cancel(c) for c in args.cancel]
+    changes += [parse_insert(i) for i in args.insert]
     changes += [parse_stuck(s) for s in args.stuck]
     if args.preferences:
         changes.append(read_preferences_change(args.preferences))
     if not changes:
-        raise InputError("no change given (--move, --cancel, --stuck or --preferences)")
+        raise InputError("no change given (--move, --cancel, --insert, --stuck or "
+                         "--preferences)")
     return changes
 
 
@@ -94,8 +105,12 @@ def run(args: argparse.Namespace) -> int:
     original = validate_plan(inst, given, prefs)
     under_change = validate_plan(changed, plan_under_change(inst, changed, given), prefs)
     print(f"{inst.name}: re-planning under the change", file=sys.stderr)
+    added = [{"event": e.id, "name": str(e.name), "start": fm(start), "stop": fm(stop)}
+             for e, start, stop in _spans(changed) if e in new_events(inst, changed)]
     result: dict = {"instance": inst.name, "changes": [c.text() for c in changes],
+                    "new_events": added,
                     "given_plan": {"source": source, "valid": under_change.valid,
+                                   "score": list(under_change.score),
                                    "violations": [v.as_dict(under_change.horizon_start_s)
                                                   for v in under_change.violations]}}
     try:
@@ -125,12 +140,20 @@ def run(args: argparse.Namespace) -> int:
     return 0 if under_change.valid else 1
 
 
+def _spans(inst):
+    """Each event with its nominal start and end (absolute minutes)."""
+    bounds = inst.timeline.nominal_boundaries()
+    return [(e, bounds[i], bounds[i + 1]) for i, e in enumerate(inst.timeline.events)]
+
+
 def _print(args, result: dict, under_change, score, moved, source: str) -> None:
     if args.json:
         print(json.dumps(result, indent=2))
         return
     limit = args.limit
     lines = [f"{result['instance']}: what if {' '.join(result['changes'])}"]
+    for e in result["new_events"]:
+        lines.append(f"    new row {e['event']} {e['name']} {e['start']}-{e['stop']}")
     n = len(under_change.violations)
     verdict = "still valid" if under_change.valid else f"INVALID: {n} violation{'s' * (n != 1)}"
     lines.append(f"(1) {source} under the change: {verdict}")
@@ -139,6 +162,9 @@ def _print(args, result: dict, under_change, score, moved, source: str) -> None:
                      f"{format_seconds(under_change.horizon_start_s + v.time_s)}  {v.message}")
     if n > limit:
         lines.append(f"    ... and {n - limit} more")
+    if result["new_events"]:  # the count tiers sum over configurations, and there are more
+        lines.append("    its score under the change (the new rows' configurations counted, "
+                     f"as in the re-plan's): {' '.join(map(str, under_change.score))}")
     if not result["feasible"]:
         lines.append(f"(2) no valid plan under the change: {result['infeasible']}")
         print("\n".join(lines))

@@ -5,7 +5,8 @@ builders as loading (``sacoplan.instance.configure``): windows, configurations, 
 headers are shared with the original (they are read-only). The rules for a move are those of
 docs/whatif.md: the moved event keeps its length; an Attitude Hold next to it gives or takes the
 time; any other fixed neighbour keeps its times, so overlapping it or leaving a gap beside it is
-an error; thruster rows that start or stop on the moved event's boundaries move with it.
+an error; thruster rows that start or stop on the moved event's boundaries move with it. An
+inserted event goes into the Attitude Hold it lands in and splits or shortens it (``_insert``).
 """
 
 from __future__ import annotations
@@ -15,10 +16,12 @@ from dataclasses import replace
 
 from sacoplan.errors import InputError
 from sacoplan.instance import HEADERS_FILE, Instance, configure
+from sacoplan.model.configurations import Unresolved
 from sacoplan.model.joints import PARK, JointState
 from sacoplan.model.restrictions import FailedJoint
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
-from sacoplan.model.vocabulary import ATTITUDE_HOLD, EventName
+from sacoplan.model.vocabulary import ATTITUDE_HOLD, TABLE_TYPE_NAMES, EventName
+from sacoplan.model.windows import scheduled
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.segments import nominal_event_starts, segment_actions
@@ -26,6 +29,7 @@ from sacoplan.timefmt import format_minutes as fm
 from sacoplan.whatif.changes import (
     CancelEvent,
     Change,
+    InsertEvent,
     MoveEvent,
     PreferencesChange,
     StuckJoint,
@@ -35,15 +39,20 @@ MIN_EVENT_MINUTES = 1
 
 
 def apply_changes(instance: Instance, changes: Iterable[Change]) -> Instance:
-    """The instance as it would be after ``changes`` (in order). Bad changes (an unknown
-    event, a time outside the horizon, a move that breaks the timeline) raise ``InputError``
+    """The instance as it would be after ``changes``: moves and cancels (which name the given
+    timeline's events), then inserts, then failures, each kind in the order given. Bad
+    changes (an unknown event, a time outside the horizon, a move that breaks the timeline,
+    an insert outside an Attitude Hold or with no table for some array) raise ``InputError``
     naming the change."""
-    changes = list(changes)
+    order = (MoveEvent, CancelEvent, InsertEvent, StuckJoint, PreferencesChange)
+    changes = sorted(changes, key=lambda ch: next(
+        (i for i, kind in enumerate(order) if isinstance(ch, kind)), len(order)))
     events = list(instance.timeline.events)
     thrusters = list(instance.timeline.thrusters)
     initial = dict(instance.initial_state)
     failures = list(instance.restrictions)
     timeline_changed = False
+    inserted: dict[int, InsertEvent] = {}  # the new events' row numbers
     for ch in changes:
         if isinstance(ch, MoveEvent):
             events, thrusters = _move(instance, events, thrusters, ch)
@@ -53,6 +62,10 @@ def apply_changes(instance: Instance, changes: Iterable[Change]) -> Instance:
             if events[i].name.kind == ATTITUDE_HOLD:
                 raise InputError(f"{ch.event} is already an Attitude Hold", where=ch.text())
             events[i] = replace(events[i], name=EventName(ATTITUDE_HOLD, ()))
+            timeline_changed = True
+        elif isinstance(ch, InsertEvent):
+            events, thrusters, number = _insert(instance, events, thrusters, ch)
+            inserted[number] = ch
             timeline_changed = True
         elif isinstance(ch, StuckJoint):
             failure = _failure(instance, ch)
@@ -70,14 +83,45 @@ def apply_changes(instance: Instance, changes: Iterable[Change]) -> Instance:
         old = instance.timeline
         timeline = Timeline(events=events, thrusters=thrusters, source=old.source,
                             horizon_end_override=instance.horizon_end)
-        what = ", ".join(c.text() for c in changes if isinstance(c, MoveEvent | CancelEvent))
+        what = ", ".join(c.text() for c in changes
+                         if isinstance(c, MoveEvent | CancelEvent | InsertEvent))
+        headers_file = str(instance.path / HEADERS_FILE)
         try:
-            timeline, configs, unresolved = configure(timeline, instance.headers,
-                                                      str(instance.path / HEADERS_FILE))
+            timeline, configs, unresolved = configure(timeline, instance.headers, headers_file,
+                                                      strict=False)
         except InputError as exc:
             raise InputError(f"the changed timeline does not hold: {exc}", where=what) from None
+        for u in unresolved:  # an inserted event's tables first: its keys are what to fix
+            if configs[u.configuration].event.number in inserted:
+                raise InputError(_no_table(u, configs[u.configuration], headers_file),
+                                 where=inserted[configs[u.configuration].event.number].text())
+        if unresolved:
+            raise InputError(f"the changed timeline does not hold: "
+                             f"{unresolved[0].message(headers_file)}", where=what)
         out = replace(out, timeline=timeline, configurations=configs, unresolved=unresolved)
     return out
+
+
+def _no_table(u: Unresolved, cfg, headers_file: str) -> str:
+    """An inserted event's missing table: the array, the type and every header key tried."""
+    c = cfg.context
+    keys = (f"event {c.event}, solar beta {c.solar_beta}, attitude {c.attitude}/{c.frame}, "
+            f"YPR {c.yaw:.1f}/{c.pitch:.1f}/{c.roll:.1f}, thrusters R {c.roll_thruster} "
+            f"P {c.pitch_thruster} Y {c.yaw_thruster}, contingency "
+            f"{'Y' if c.contingency else 'N'}")
+    what = ("no header row matches" if u.reason == "no table"
+            else f"header rows {', '.join(map(str, u.candidates))} match equally")
+    rows = ", ".join(map(str, u.candidates)) or "none"
+    return (f"array {u.array} has no {TABLE_TYPE_NAMES[u.type]} ({u.type}) table for the "
+            f"inserted event at {u.time}: {what} in {headers_file} for keys {keys} "
+            f"(rows of {u.array} {u.type}: {rows})")
+
+
+def new_events(original: Instance, changed: Instance) -> list[Event]:
+    """The changed timeline's events that the original does not have (by row number): the
+    inserted events and the second part of a hold an insert split."""
+    known = {e.number for e in original.timeline.events}
+    return [e for e in changed.timeline.events if e.number not in known]
 
 
 def changed_preferences(changes: Iterable[Change], base: Preferences) -> Preferences:
@@ -172,6 +216,61 @@ def _move(instance: Instance, events: list[Event], thrusters: list[ThrusterRow],
                              stop=r.stop + delta if r.stop in edges and r.stop is not None
                              else r.stop) for r in thrusters]
     return events, thrusters
+
+
+def _insert(instance: Instance, events: list[Event], thrusters: list[ThrusterRow],
+            ch: InsertEvent) -> tuple[list[Event], list[ThrusterRow], int]:
+    """The event placed into the Attitude Hold whose span (on the nominal timeline: flexible
+    events at their latest start) holds all of ``[start, stop)``. The hold keeps its row
+    number for the part before the event; a part after it is a new row numbered after the
+    inserted one; a part of no length is not kept. Returns the new event's row number."""
+    where = ch.text()
+    _in_horizon(instance, ch.start, where)
+    if ch.stop > instance.horizon_end:
+        raise InputError(f"it would end at {fm(ch.stop)}, after the horizon end "
+                         f"{fm(instance.horizon_end)}", where=where)
+    try:
+        draft = scheduled(Timeline(events=events, thrusters=thrusters,
+                                   source=instance.timeline.source,
+                                   horizon_end_override=instance.horizon_end))
+    except InputError as exc:
+        raise InputError(f"the changed timeline does not hold: {exc}", where=where) from None
+    bounds = draft.nominal_boundaries()
+    i = max(k for k in range(len(events)) if bounds[k] <= ch.start)
+    hold, begin, end = events[i], bounds[i], bounds[i + 1]
+    span = f"{fm(begin)}-{fm(end)}"
+    if hold.name.kind != ATTITUDE_HOLD:
+        raise InputError(f"{fm(ch.start)} falls in {hold.id} {hold.name} ({span}), not an "
+                         "Attitude Hold: an event is inserted into an Attitude Hold",
+                         where=where)
+    if ch.stop > end:
+        after = events[i + 1]
+        raise InputError(f"until {fm(ch.stop)} it overlaps {after.id} {after.name} (from "
+                         f"{fm(end)}): it must fit in the Attitude Hold {hold.id} ({span})",
+                         where=where)
+    top = max(e.number for e in events)
+    number = top + 1
+    yaw, pitch, roll = ch.ypr if ch.ypr is not None else (hold.yaw, hold.pitch, hold.roll)
+    new = replace(hold, number=number, name=ch.kind, start=ch.start, stop=ch.stop,
+                  latest_start=None, yaw=yaw, pitch=pitch, roll=roll,
+                  attitude=ch.attitude or hold.attitude, frame=ch.frame or hold.frame,
+                  solar_beta=hold.solar_beta if ch.beta is None else ch.beta,
+                  contingency=hold.contingency if ch.contingency is None else ch.contingency)
+    pieces = []
+    if ch.start > begin:  # the hold until the event: its window as the timeline allowed it
+        pieces.append(replace(hold, stop=ch.start if hold.stop is not None else None,
+                              latest_start=None if hold.start is not None else
+                              draft.windows[i][1]))
+    pieces.append(new)
+    if ch.stop < end:  # the hold from the event's stop on: pinned there, its stop kept
+        rest = replace(hold, start=ch.stop, stop=hold.stop, latest_start=None)
+        pieces.append(rest if ch.start == begin else replace(rest, number=top + 2))
+    events = events[:i] + pieces + events[i + 1:]
+    if ch.thrusters:  # later rows override earlier ones for the event's span
+        first = max((r.number for r in thrusters), default=0) + 1
+        thrusters = list(thrusters) + [ThrusterRow(first + k, axis, ch.start, ch.stop, value)
+                                       for k, (axis, value) in enumerate(ch.thrusters)]
+    return events, thrusters, number
 
 
 def plan_under_change(original: Instance, changed: Instance, actions: list[Action]

@@ -3,7 +3,8 @@ joints whose planned state differs.
 
 Configurations are matched by event and by their order within the event (a move shifts their
 times, a cancel renames the event, neither changes how many an event has unless a thruster
-change moves across it), so "configuration 9 (e10)" means the same thing on both sides.
+change moves across it), so "configuration 9 (e10)" means the same thing on both sides. An
+inserted event keeps every other event's id, and its configurations are compared by time.
 """
 
 from __future__ import annotations
@@ -45,17 +46,29 @@ def _keyed(report) -> dict[tuple[str, int], object]:
     return out
 
 
+def _covering(report, start_s: int):
+    """The configuration of ``report`` in progress at ``start_s`` (None past its end)."""
+    found = None
+    for c in report.configurations:
+        if c.start_s <= start_s:
+            found = c
+    return found
+
+
 def state_changes(before, after) -> list[StateChange]:
     """Joint states that differ between two ``ValidationReport``s' judged configurations.
     An autotracking joint is one state whatever its angle (its angle is where tracking took
-    it, not a choice)."""
+    it, not a choice). A configuration of an event the ``before`` plan does not have (an
+    inserted one, or the part of a hold after it) is compared with the ``before``
+    configuration in progress at its start: what was planned for that instant."""
     old = _keyed(before)
+    events = {c.event for c in before.configurations}
     out = []
     seen: dict[str, int] = {}
     for c in after.configurations:
         k = seen.get(c.event, 0)
         seen[c.event] = k + 1
-        prev = old.get((c.event, k))
+        prev = old.get((c.event, k)) if c.event in events else _covering(before, c.start_s)
         for joint, j in c.joints.items():
             now = _state(j)
             was = _state(prev.joints[joint]) if prev is not None and joint in prev.joints \

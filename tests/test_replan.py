@@ -222,8 +222,9 @@ def test_replan_bad_input_exit_2_nothing_written(tmp_path, capsys, args, base_pl
 def test_replan_insert_a_maneuver_ahead_of_a_committed_turn(tmp_path, capsys):
     """"A maneuver at 13:50, and the arrays are here now": easy-2's plan with a hand-written
     turn of bga-p1 at 120/13:53:20 (test_whatif's hand-worked case), re-planned at 13:30
-    (when the hold e05 starts) from the state it has then. Without the insert the committed plan stays valid; with it, its
-    first violation is the turn inside the maneuver; the re-plan from 13:30 is valid."""
+    (when the hold e05 starts) from the state it has then. Without the insert the committed
+    plan stays valid; with it, its first violation is the turn inside the maneuver; the
+    re-plan from 13:30 is valid."""
     easy2 = load("easy-2")
     from sacoplan.plan.actions import Action
     plan_actions = solve(easy2, DEFAULT).actions + [

@@ -137,3 +137,102 @@ def test_a_symlinked_out_stays_a_symlink(tmp_path) -> None:
     write_output_set(link, NEW)
     assert link.is_symlink() and contents(link) == NEW
     assert leftovers(real) == [] and leftovers(link) == []
+
+
+# --- two writers, one folder (issue 26) ----------------------------------------------------
+
+# A child waits for the GO file (so that all start writing at the same instant, however long
+# each took to start), then writes its own set ROUNDS times; every file names the writer. Its
+# move of a finished set onto OUT waits a second first: without one writer at a time, every
+# writer would find no OUT, and all but the first would fail to rename onto the one it made
+# (the issue's "Directory not empty").
+RACER = """
+import os, sys, time
+from pathlib import Path
+import sacoplan.atomic as atomic
+from sacoplan.atomic import write_output_set
+out, go, rounds = Path(sys.argv[1]), Path(sys.argv[2]), int(sys.argv[3])
+real_rename = os.rename
+def slow_rename(a, b):
+    if str(b) == str(out):
+        time.sleep(1)
+    real_rename(a, b)
+atomic.os.rename = slow_rename
+while not go.exists():
+    time.sleep(0.001)
+me = str(os.getpid())
+for r in range(rounds):
+    write_output_set(out, {"plan.pddl": me, "plan.json": me, "sub/summary.txt": me})
+"""
+
+
+def _env():
+    return {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+
+
+def test_several_writers_into_one_new_out_at_once_one_set_wins_whole(tmp_path) -> None:
+    out, go = tmp_path / "OUT", tmp_path / "go"
+    racers = [subprocess.Popen([sys.executable, "-c", RACER, str(out), str(go), "3"],
+                               cwd=ROOT, env=_env(), stderr=subprocess.PIPE, text=True)
+              for _ in range(6)]
+    go.write_text("")
+    results = [(p.wait(timeout=300), p.stderr.read()) for p in racers]
+    assert [rc for rc, _ in results] == [0] * 6, results
+    assert all(err == "" for _, err in results), results
+    got = contents(out)
+    assert set(got) == {"plan.pddl", "plan.json", "sub/summary.txt"}
+    assert len(set(got.values())) == 1  # every file from one writer
+    assert set(got.values()) <= {str(p.pid) for p in racers}
+    assert leftovers(out) == []
+
+
+def test_a_writer_meets_a_run_in_progress_and_exits_2_naming_its_pid(tmp_path) -> None:
+    from sacoplan.atomic import RUN, holding
+
+    out = tmp_path / "OUT"
+    with holding(out, RUN):  # as a sweep holds its OUT for the whole sweep
+        r = subprocess.run([sys.executable, "-m", "sacoplan.cli", "solve",
+                            str(INSTANCES / "easy-1"), "-o", str(out), "--quiet"],
+                           cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines()[-1] == (
+        f"sacoplan: error: {out} is being written by another sacoplan (pid {os.getpid()})")
+    assert ".OUT." not in r.stderr and not out.exists()
+    assert leftovers(out) == []  # the lock file went with its holder
+
+
+def test_a_set_writer_waits_for_the_one_writing_and_then_writes_whole(tmp_path) -> None:
+    import time
+
+    from sacoplan.atomic import SET, holding
+
+    out = tmp_path / "OUT"
+    with holding(out, SET):
+        child = subprocess.Popen([sys.executable, "-m", "sacoplan.cli", "solve",
+                                  str(INSTANCES / "easy-1"), "-o", str(out), "--quiet"],
+                                 cwd=ROOT, env=_env(), stderr=subprocess.PIPE, text=True)
+        time.sleep(2)
+        assert child.poll() is None and not out.exists()  # it cannot finish while we write
+    assert child.wait(timeout=300) == 0, child.stderr.read()
+    assert (out / MANIFEST).read_text().split() == ["plan.pddl", "plan.json", "summary.txt",
+                                                    "report.html"]
+    assert leftovers(out) == []
+
+
+def test_a_message_of_the_machine_names_out_not_the_temporary_folder(tmp_path, capsys,
+                                                                     monkeypatch) -> None:
+    """A full disk while the set is written (injected: the first file write fails as the
+    kernel would fail it) is said of OUT, not of the temporary folder beside it."""
+    import errno
+
+    import sacoplan.atomic as atomic
+
+    def full(path, data):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    out = tmp_path / "OUT"
+    monkeypatch.setattr(atomic, "_write_synced", full)
+    code = main(["solve", str(INSTANCES / "easy-1"), "-o", str(out), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert code == 2 and err == f"sacoplan: error: {out}: No space left on device", err
+    assert leftovers(out) == [] and not out.exists()

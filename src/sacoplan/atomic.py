@@ -5,20 +5,112 @@ with OUT in one ``renameat2(RENAME_EXCHANGE)`` where the kernel has it (Linux), 
 renames with the old set kept until the new one is in place; a later run restores or removes
 what a killed run left (docs/decisions.md, "Outputs as a set"). Files get mode 0666 minus the
 umask, like any file a program creates.
+
+One writer at a time: a writer holds ``.OUT.lock`` beside OUT (``flock``, the holder's pid
+and kind inside) while it writes. A set write waits for another set write (they take
+milliseconds to seconds); a writer that holds OUT for its whole run (a sweep appending its
+rows) makes every other writer stop with ``OutputBusy`` naming its pid ("Two writers, one
+folder" in docs/decisions.md).
 """
 
 from __future__ import annotations
 
 import ctypes
 import errno
+import fcntl
 import os
 import secrets
 import shutil
-from collections.abc import Mapping
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 
 MANIFEST = ".sacoplan-set"  # the names of the files of the set, one a line
 _TMP, _OLD = "tmp", "old"
+SET, RUN = "set", "run"  # a lock held for one set write, or for a whole run
+_POLL_SECONDS = 0.05
+
+
+class OutputBusy(OSError):
+    """Another sacoplan process is writing OUT for its whole run (exit 2: bad input)."""
+
+
+# --- one writer of a folder at a time ------------------------------------------------------
+
+_held: dict[Path, int] = {}  # this process's locks: OUT -> depth (a run's own set writes)
+
+
+def lock_path(out: str | os.PathLike[str]) -> Path:
+    """The lock file of ``out``: beside it, so it is not part of the set."""
+    out = Path(out).absolute()
+    return out.parent / f".{out.name}.lock"
+
+
+@contextmanager
+def holding(out: str | os.PathLike[str], kind: str = SET) -> Iterator[None]:
+    """Hold ``out`` for writing. ``kind`` SET waits while another process writes a set there
+    and raises ``OutputBusy`` if one holds it for a run; RUN never waits. Re-entrant in one
+    process. The lock file is removed on release (a waiter checks it still locks the file
+    the path names, so a removed file is never held by two)."""
+    out = Path(out).absolute()
+    if out in _held:
+        _held[out] += 1
+        try:
+            yield
+        finally:
+            _held[out] -= 1
+        return
+    out.parent.mkdir(parents=True, exist_ok=True)
+    path = lock_path(out)
+    fd = _acquire(out, path, kind)
+    _held[out] = 1
+    try:
+        yield
+    finally:
+        del _held[out]
+        try:
+            path.unlink(missing_ok=True)
+        finally:
+            os.close(fd)  # releases the flock
+
+
+def _acquire(out: Path, path: Path, kind: str) -> int:
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            if kind == RUN or holder[1] != SET:
+                raise OutputBusy(errno.EBUSY, f"{out} is being written by another sacoplan "
+                                 f"(pid {holder[0] or '?'})") from None
+            time.sleep(_POLL_SECONDS)
+            continue
+        except BaseException:
+            os.close(fd)
+            raise
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if not same:  # the holder removed it as we opened it: take the one the path names
+            os.close(fd)
+            continue
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()} {kind}\n".encode())
+        return fd
+
+
+def _holder(fd: int) -> tuple[str, str]:
+    """(pid, kind) written by the lock's holder; the kind SET while it has not written yet
+    (it is about to: wait for it)."""
+    try:
+        text = os.pread(fd, 64, 0).decode("ascii", "replace").split()
+    except OSError:
+        text = []
+    return (text[0], text[1]) if len(text) == 2 else ("", SET)
 
 
 # --- one file ------------------------------------------------------------------------------
@@ -58,6 +150,23 @@ def write_output_set(out: str | os.PathLike[str], files: Mapping[str, bytes | st
         out = out.resolve()  # replace the folder it points to, keep the link
     names = [_check_name(n) for n in files]
     out.parent.mkdir(parents=True, exist_ok=True)
+    with holding(out, SET):
+        try:
+            return _write_set(out, files, names)
+        except OSError as exc:
+            if isinstance(exc, OutputBusy) or not _names_ours(exc, out):
+                raise
+            # the machine refused inside a temporary folder: say it of OUT, not of that
+            raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from exc
+
+
+def _names_ours(exc: OSError, out: Path) -> bool:
+    prefix = f".{out.name}."
+    return any(isinstance(f, str | bytes) and prefix in os.fsdecode(f)
+               for f in (exc.filename, exc.filename2))
+
+
+def _write_set(out: Path, files: Mapping[str, bytes | str], names: list[str]) -> list[Path]:
     recover(out)
     tmp = _fresh_dir(out, _TMP)
     try:
@@ -82,6 +191,8 @@ def recover(out: str | os.PathLike[str]) -> None:
     """Undo what a killed ``write_output_set`` left beside ``out``: a half-written new set is
     removed; an old set whose new one never arrived is put back."""
     out = Path(out).absolute()
+    if out not in _held:
+        _clear_stale_lock(out)
     try:
         leftovers = sorted(out.parent.glob(f".{out.name}.*-*"))
     except OSError:
@@ -94,6 +205,23 @@ def recover(out: str | os.PathLike[str]) -> None:
             os.rename(p, out)
         else:
             shutil.rmtree(p, ignore_errors=True)
+
+
+def _clear_stale_lock(out: Path) -> None:
+    """Remove the lock file a killed writer left (no process holds it)."""
+    path = lock_path(out)
+    try:
+        fd = os.open(path, os.O_RDWR)
+    except OSError:
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        if os.fstat(fd).st_ino == os.stat(path).st_ino:
+            path.unlink()
+    except OSError:
+        pass  # held by a live writer, or gone already
+    finally:
+        os.close(fd)
 
 
 def _check_name(name: str) -> str:

@@ -12,7 +12,7 @@ import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from sacoplan.atomic import write_text
+from sacoplan.atomic import RUN, holding, write_text
 from sacoplan.execute import run_tasks
 from sacoplan.sweep.rows import COLUMNS, VariantRow, read_rows, to_csv
 from sacoplan.sweep.task import SweepContext, run_variant
@@ -37,7 +37,17 @@ def run_sweep(ctx: SweepContext, variants: Sequence[Variant], out: Path, *,
               on_row: Callable[[VariantRow], None] | None = None,
               meta: dict | None = None) -> tuple[list[VariantRow], int]:
     """The rows of every variant in ``variants`` order, and how many were found in
-    ``OUT/sweep.csv`` already (``resume``; without it the CSV starts afresh)."""
+    ``OUT/sweep.csv`` already (``resume``; without it the CSV starts afresh). OUT is held for
+    the whole sweep: another sacoplan writing there meanwhile stops with ``OutputBusy``."""
+    with holding(out, RUN):
+        return _run_sweep(ctx, variants, out, resume=resume, scheduler=scheduler,
+                          workers=workers, on_row=on_row, meta=meta)
+
+
+def _run_sweep(ctx: SweepContext, variants: Sequence[Variant], out: Path, *, resume: bool,
+               scheduler: str | None, workers: int | None,
+               on_row: Callable[[VariantRow], None] | None,
+               meta: dict | None) -> tuple[list[VariantRow], int]:
     out.mkdir(parents=True, exist_ok=True)
     path = out / CSV_FILE
     wanted = {v.id for v in variants}

@@ -465,3 +465,69 @@ def test_sweep_survives_a_killed_worker(cluster, easy2, tmp_path):
     assert sorted(r.id for r in rows) == sorted(v.id for v in read_variants(vfile))
     ctx = SweepContext(inst, tuple(plan))
     assert _no_seconds(rows) == _no_seconds([run_variant(ctx, v) for v in read_variants(vfile)])
+
+
+# --- --insert-each (issue 26) ---------------------------------------------------------------
+
+DEBRIS = "Maneuver (debris-avoidance)"
+
+
+def test_insert_each_one_variant_per_step(easy2):
+    from sacoplan.sweep.variants import insert_each, parse_insert_each, variant_start
+
+    inst, _ = easy2
+    event = parse_insert_each(f"{DEBRIS}+30m,beta=-17")
+    vs = insert_each(inst, event, 120)
+    starts = [variant_start(v) for v in vs]
+    assert starts == list(range(inst.horizon_start, inst.horizon_end, 120))
+    assert all(v.changes[0].minutes == 30 and v.changes[0].beta == -17 for v in vs)
+    assert vs[0].name == f"{DEBRIS} at 120/00:00 for 30m"
+    assert [v.id for v in insert_each(inst, event, 120)] == [v.id for v in vs]  # stable
+    with pytest.raises(Exception, match="KIND\\+DURATION"):
+        parse_insert_each(f"{DEBRIS}@120/00:00")
+
+
+def test_cli_insert_each_when_can_a_maneuver_still_be_taken(tmp_path, capsys):
+    """easy-2's plan with a turn of bga-p1 at 120/13:53:20 (test_whatif's hand-worked case),
+    a 30-minute maneuver every 30 minutes: the one at 13:30 (over the turn) breaks the plan,
+    the one at 14:00 does not; those that start in a water dump, purge or reboost do not
+    apply (rejected, saying where they fall); every other one has a valid re-plan."""
+    from sacoplan.plan.actions import Action, format_plan
+
+    inst = load("easy-2")
+    plan = solve(inst, DEFAULT).actions + [Action(50000, "turn-pos", ("bga-p1", "a184",
+                                                                       "a194"), 34)]
+    path = tmp_path / "turn.pddl"
+    path.write_text(format_plan(plan))
+    out = tmp_path / "out"
+    code = main(["sweep", str(INSTANCES / "easy-2"), "--plan", str(path), "--insert-each",
+                 f"{DEBRIS}+30m", "--step", "30m", "-o", str(out), "--workers", "2",
+                 "--no-report", "--top", "100"])
+    assert code == 0
+    rows = {r.name.split(" at ")[1].split(" for ")[0]: r for r in read_rows(out / "sweep.csv")}
+    assert len(rows) == len(range(inst.horizon_start, inst.horizon_end, 30))
+    assert rows["120/13:30"].plan_valid is False and rows["120/14:00"].plan_valid is True
+    assert rows["120/03:30"].status == REJECTED and "falls in e02 Water Dump" in \
+        rows["120/03:30"].failure
+    assert rows["121/06:00"].status == REJECTED  # would end past the horizon end
+    assert {r.status for r in rows.values()} == {FEASIBLE, REJECTED}
+    assert sum(r.plan_valid is False for r in rows.values()) == 1
+    text = capsys.readouterr().out
+    rejected = [line for line in text.splitlines() if line.startswith("rejected")]
+    assert len(rejected) == sum(r.status == REJECTED for r in rows.values())
+    assert all(" falls in e0" in line or "after the horizon" in line or " overlaps " in line
+               for line in rejected), rejected  # the reason, not the change repeated
+    assert not (out / "sweep.html").exists() and "sweep.html" not in text
+
+
+def test_insert_in_a_variants_file_is_the_whatif_change(easy2, tmp_path):
+    from sacoplan.whatif import parse_insert
+
+    v = tmp_path / "v.toml"
+    v.write_text(f'[[variant]]\ninsert = "{DEBRIS}@120/13:50+30m"\n')
+    (got,) = read_variants(v)
+    assert got.changes == (parse_insert(f"{DEBRIS}@120/13:50+30m"),)
+    v.write_text(f'[[variant]]\ninsert = "{DEBRIS}@120/03:50+30m"\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(INSTANCES / "easy-2"), "--variants", str(v), "-o", str(out)]) == 2
+    assert not out.exists()

@@ -13,16 +13,21 @@ import argparse
 import sys
 from pathlib import Path
 
+from sacoplan.atomic import RUN, holding, write_text
 from sacoplan.commands.loading import load_for_command
 from sacoplan.errors import InputError
 from sacoplan.execute import connect
 from sacoplan.progress import task_progress
 from sacoplan.rules.preferences import DEFAULT
+from sacoplan.sweep.page import SweepFacts, render_sweep_page
 from sacoplan.sweep.rows import FEASIBLE, INFEASIBLE, REJECTED, VariantRow, severity
-from sacoplan.sweep.run import CSV_FILE, JSON_FILE, run_sweep
+from sacoplan.sweep.run import CSV_FILE, HTML_FILE, JSON_FILE, run_sweep
 from sacoplan.sweep.task import SweepContext
 from sacoplan.sweep.variants import (
+    insert_each,
     move_each,
+    parse_insert_each,
+    parse_step,
     preference_variants,
     read_variants,
     stuck_each,
@@ -47,6 +52,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "configuration's start, from then on: one variant each")
     p.add_argument("--move-each", action="store_true",
                    help="every flexible event pinned at its earliest and at its latest start")
+    p.add_argument("--insert-each", metavar="KIND+DURATION[,key=value...]",
+                   help="the event (e.g. 'Maneuver (debris-avoidance)+30m', keys as whatif "
+                   "--insert) inserted at every --step of the horizon: one variant each")
+    p.add_argument("--step", default="1h", metavar="DURATION",
+                   help="--insert-each's step (default 1h; 30m, 1h30m, 90 ...)")
     p.add_argument("--preferences", nargs="+", default=[], metavar="FILE.toml",
                    help="one variant per preferences file (docs/preferences.md)")
     p.add_argument("--variants", action="append", default=[], metavar="FILE.toml",
@@ -55,10 +65,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="run on this Dask cluster (default: a process pool on this machine)")
     p.add_argument("--workers", type=int, default=None,
                    help="local pool size (default: all cores)")
-    p.add_argument("-o", "--output", required=True, help="folder for sweep.csv and sweep.json")
+    p.add_argument("-o", "--output", required=True,
+                   help="folder for sweep.csv, sweep.json and sweep.html")
     p.add_argument("--resume", action="store_true",
                    help="keep the rows already in OUT/sweep.csv and run only the others")
     p.add_argument("--top", type=int, default=20, help="summary lines to print")
+    p.add_argument("--no-report", action="store_true",
+                   help="do not write OUT/sweep.html (the page of heatmap, time axis and "
+                   "whatif commands)")
     p.add_argument("-k", type=int, default=6, help="candidate states per configuration and side")
     p.set_defaults(func=run)
 
@@ -69,8 +83,12 @@ def run(args: argparse.Namespace) -> int:
     from sacoplan.solve.solver import solve
     from sacoplan.validate import validate_plan
 
-    if not (args.stuck_each or args.move_each or args.preferences or args.variants):
-        raise InputError("no variants (--stuck-each, --move-each, --preferences or --variants)")
+    if not (args.stuck_each or args.move_each or args.insert_each or args.preferences
+            or args.variants):
+        raise InputError("no variants (--stuck-each, --move-each, --insert-each, --preferences"
+                         " or --variants)")
+    each = parse_insert_each(args.insert_each) if args.insert_each else None
+    step = parse_step(args.step)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be at least 1, got {args.workers}")
     if args.top < 0:
@@ -95,6 +113,8 @@ def run(args: argparse.Namespace) -> int:
         variants += stuck_each(inst, given, report)
     if args.move_each:
         variants += move_each(inst)
+    if each is not None:
+        variants += insert_each(inst, each, step)
     variants = unique(variants + from_prefs + from_files)
     out = Path(args.output)
     meta = {"instance": inst.name, "plan": source, "baseline_valid": report.valid,
@@ -103,15 +123,21 @@ def run(args: argparse.Namespace) -> int:
     print(f"{inst.name}: {len(variants)} variants on {args.scheduler or 'this machine'}",
           file=sys.stderr)
     ctx = SweepContext(inst, tuple(given), args.k)
-    with task_progress("sweep", len(variants)) as advance:
-        rows, resumed = run_sweep(ctx, variants, out, resume=args.resume,
-                                  scheduler=args.scheduler, workers=args.workers,
-                                  on_row=lambda _: advance(), meta=meta)
-    print(summary(rows, resumed, args.top, out))
+    facts = SweepFacts(inst.name, args.instance, args.plan, tuple(report.tiers),
+                       tuple(report.score), report.valid, args.scheduler or "this machine")
+    with holding(out, RUN):  # the rows, sweep.json and the page: one sweep at a time
+        with task_progress("sweep", len(variants)) as advance:
+            rows, resumed = run_sweep(ctx, variants, out, resume=args.resume,
+                                      scheduler=args.scheduler, workers=args.workers,
+                                      on_row=lambda _: advance(), meta=meta)
+        if not args.no_report:
+            write_text(out / HTML_FILE, render_sweep_page(facts, rows, variants))
+    print(summary(rows, resumed, args.top, out, report=not args.no_report))
     return 1 if any(r.status == INFEASIBLE for r in rows) else 0
 
 
-def summary(rows: list[VariantRow], resumed: int, top: int, out: Path) -> str:
+def summary(rows: list[VariantRow], resumed: int, top: int, out: Path, *,
+            report: bool = False) -> str:
     """The sweep's closing summary: counts by status and the most harmful variants."""
     n = {s: sum(r.status == s for r in rows) for s in (FEASIBLE, INFEASIBLE, REJECTED)}
     worse = sum(r.verdict == "worse" for r in rows)
@@ -128,13 +154,15 @@ def summary(rows: list[VariantRow], resumed: int, top: int, out: Path) -> str:
             what = " ".join(f"{d:+d}" if d else "0" for d in r.delta)
         elif r.status == INFEASIBLE:
             what = "no valid plan"
-        else:
-            what = r.failure if len(r.failure) <= 40 else r.failure[:37] + "..."
+        else:  # the reason, without the change it repeats
+            why = r.failure.removeprefix(f"{r.changes}: ")
+            what = why if len(why) <= 40 else why[:37] + "..."
         lines.append(f"{r.status:<10} {plan:<7} {what:<40} {r.name}")
         if r.status == INFEASIBLE:
             lines.append(f"{'':<19}fails at configuration {r.fail_configuration}, side "
                          f"{r.fail_side or '?'}, arrays {r.fail_arrays or '?'}")
     if len(rows) > top:
         lines.append(f"... and {len(rows) - top} more")
-    lines.append(f"wrote {out / CSV_FILE}, {out / JSON_FILE}")
+    lines.append(f"wrote {out / CSV_FILE}, {out / JSON_FILE}"
+                 + (f", {out / HTML_FILE}" if report else ""))
     return "\n".join(lines)

@@ -20,6 +20,7 @@ from sacoplan.sweep.variants import Variant
 
 CSV_FILE = "sweep.csv"
 JSON_FILE = "sweep.json"
+HTML_FILE = "sweep.html"
 
 
 def _rewrite(path: Path, rows: Sequence[VariantRow]) -> None:

@@ -10,7 +10,7 @@ import hashlib
 import math
 import tomllib
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from sacoplan.errors import InputError
@@ -21,11 +21,14 @@ from sacoplan.timefmt import format_minutes
 from sacoplan.validate.simulate import simulate
 from sacoplan.whatif import (
     Change,
+    InsertEvent,
     MoveEvent,
     StuckJoint,
     changes_from_table,
+    parse_insert,
     read_preferences_change,
 )
+from sacoplan.whatif.changes import format_duration, parse_duration
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,44 @@ def move_each(instance: Instance) -> list[Variant]:
             out.append(variant(f"{e.id} {e.name} at its {word} start {format_minutes(t)}",
                                [MoveEvent(e.id, t)]))
     return out
+
+
+def parse_insert_each(text: str, where: str = "--insert-each") -> InsertEvent:
+    """``KIND+DURATION[,key=value...]``: the event ``insert_each`` places, at no time yet."""
+    kind, plus, rest = text.partition("+")
+    if not plus:
+        raise InputError(f"{text!r}: expected KIND+DURATION[,key=value...]", where=where)
+    return parse_insert(f"{kind}@000/00:00+{rest}", where=where)
+
+
+def insert_each(instance: Instance, event: InsertEvent, step_minutes: int) -> list[Variant]:
+    """``event`` inserted at every ``step_minutes`` of the horizon from its start, one variant
+    each (where it does not fit, in another event than an Attitude Hold or past the horizon
+    end, the row says so: rejected)."""
+    if step_minutes < 1:
+        raise InputError("the step is at least 1 minute", where="--step")
+    out = []
+    for t in range(instance.horizon_start, instance.horizon_end, step_minutes):
+        ch = replace(event, start=t)
+        out.append(variant(f"{ch.kind} at {format_minutes(t)} for "
+                           f"{format_duration(ch.minutes)}", [ch]))
+    return out
+
+
+def parse_step(text: str) -> int:
+    """``--step``: a duration as ``--insert`` reads one (``1h``, ``30m``, ``90``)."""
+    return parse_duration(text, where="--step")
+
+
+def variant_start(v: Variant) -> int | None:
+    """The time a generated variant varies (absolute minutes): an insert's start or a
+    failure's; None for a variant that has neither."""
+    for ch in v.changes:
+        if isinstance(ch, InsertEvent):
+            return ch.start
+        if isinstance(ch, StuckJoint) and ch.at is not None:
+            return ch.at
+    return None
 
 
 def preference_variants(paths: Iterable[str]) -> list[Variant]:

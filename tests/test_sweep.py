@@ -515,7 +515,7 @@ def test_cli_insert_each_when_can_a_maneuver_still_be_taken(tmp_path, capsys):
     text = capsys.readouterr().out
     rejected = [line for line in text.splitlines() if line.startswith("rejected")]
     assert len(rejected) == sum(r.status == REJECTED for r in rows.values())
-    assert all(" falls in e0" in line or "after the horizon" in line or " overlaps " in line
+    assert all(" falls in e0" in line or "would end at" in line or " overlaps " in line
                for line in rejected), rejected  # the reason, not the change repeated
     assert not (out / "sweep.html").exists() and "sweep.html" not in text
 

@@ -531,3 +531,46 @@ def test_insert_in_a_variants_file_is_the_whatif_change(easy2, tmp_path):
     out = tmp_path / "out"
     assert main(["sweep", str(INSTANCES / "easy-2"), "--variants", str(v), "-o", str(out)]) == 2
     assert not out.exists()
+
+
+# --- two sweeps, one OUT (issue 26) ---------------------------------------------------------
+
+def _sweep_cmd(vfile, out):
+    return [sys.executable, "-m", "sacoplan.cli", "sweep", str(INSTANCES / "easy-2"),
+            "--variants", str(vfile), "-o", str(out), "--workers", "1"]
+
+
+def test_a_sweep_meeting_another_in_progress_exits_2_and_writes_nothing(variants_file,
+                                                                        tmp_path):
+    from sacoplan.atomic import RUN, holding
+
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    with holding(out, RUN):  # as the first sweep holds it
+        r = subprocess.run(_sweep_cmd(variants_file, out), cwd=ROOT, env=env,
+                           capture_output=True, text=True, timeout=TIMEOUT)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines()[-1] == (
+        f"sacoplan: error: {out} is being written by another sacoplan (pid {os.getpid()})")
+    assert not (out / "sweep.csv").exists()
+
+
+def test_several_sweeps_into_one_out_at_once(variants_file, tmp_path):
+    """Three sweeps started together: each finishes whole or stops with the busy message;
+    the CSV left has every variant once."""
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    procs = [subprocess.Popen(_sweep_cmd(variants_file, out), cwd=ROOT, env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for _ in range(3)]
+    results = [(p.wait(timeout=TIMEOUT), p.stderr.read()) for p in procs]
+    assert 0 in [rc for rc, _ in results]
+    for rc, err in results:
+        assert rc in (0, 2), err
+        if rc == 2:
+            assert "is being written by another sacoplan (pid " in err.splitlines()[-1], err
+        assert ".out." not in err
+    rows = read_rows(out / "sweep.csv")
+    assert len(rows) == len({r.id for r in rows}) == len(read_variants(variants_file))
+    assert json.loads((out / "sweep.json").read_text())["complete"]
+    assert (out / "sweep.html").exists()

@@ -76,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
     from sacoplan.solve.output import judged_states, write_solution
     from sacoplan.solve.solver import solve
     from sacoplan.validate import validate_plan
+    from sacoplan.validate.report import ValidationReport
     from sacoplan.validate.segments import place_events
     from sacoplan.whatif import apply_changes, parse_insert
     from sacoplan.whatif.apply import plan_under_change
@@ -132,14 +133,18 @@ def run(args: argparse.Namespace) -> int:
     print(f"{inst.name}: planning from {format_seconds(h0_s + t0_s)}", file=sys.stderr)
     try:
         new = solve(cut, prefs, k=args.k)
-        plan, report, seconds, label = new.actions, new.report, new.seconds, "builtin (replan)"
     except PlanningError as exc:
         if kept is None:
             result.update(new_plan=None, infeasible=str(exc).splitlines()[0], written=[])
             _print(args, result)
             return 1
         new = None
-    if kept is not None and (new is None or kept[1].score <= new.report.score):
+    if new is not None:
+        solved = new.report
+        if not isinstance(solved, ValidationReport):  # Solution.report is declared ``object``
+            raise TypeError(f"the solver's report is not a ValidationReport: {solved!r}")
+        plan, report, seconds, label = new.actions, solved, new.seconds, "builtin (replan)"
+    if kept is not None and (new is None or kept[1].score <= report.score):
         # the search is not exact across transitions (a turn's direction is chosen as it
         # is placed): a committed plan that stays valid and scores no worse is kept
         plan, report, seconds, label = kept[0], kept[1], 0.0, "committed plan, kept"

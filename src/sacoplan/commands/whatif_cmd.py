@@ -20,6 +20,7 @@ from sacoplan.errors import InputError, PlanningError
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.timefmt import format_minutes as fm
 from sacoplan.timefmt import format_seconds
+from sacoplan.validate.report import ValidationReport
 from sacoplan.whatif import (
     apply_changes,
     changed_preferences,
@@ -30,6 +31,7 @@ from sacoplan.whatif import (
     read_preferences_change,
 )
 from sacoplan.whatif.apply import new_events, plan_under_change
+from sacoplan.whatif.changes import Change
 from sacoplan.whatif.compare import compare_scores, state_changes
 
 
@@ -70,10 +72,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def read_changes(args: argparse.Namespace) -> list:
+def read_changes(args: argparse.Namespace) -> list[Change]:
     """The changes in command-line order of kind: moves, cancels, inserts, failures,
     preferences."""
-    changes = [parse_move(m) for m in args.move] + [parse_cancel(c) for c in args.cancel]
+    changes: list[Change] = [parse_move(m) for m in args.move]
+    changes += [parse_cancel(c) for c in args.cancel]
     changes += [parse_insert(i) for i in args.insert]
     changes += [parse_stuck(s) for s in args.stuck]
     if args.preferences:
@@ -120,20 +123,23 @@ def run(args: argparse.Namespace) -> int:
                       written=[])
         _print(args, result, under_change, None, [], source)
         return 1
-    score = compare_scores(original, new.report)
-    moved = state_changes(original, new.report)
+    report = new.report
+    if not isinstance(report, ValidationReport):  # Solution.report is declared ``object``
+        raise TypeError(f"the solver's report is not a ValidationReport: {report!r}")
+    score = compare_scores(original, report)
+    moved = state_changes(original, report)
     written: list[str] = []
     if args.output:
         out = Path(args.output)
         from sacoplan.report import render_report
 
-        page = render_report(changed, new.actions, new.report, prefs=prefs,
+        page = render_report(changed, new.actions, report, prefs=prefs,
                              plan_name="what-if plan")
-        paths = write_solution(out, changed, "builtin (whatif)", new.actions, new.report,
-                               new.seconds, judged_states(changed, new.report),
+        paths = write_solution(out, changed, "builtin (whatif)", new.actions, report,
+                               new.seconds, judged_states(changed, report),
                                extra={"report.html": page})
         written = [str(p) for p in paths]
-    h0 = new.report.horizon_start_s
+    h0 = report.horizon_start_s
     result.update(feasible=True, infeasible=None, score=score.as_dict(),
                   state_changes=[m.as_dict(h0) for m in moved], written=written)
     _print(args, result, under_change, score, moved, source)

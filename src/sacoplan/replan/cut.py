@@ -90,16 +90,17 @@ def cut_instance(inst: Instance, t0_s: int, initial: dict[str, JointState],
     current = events[k]
     stop = current.stop if current.stop is not None and current.stop > t0 else None
     first = replace(current, start=t0, stop=stop, latest_start=None)
-    timeline = Timeline(events=[first, *events[k + 1:]], thrusters=list(inst.timeline.thrusters),
+    timeline = Timeline(events=(first, *events[k + 1:]),
+                        thrusters=tuple(inst.timeline.thrusters),
                         source=inst.timeline.source, horizon_end_override=inst.horizon_end)
     try:
-        timeline, configs, unresolved = configure(timeline, inst.headers,
+        timeline, configs, unresolved = configure(timeline, list(inst.headers),
                                                   str(inst.path / HEADERS_FILE))
     except InputError as exc:
         raise InputError(f"the horizon cut at {format_minutes(t0)} does not hold: {exc}") \
             from None
-    return replace(inst, timeline=timeline, configurations=configs, unresolved=unresolved,
-                   initial_state=dict(initial))
+    return replace(inst, timeline=timeline, configurations=tuple(configs),
+                   unresolved=tuple(unresolved), initial_state=dict(initial))
 
 
 def cut_plan(actions: list[Action], t0_s: int, initial: dict[str, JointState]
@@ -143,12 +144,13 @@ def span_instance(inst: Instance, t0_s: int, t1_s: int, initial: dict[str, Joint
     bounds = [s for _, s in kept[1:]] + [end]
     events = [replace(e, start=s, stop=b, latest_start=None)
               for (e, s), b in zip(kept, bounds, strict=True)]
-    timeline = Timeline(events=events, thrusters=list(inst.timeline.thrusters),
+    timeline = Timeline(events=tuple(events), thrusters=tuple(inst.timeline.thrusters),
                         source=inst.timeline.source, horizon_end_override=end)
     try:
-        timeline, configs, unresolved = configure(timeline, inst.headers,
+        timeline, configs, unresolved = configure(timeline, list(inst.headers),
                                                   str(inst.path / HEADERS_FILE))
     except InputError as exc:
         raise InputError(f"the span {format_minutes(cut.horizon_start)} - "
                          f"{format_minutes(end)} does not hold: {exc}") from None
-    return replace(cut, timeline=timeline, configurations=configs, unresolved=unresolved)
+    return replace(cut, timeline=timeline, configurations=tuple(configs),
+                   unresolved=tuple(unresolved))

@@ -8,6 +8,8 @@ so "legal now" and "a re-plan can be valid from here" say the same thing.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import MODE_CODE, bga_of, sarj_of
@@ -41,7 +43,7 @@ def state_violations(cut: Instance) -> list[PlanViolation]:
     return out
 
 
-def turn_violations(configs: list[Configuration], turns: list[RunningTurn], h0_s: int
+def turn_violations(configs: Sequence[Configuration], turns: list[RunningTurn], h0_s: int
                     ) -> list[PlanViolation]:
     """Running turns that overlap a Docking, Undocking, Reboost or Maneuver (``configs``: the
     original instance's, at the times the events really took; ``h0_s``: its horizon start in

@@ -77,7 +77,9 @@ def heatmap_figure(rows: Sequence[VariantRow], tiers: Sequence[str]) -> go.Figur
     labels = [f"{i + 1}. {r.name}" for i, r in enumerate(rows)]
     scale = [max([abs(r.delta[k]) for r in rows if r.status == FEASIBLE] + [1])
              for k in range(len(tiers))]
-    z, text, hover = [], [], []
+    z: list[list[float | None]] = []
+    text: list[list[str]] = []
+    hover: list[list[str]] = []
     for r in rows:
         if r.status == FEASIBLE:
             z.append([d / s for d, s in zip(r.delta, scale, strict=True)])

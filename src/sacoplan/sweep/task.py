@@ -36,31 +36,39 @@ def run_variant(ctx: SweepContext, v: Variant) -> VariantRow:
     """Re-plan one variant and judge the baseline plan under it: the work of one task."""
     from sacoplan.solve.solver import solve
     from sacoplan.validate import validate_plan
+    from sacoplan.validate.report import ValidationReport
 
     t0 = time.perf_counter()
     inst = ctx.instance
     plan = list(ctx.plan)
     prefs = changed_preferences(v.changes, DEFAULT)
     original = validate_plan(inst, plan, prefs)
-    common = dict(id=v.id, name=v.name, changes=v.text, tiers=tuple(original.tiers),
-                  baseline=tuple(original.score))
+    tiers, baseline = tuple(original.tiers), tuple(original.score)
     try:
         changed = apply_changes(inst, v.changes)
     except InputError as exc:
-        return VariantRow(**common, status=REJECTED, plan_valid=None, plan_violations=None,
+        return VariantRow(id=v.id, name=v.name, changes=v.text, tiers=tiers, baseline=baseline,
+                          status=REJECTED, plan_valid=None, plan_violations=None,
                           failure=str(exc), fail_configuration=None, fail_side="",
                           fail_arrays="", score=(), delta=(), verdict="",
                           seconds=time.perf_counter() - t0)
     under = validate_plan(changed, plan_under_change(inst, changed, plan), prefs)
-    checked = dict(plan_valid=under.valid, plan_violations=len(under.violations))
+    plan_valid, plan_violations = under.valid, len(under.violations)
     try:
         new = solve(changed, prefs, k=ctx.k)
     except PlanningError as exc:
         config, side, arrays = failure_place(str(exc))
-        return VariantRow(**common, **checked, status=INFEASIBLE, failure=str(exc),
+        return VariantRow(id=v.id, name=v.name, changes=v.text, tiers=tiers, baseline=baseline,
+                          plan_valid=plan_valid, plan_violations=plan_violations,
+                          status=INFEASIBLE, failure=str(exc),
                           fail_configuration=config, fail_side=side, fail_arrays=arrays,
                           score=(), delta=(), verdict="", seconds=time.perf_counter() - t0)
-    cmp = compare_scores(original, new.report)
-    return VariantRow(**common, **checked, status=FEASIBLE, failure="",
+    solved = new.report
+    if not isinstance(solved, ValidationReport):  # Solution.report is declared ``object``
+        raise TypeError(f"the solver's report is not a ValidationReport: {solved!r}")
+    cmp = compare_scores(original, solved)
+    return VariantRow(id=v.id, name=v.name, changes=v.text, tiers=tiers, baseline=baseline,
+                      plan_valid=plan_valid, plan_violations=plan_violations,
+                      status=FEASIBLE, failure="",
                       fail_configuration=None, fail_side="", fail_arrays="", score=cmp.new,
                       delta=cmp.delta, verdict=cmp.verdict, seconds=time.perf_counter() - t0)

@@ -81,14 +81,14 @@ def apply_changes(instance: Instance, changes: Iterable[Change]) -> Instance:
     out = replace(instance, initial_state=initial, restrictions=tuple(failures))
     if timeline_changed:
         old = instance.timeline
-        timeline = Timeline(events=events, thrusters=thrusters, source=old.source,
+        timeline = Timeline(events=tuple(events), thrusters=tuple(thrusters), source=old.source,
                             horizon_end_override=instance.horizon_end)
         what = ", ".join(c.text() for c in changes
                          if isinstance(c, MoveEvent | CancelEvent | InsertEvent))
         headers_file = str(instance.path / HEADERS_FILE)
         try:
-            timeline, configs, unresolved = configure(timeline, instance.headers, headers_file,
-                                                      strict=False)
+            timeline, configs, unresolved = configure(timeline, list(instance.headers),
+                                                      headers_file, strict=False)
         except InputError as exc:
             raise InputError(f"the changed timeline does not hold: {exc}", where=what) from None
         for u in unresolved:  # an inserted event's tables first: its keys are what to fix
@@ -98,7 +98,8 @@ def apply_changes(instance: Instance, changes: Iterable[Change]) -> Instance:
         if unresolved:
             raise InputError(f"the changed timeline does not hold: "
                              f"{unresolved[0].message(headers_file)}", where=what)
-        out = replace(out, timeline=timeline, configurations=configs, unresolved=unresolved)
+        out = replace(out, timeline=timeline, configurations=tuple(configs),
+                      unresolved=tuple(unresolved))
     return out
 
 
@@ -170,8 +171,8 @@ def _move(instance: Instance, events: list[Event], thrusters: list[ThrusterRow],
     e = events[i]
     t = ch.start
     events = list(events)
-    if e.fixed:
-        delta = t - e.start  # type: ignore[operator]
+    if e.start is not None:  # a fixed event
+        delta = t - e.start
         stop = e.stop + delta if e.stop is not None else None
         if stop is not None and stop > instance.horizon_end:
             raise InputError(f"{ch.event} would stop at {fm(stop)}, after the horizon end "
@@ -230,7 +231,7 @@ def _insert(instance: Instance, events: list[Event], thrusters: list[ThrusterRow
         raise InputError(f"it would end at {fm(ch.stop)}, after the horizon end "
                          f"{fm(instance.horizon_end)}", where=where)
     try:
-        draft = scheduled(Timeline(events=events, thrusters=thrusters,
+        draft = scheduled(Timeline(events=tuple(events), thrusters=tuple(thrusters),
                                    source=instance.timeline.source,
                                    horizon_end_override=instance.horizon_end))
     except InputError as exc:
@@ -285,12 +286,12 @@ def plan_under_change(original: Instance, changed: Instance, actions: list[Actio
     h0 = changed.horizon_start
     planned = {a.args[0]: a.start for a in actions if a.name == "segment"}
     nominal = nominal_event_starts(changed)
-    starts = []
+    starts: list[int] = []
     for e, (lo, hi), nom in zip(changed.timeline.events, changed.timeline.windows, nominal,
                                 strict=True):
         t = planned.get(e.id)
         ok = t is not None and (lo - h0) * 60 <= t <= (hi - h0) * 60
-        starts.append(t if ok else nom)
+        starts.append(t if t is not None and ok else nom)
     if any(b <= a for a, b in zip(starts, starts[1:], strict=False)):
         starts = nominal
     return [a for a in actions if a.name != "segment"] + segment_actions(changed, starts)

@@ -227,7 +227,7 @@ def _angles(text: str, where: str) -> tuple[float, float, float]:
     if len(angles) != 3 or not all(0 <= a < 360 for a in angles):
         raise InputError(f"ypr={text!r}: expected three angles 0-359.9, YAW/PITCH/ROLL",
                          where=where)
-    return angles  # type: ignore[return-value]
+    return angles
 
 
 def _attitude(text: str, where: str) -> tuple[str, str | None]:

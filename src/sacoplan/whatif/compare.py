@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sacoplan.timefmt import format_seconds
+from sacoplan.validate.report import JudgedConfiguration, JudgedJoint, ValidationReport
 
 
 @dataclass(frozen=True)
@@ -33,12 +34,13 @@ class StateChange:
                 "after": self.after}
 
 
-def _state(j) -> str:
+def _state(j: JudgedJoint) -> str:
     return "autotrack" if j.mode == "autotrack" else f"{j.mode}@{j.angle}"
 
 
-def _keyed(report) -> dict[tuple[str, int], object]:
-    out, seen = {}, {}
+def _keyed(report: ValidationReport) -> dict[tuple[str, int], JudgedConfiguration]:
+    out: dict[tuple[str, int], JudgedConfiguration] = {}
+    seen: dict[str, int] = {}
     for c in report.configurations:
         k = seen.get(c.event, 0)
         seen[c.event] = k + 1
@@ -46,7 +48,7 @@ def _keyed(report) -> dict[tuple[str, int], object]:
     return out
 
 
-def _covering(report, start_s: int):
+def _covering(report: ValidationReport, start_s: int) -> JudgedConfiguration | None:
     """The configuration of ``report`` in progress at ``start_s`` (None past its end)."""
     found = None
     for c in report.configurations:
@@ -55,7 +57,7 @@ def _covering(report, start_s: int):
     return found
 
 
-def state_changes(before, after) -> list[StateChange]:
+def state_changes(before: ValidationReport, after: ValidationReport) -> list[StateChange]:
     """Joint states that differ between two ``ValidationReport``s' judged configurations.
     An autotracking joint is one state whatever its angle (its angle is where tracking took
     it, not a choice). A configuration of an event the ``before`` plan does not have (an
@@ -114,7 +116,7 @@ class ScoreComparison:
         return "\n".join(lines)
 
 
-def compare_scores(original, new) -> ScoreComparison:
+def compare_scores(original: ValidationReport, new: ValidationReport) -> ScoreComparison:
     """Two ``ValidationReport``s scored with the same preferences."""
     if list(original.tiers) != list(new.tiers):
         raise ValueError("scores under different preferences do not compare tier by tier")

@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_with_val(horizon, windows, text: str | None) -> int:  # noqa: ANN001
+def _check_with_val(horizon, windows, text: str | None) -> int:
     from sacoplan.pddl.val import parse_domain_problem, val_binary, validate_plan_text
 
     if val_binary() is None:

@@ -26,7 +26,7 @@ def steps_text(steps: tuple[IpcStep, ...]) -> str:
                    f"[{number(s.duration or 0)}]\n" for s in steps)
 
 
-def _val(files, steps: tuple[IpcStep, ...]) -> tuple[bool, list[str]]:  # noqa: ANN001
+def _val(files, steps: tuple[IpcStep, ...]) -> tuple[bool, list[str]]:
     from sacoplan.pddl.val import val_binary, validate_plan_text
 
     if val_binary() is None:

@@ -78,7 +78,7 @@ def _reason(exc: Exception) -> str:
     return f"{exc.__class__.__name__}: {excerpt(str(exc))[1:-1]}"
 
 
-def _rows(wb, src: str, header: list, kept: list) -> list[HeaderRow]:  # noqa: ANN001
+def _rows(wb, src: str, header: list, kept: list) -> list[HeaderRow]:
     """The sheet's rows, checked as they are read; ``header`` and ``kept`` (spreadsheet row,
     cells) are filled with what was read, for the cache."""
     if not wb.worksheets:
@@ -91,7 +91,7 @@ def _rows(wb, src: str, header: list, kept: list) -> list[HeaderRow]:  # noqa: A
     return _table(header, enumerate(rows, start=2), src, kept)
 
 
-def _table(header: list, rows, src: str, kept: list | None = None  # noqa: ANN001
+def _table(header: list, rows, src: str, kept: list | None = None
            ) -> list[HeaderRow]:
     """Check the cells: ``rows`` gives (spreadsheet row, cells), fresh from the sheet or
     from the cache."""

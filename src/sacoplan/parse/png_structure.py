@@ -130,7 +130,7 @@ def _scanlines(width: int, height: int, bits: int, interlace: int) -> list[tuple
     return out
 
 
-def _inflate(idat: bytes, expected: int, fail) -> bytes:  # noqa: ANN001
+def _inflate(idat: bytes, expected: int, fail) -> bytes:
     """The image data, at most ``expected`` bytes: a zlib bomb stops at the bound."""
     d = zlib.decompressobj()
     try:
@@ -143,7 +143,7 @@ def _inflate(idat: bytes, expected: int, fail) -> bytes:  # noqa: ANN001
     return raw
 
 
-def _check_filters(raw: bytes, rows: list[tuple[int, int]], fail) -> None:  # noqa: ANN001
+def _check_filters(raw: bytes, rows: list[tuple[int, int]], fail) -> None:
     buf = np.frombuffer(raw, dtype=np.uint8)
     off = 0
     for n, stride in rows:

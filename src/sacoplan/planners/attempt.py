@@ -13,7 +13,7 @@ from sacoplan.planners.progress import Progress, quiet
 from sacoplan.planners.solution import WindowOutcome, where
 
 
-def val_rejects(problem, plan_lines: tuple[str, ...]) -> str:  # noqa: ANN001
+def val_rejects(problem, plan_lines: tuple[str, ...]) -> str:
     """Why VAL, the reference validator, rejects an engine's plan of ``problem`` (empty when
     it accepts it): every engine's plan is judged by VAL on the problem as written, as well as
     by the flight rules, before anything is written (docs/planners.md)."""
@@ -26,7 +26,7 @@ def val_rejects(problem, plan_lines: tuple[str, ...]) -> str:  # noqa: ANN001
     return "" if r.ok else "; ".join(r.problems()[:3]) or "Plan invalid"
 
 
-def solve_problem(engine: str, problem, timeout: float, progress: Progress = quiet,  # noqa: ANN001
+def solve_problem(engine: str, problem, timeout: float, progress: Progress = quiet,
                   options: dict | None = None) -> WindowOutcome:
     """``engine`` on ``problem`` (a ``CompiledProblem``) within ``timeout`` seconds."""
     place = where(problem)
@@ -55,7 +55,7 @@ def solve_problem(engine: str, problem, timeout: float, progress: Progress = qui
     return out
 
 
-def solve_in_window(engine: str, problem, lo: int, hi: int, timeout: float,  # noqa: ANN001
+def solve_in_window(engine: str, problem, lo: int, hi: int, timeout: float,
                     progress: Progress = quiet, options: dict | None = None,
                     retry: bool = False) -> WindowOutcome:
     """``solve_problem`` on a window [lo, hi], its plan rejected (an error) when an action

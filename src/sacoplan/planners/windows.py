@@ -51,7 +51,7 @@ def fallback_window(builtin_actions: list[Action], lo: int, hi: int, carried: Op
     return acts, still
 
 
-def _solve_window(engine: str, problem, lo: int, hi: int, timeout: float,  # noqa: ANN001
+def _solve_window(engine: str, problem, lo: int, hi: int, timeout: float,
                   progress: Progress, options: dict | None, seed_round: int) -> WindowOutcome:
     """One window: the engine (a randomised one with up to ``RETRIES`` seeds, the
     ``seed_round``-th range of them), then its ``second`` engine if it has no plan."""
@@ -111,7 +111,7 @@ def plan_windows(inst: Instance, engine: str, prefs: Preferences, *, timeout: fl
                                     "plan the whole horizon instead (without --windows)")
     progress(f"{engine}: {total} window(s), solved in order, each from the engine's own "
              "state")
-    def builtin_window(problem, lo: int, hi: int) -> tuple[list[Action], OpenTracks]:  # noqa: ANN001
+    def builtin_window(problem, lo: int, hi: int) -> tuple[list[Action], OpenTracks]:
         """The built-in plan's actions of a window (before ``first``, or ``fallback``)."""
         return fallback_window(builtin_actions or [], lo, hi,
                                dict(getattr(problem, "carried", {}) or {}))

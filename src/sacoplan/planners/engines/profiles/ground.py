@@ -94,7 +94,7 @@ def ground_costs(pb: unified_planning.model.Problem
         if v.is_bool_constant() and v.bool_constant_value():
             true_facts.setdefault(k.fluent().name, []).append(k.args)
 
-    def static(expr):  # noqa: ANN001, ANN202
+    def static(expr):
         subs = {}
         for fx in fve.get(expr):
             name = fx.fluent().name
@@ -161,7 +161,7 @@ def ground_costs(pb: unified_planning.model.Problem
     return out, origin
 
 
-def _extend(binding: dict, args, row) -> dict | None:  # noqa: ANN001
+def _extend(binding: dict, args, row) -> dict | None:
     """``binding`` extended so that the static fact's ``args`` (parameters or objects) match
     the true fact ``row``; None when they cannot."""
     out = dict(binding)

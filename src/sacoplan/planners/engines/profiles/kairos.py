@@ -133,7 +133,7 @@ def quiet_horizon(pb: unified_planning.model.Problem) -> int:
     return dropped
 
 
-def _quiet_action(a, released, due, quiet, slot, unheld):  # noqa: ANN001, ANN202
+def _quiet_action(a, released, due, quiet, slot, unheld):
     """``a`` as ``quiet_horizon`` reads it (a new action of the same name and parameters)."""
     import unified_planning.model as m
 

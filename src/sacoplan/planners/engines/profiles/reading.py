@@ -120,7 +120,7 @@ def written_fluents(problem: object) -> set[str]:
                     for e in es}
 
 
-def rebuild_action(a, name: str, parameters: dict, w, w_fluent=None, keep=None):  # noqa: ANN001, ANN201
+def rebuild_action(a, name: str, parameters: dict, w, w_fluent=None, keep=None):
     """Durative action ``a`` rebuilt as ``name`` with ``parameters``, every expression mapped
     by ``w`` (an effect's fluent by ``w_fluent``, default ``w``); effects for which ``keep``
     says False left out. A condition ``w`` makes true is dropped; None when one becomes false

@@ -118,7 +118,7 @@ def window_guide(pb: unified_planning.model.Problem
                 if MAY_TURN.names(e.fluent) and e.value.is_true()}
     exprs: dict[tuple[str, tuple[str, ...]], object] = {}
 
-    def fact(state, name: str, *args: str) -> bool:  # noqa: ANN001
+    def fact(state, name: str, *args: str) -> bool:
         if name not in fluents:
             return False
         key = (name, args)
@@ -126,7 +126,7 @@ def window_guide(pb: unified_planning.model.Problem
             exprs[key] = pb.fluent(name)(*(pb.object(a) for a in args))
         return state.get_value(exprs[key]).bool_constant_value()
 
-    def may_turn(state, j: str) -> bool:  # noqa: ANN001
+    def may_turn(state, j: str) -> bool:
         """Can ``j`` still turn in this window: it holds the side's turns, or (a BGA) its
         SARJ still does and will pass them on."""
         if j in regained or fact(state, MAY_TURN.name, j):
@@ -134,7 +134,7 @@ def window_guide(pb: unified_planning.model.Problem
         sarj = sarj_of.get(j, j)
         return sarj != j and sarj not in regained and fact(state, MAY_TURN.name, sarj)
 
-    def parked_at(state, j: str, a: str) -> int | None:  # noqa: ANN001
+    def parked_at(state, j: str, a: str) -> int | None:
         """Steps until ``j`` is parked at ``a`` and checked; None when it can no longer."""
         if fact(state, PARKED.name, j, a):
             return CHECK + (0 if fact(state, IDLE_TURN.name, j) else 1)
@@ -159,7 +159,7 @@ def window_guide(pb: unified_planning.model.Problem
         # parked or locked elsewhere: (unlock,) turn, its direction, SARJ-before-BGA
         return CHECK + 3 + (0 if fact(state, MAY_TURN.name, j) else 1)
 
-    def steps(state, j: str, want: tuple[str, str | None]) -> int | None:  # noqa: ANN001
+    def steps(state, j: str, want: tuple[str, str | None]) -> int | None:
         """Steps joint ``j`` still needs to be in state ``want`` (checked included); None
         when it can no longer get there."""
         kind, a = want
@@ -179,7 +179,7 @@ def window_guide(pb: unified_planning.model.Problem
             return CHECK
         return CHECK + 2
 
-    def guide(state) -> int | None:  # noqa: ANN001
+    def guide(state) -> int | None:
         closed = WINDOW_OPEN in fluents and not fact(state, WINDOW_OPEN)
         total = 0
         for ks in cands.values():

@@ -17,7 +17,7 @@ run: $(STAMP)
 	$(VENV)/bin/sacoplan solve $(RUN_INSTANCE) --planner builtin -o $(RUN_OUT)
 	$(VENV)/bin/sacoplan validate $(RUN_INSTANCE) $(RUN_OUT)/plan.pddl --limit 20
 
-# the report's browser tests drive Debian's Chromium (tests/test_report_browser.py)
+# the report's browser tests drive Debian's Chromium (tests/report/test_report_browser.py)
 browser:
 	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }

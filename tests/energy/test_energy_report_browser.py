@@ -1,4 +1,5 @@
-"""The energy report in a real browser, as the plan report is tested (tests/test_report_browser.py):
+"""The energy report in a real browser, as the plan report is tested
+(tests/report/test_report_browser.py):
 Debian's headless Chromium driven by Playwright, the network off. Each page must draw without
 a console error or a request leaving the file; the Figure 9 pages show one bar per activity,
 one marker per threshold, the TCs of Figures 9b and 10 on the TC row, and a screenshot that

@@ -1,4 +1,4 @@
-"""Mutated instances and plans for the fuzz harness (tests/test_fuzz.py, bench/fuzz.py).
+"""Mutated instances and plans for the fuzz harness (tests/commands/test_fuzz.py, bench/fuzz.py).
 
 Each mutation kind copies a base instance, damages one input the way a new user's file might be
 damaged (byte flips, truncations, forged headers, hostile cell values, wrong TOML types, mangled

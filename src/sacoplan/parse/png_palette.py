@@ -9,7 +9,7 @@ classes then come from the palette — each entry classified by the same rule as
 through one lookup per packed byte.
 
 The result is the same as decoding the pixels (the PNG standard fixes both the filters and the
-palette lookup; ``tests/test_png_palette.py`` compares them on every filter, depth and on
+palette lookup; ``tests/parse/test_png_palette.py`` compares them on every filter, depth and on
 random data); ``decode_tables`` falls back to OpenCV for anything this module does not do
 (interlaced images, an index outside the palette, a colour that is no class), so bad files get
 exactly the old message, naming the first bad pixel.

@@ -33,7 +33,7 @@ from sacoplan.rules.preferences import DEFAULT
 from sacoplan.rules.timing import autotrack_end_angle
 from sacoplan.validate import validate_plan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 INSTANCES = ["easy-1", "easy-2", "medium-1", "medium-2"]
 _cache: dict[str, tuple] = {}
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import examples as helpers  # the shared in-memory instances (tests/examples.py)
 import pytest
-import test_validate as helpers  # the in-memory instance builders (tests/ is on sys.path)
 
 from sacoplan.cli import main
 from sacoplan.plan.actions import format_plan
@@ -110,7 +110,7 @@ def test_missing_instance_exits_2(tmp_path, capsys):
     assert "instance folder not found" in capsys.readouterr().err
 
 
-EASY1 = Path(__file__).resolve().parents[1] / "instances" / "easy-1"
+EASY1 = Path(__file__).resolve().parents[2] / "instances" / "easy-1"
 
 
 @pytest.mark.skipif(not (EASY1 / "timeline.pdf").exists(), reason="instances not generated")

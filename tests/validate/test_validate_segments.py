@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import dataclasses
 
+import examples as tv  # the shared in-memory instances (tests/examples.py)
 import numpy as np
 import pytest
-import test_validate as tv
 
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables

@@ -4,7 +4,7 @@ stitching and the ``solve --planner`` paths.
 Engines run on tiny hand-made temporal problems (a durative domain with a timed initial literal
 and an integer total-cost metric; an unsolvable pigeonhole for the timeout), so these tests do
 not need the PDDL compiler. The tests of the real compiled instances are in
-tests/test_planners_cli.py. Nothing here needs OPTIC or POPF: stand-in ``popf`` scripts
+tests/planners/test_planners_cli.py. Nothing here needs OPTIC or POPF: stand-in ``popf`` scripts
 exercise the command-line path, and the plan-line reader is tested on outputs in the formats
 OPTIC, POPF and LPG print.
 

@@ -10,10 +10,10 @@ shadowing red at (11, 20) everywhere; during the water dump loads red at (30, 40
 
 from __future__ import annotations
 
+import examples as tv  # the shared in-memory instances (tests/examples.py)
 import numpy as np
 import pytest
-import test_validate as tv
-from test_validate import cells, lock, track, turn
+from examples import cells, lock, track, turn
 
 from sacoplan.errors import InputError
 from sacoplan.model.joints import A, K, P

@@ -9,9 +9,9 @@ import threading
 
 import numpy as np
 import pytest
+from examples import make_instance
 from support import load
 from test_flexible import EVENTS
-from test_validate import make_instance
 
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.solve import split

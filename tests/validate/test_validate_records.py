@@ -12,9 +12,9 @@ from __future__ import annotations
 import dataclasses
 import time
 
+import examples as tv  # the shared in-memory instances (tests/examples.py)
 import pytest
-import test_validate as tv  # the in-memory instance builders (tests/ is on sys.path)
-from test_validate import act, lock, track, turn, unlock
+from examples import act, lock, track, turn, unlock
 
 from sacoplan.model.joints import JOINTS, JointState
 from sacoplan.plan.actions import Action

@@ -1,5 +1,5 @@
 """``sacoplan solve --planner NAME`` on a bundled instance with the real PDDL compiler
-(``sacoplan.pddl``). tests/test_planners.py
+(``sacoplan.pddl``). tests/planners/test_planners.py
 covers the same paths with a stand-in compiler.
 
 Engines that stop by themselves get a generous per-window timeout (``WINDOW_TIMEOUT_S``, a

@@ -27,7 +27,7 @@ from sacoplan.planners.engines.profiles.transform import (
 )
 from sacoplan.rules.preferences import DEFAULT
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 _cache: dict = {}
 
 

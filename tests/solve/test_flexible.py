@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_validate import ev, make_instance
+from examples import ev, make_instance
 
 from sacoplan.errors import PlanningError
 from sacoplan.rules.preferences import DEFAULT

@@ -15,7 +15,7 @@ from sacoplan.parse import png_palette
 from sacoplan.parse.png_structure import SIGNATURE, check_png
 from sacoplan.parse.table_png import _decode_opencv, decode_table, decode_tables
 
-INSTANCES = Path(__file__).resolve().parents[1] / "instances"
+INSTANCES = Path(__file__).resolve().parents[2] / "instances"
 PURE = [(0, 255, 0), (255, 255, 0), (255, 0, 0)]  # G, Y, R
 
 

@@ -19,7 +19,7 @@ from sacoplan.planners.engines.profiles.tamer.closed_end import ClosedEnd
 from sacoplan.planners.engines.profiles.tamer.narrow import narrow_window
 from sacoplan.rules.preferences import DEFAULT
 
-INSTANCES = Path(__file__).resolve().parents[1] / "instances"
+INSTANCES = Path(__file__).resolve().parents[2] / "instances"
 
 
 def closed(problem):

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import dataclasses
 
+import examples as tv  # the shared in-memory instances (tests/examples.py)
 import pytest
-import test_validate as tv
-from test_validate import act, track, turn
+from examples import act, track, turn
 
 from sacoplan.model.joints import JOINTS, JointState
 from sacoplan.timefmt import format_seconds

@@ -63,3 +63,11 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
                 or item.get_closest_marker("browser") or item.path.name in _SLOW_MODULES
                 or "hard" in item.name or item.name in _SLOW_TESTS):
             item.add_marker(pytest.mark.slow)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Headless Chromium for a module's browser tests (``offline_page.launched``)."""
+    from offline_page import launched
+
+    yield from launched()

@@ -10,72 +10,17 @@ Marked ``browser``; skipped where Chromium or Playwright is missing, except unde
 
 from __future__ import annotations
 
-import os
-import shutil
-
 import cv2
 import pytest
 from conftest import FIG9
+from offline_page import OfflinePage
 from test_figure9 import FIG9B, FIG10
 
 from sacoplan.cli import main
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
-                 "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run"]
 SCENARIO, PLAN = str(FIG9 / "scenario.toml"), str(FIG9 / "synthetic-plan.txt")
 
 pytestmark = pytest.mark.browser
-
-try:
-    from playwright.sync_api import sync_playwright
-except ImportError:  # pragma: no cover - dev dependency
-    sync_playwright = None
-
-
-@pytest.fixture(scope="module")
-def browser():
-    missing = [what for what, ok in (("playwright", sync_playwright is not None),
-                                     ("chromium", os.path.exists(CHROMIUM))) if not ok]
-    if missing:
-        if os.environ.get("CI"):
-            pytest.fail(f"CI must install {', '.join(missing)}")
-        pytest.skip(f"{', '.join(missing)} not installed")
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
-        b.close()
-
-
-class Opened:
-    """A page opened offline: console errors and attempted requests recorded."""
-
-    def __init__(self, browser, path):
-        self.context = browser.new_context(viewport={"width": 1400, "height": 900},
-                                           offline=True)
-        self.errors: list[str] = []
-        self.requests: list[str] = []
-
-        def route(r):
-            if r.request.url.startswith("file:"):
-                r.continue_()
-            else:
-                self.requests.append(r.request.url)
-                r.abort()
-
-        self.context.route("**/*", route)
-        self.page = self.context.new_page()
-        self.page.on("console", lambda m: self.errors.append(m.text)
-                     if m.type == "error" else None)
-        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
-        self.page.goto(path.as_uri())
-        self.page.wait_for_function("document.body.dataset.figures === 'drawn'",
-                                    timeout=90_000)
-
-    def close(self) -> None:
-        self.context.close()
-
 
 # per figure, counted in the drawn SVG: a trace's group carries its trace through __data__
 COUNTS = """(id) => {
@@ -110,7 +55,7 @@ def _write(args: list[str], out) -> None:
 def test_plan_report_draws_figure_9b_and_10(browser, tmp_path, capsys) -> None:
     out = tmp_path / "plan.html"
     _write(["energy", "plan", SCENARIO], out)
-    o = Opened(browser, out)
+    o = OfflinePage(browser, out)
     try:
         full = o.page.evaluate(COUNTS, "figure-0")
         run = o.page.evaluate(COUNTS, "figure-1")
@@ -136,7 +81,7 @@ def test_plan_report_draws_figure_9b_and_10(browser, tmp_path, capsys) -> None:
 def test_onboard_report_opens_offline(browser, tmp_path, capsys) -> None:
     out = tmp_path / "onboard.html"
     _write(["energy", "onboard", PLAN, "--scenario", SCENARIO, "--latency", "30"], out)
-    o = Opened(browser, out)
+    o = OfflinePage(browser, out)
     try:
         counts = o.page.evaluate(COUNTS, "figure-0")
         assert counts["bars"] == 4 and counts["thresholds"] == 2
@@ -151,7 +96,7 @@ def test_onboard_report_opens_offline(browser, tmp_path, capsys) -> None:
 def test_simulate_report_counts_every_run(browser, tmp_path, capsys) -> None:
     out = tmp_path / "simulate.html"
     _write(["energy", "simulate", "--scenario", SCENARIO, "--runs", "6", "--workers", "1"], out)
-    o = Opened(browser, out)
+    o = OfflinePage(browser, out)
     try:
         totals = o.page.evaluate("""() => {
           const gd = document.getElementById('figure-0');

@@ -10,12 +10,10 @@ both (.ci/run) and must not pass by skipping.
 
 from __future__ import annotations
 
-import os
-import shutil
-
 import cv2
 import numpy as np
 import pytest
+from offline_page import OfflinePage
 from support import load
 from test_report import broken_medium1, fixed_state_at, plan
 
@@ -25,72 +23,11 @@ from sacoplan.report.rows import gantt_rows
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.validate import validate_plan
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
-                 "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--no-first-run"]
 DRAWN = ("document.body.dataset.figures === 'drawn' && "
          "(document.body.dataset.tables || '').startsWith('drawn')")
 VIOLATION_RGB = (208, 0, 0)  # the marks' colour, #d00000 (gantt.py)
 
 pytestmark = pytest.mark.browser
-
-try:
-    from playwright.sync_api import sync_playwright
-except ImportError:  # pragma: no cover - dev dependency
-    sync_playwright = None
-
-
-@pytest.fixture(scope="module")
-def browser():
-    missing = [what for what, ok in (("playwright", sync_playwright is not None),
-                                     ("chromium", os.path.exists(CHROMIUM))) if not ok]
-    if missing:
-        if os.environ.get("CI"):
-            pytest.fail(f"CI must install {', '.join(missing)} (.ci/run, pyproject dev)")
-        pytest.skip(f"{', '.join(missing)} not installed")
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
-        b.close()
-
-
-class Opened:
-    """A report opened offline: its page, console errors and attempted requests."""
-
-    def __init__(self, browser, path):
-        self.context = browser.new_context(viewport={"width": 1400, "height": 900},
-                                           offline=True)
-        self.errors: list[str] = []
-        self.requests: list[str] = []
-
-        def route(r):
-            if r.request.url.startswith("file:"):
-                r.continue_()
-            else:
-                self.requests.append(r.request.url)
-                r.abort()
-
-        self.context.route("**/*", route)
-        self.page = self.context.new_page()
-        self.page.on("console", lambda m: self.errors.append(m.text)
-                     if m.type == "error" else None)
-        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
-        self.page.goto(path.as_uri())
-        self.page.wait_for_function(DRAWN, timeout=90_000)
-
-    def js(self, expr: str):
-        return self.page.evaluate(expr)
-
-    def screenshot(self, selector: str, out) -> np.ndarray:
-        self.page.locator(selector).screenshot(path=str(out))
-        img = cv2.imread(str(out), cv2.IMREAD_COLOR)
-        assert img is not None
-        return img
-
-    def close(self) -> None:
-        self.context.close()
-
 
 def _write(tmp_path, name, acts):
     inst = load(name)
@@ -139,7 +76,7 @@ GANTT_COUNTS = """() => {
 
 def test_valid_plan_draws_offline_with_a_row_per_joint(browser, tmp_path) -> None:
     inst, rep, out = _write(tmp_path, "easy-1", plan("easy-1"))
-    o = Opened(browser, out)
+    o = OfflinePage(browser, out, DRAWN)
     try:
         counts = o.js(GANTT_COUNTS)
         flexible = any(not e.fixed for e in inst.timeline.events)
@@ -160,7 +97,7 @@ def test_broken_plan_marks_each_violation_and_the_tables_mark_the_plan(browser,
                                                                        tmp_path) -> None:
     acts = broken_medium1()
     inst, rep, out = _write(tmp_path, "medium-1", acts)
-    o = Opened(browser, out)
+    o = OfflinePage(browser, out, DRAWN)
     try:
         counts = o.js(GANTT_COUNTS)
         assert counts["eventBars"] == len(inst.timeline.events)
@@ -214,7 +151,7 @@ def test_hard1_report_opens(browser, tmp_path) -> None:
     acts = [Action(s, "segment", (e.id,), t - s)
             for e, s, t in zip(inst.timeline.events, starts, ends, strict=True)]
     _, rep, out = _write(tmp_path, "hard-1", acts)
-    o = Opened(browser, out)
+    o = OfflinePage(browser, out, DRAWN)
     try:
         counts = o.js(GANTT_COUNTS)
         assert counts["eventData"] == len(inst.timeline.events)

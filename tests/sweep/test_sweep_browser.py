@@ -15,8 +15,8 @@ import shlex
 import cv2
 import numpy as np
 import pytest
+from offline_page import OfflinePage
 from support import INSTANCES
-from test_report_browser import CHROMIUM, CHROMIUM_ARGS, browser  # noqa: F401 (the fixture)
 
 from sacoplan.cli import main
 from sacoplan.sweep.page import BREAKS, DATA_ID, HOLDS, LEVELS, NEITHER, whatif_command
@@ -62,36 +62,6 @@ def _pixels(img: np.ndarray, colour: str) -> int:
     return int((np.abs(img.astype(int) - np.array(rgb[::-1])).sum(axis=2) < 30).sum())
 
 
-class Page:
-    def __init__(self, browser, path):  # noqa: F811 (the fixture's name)
-        self.context = browser.new_context(viewport={"width": 1400, "height": 900},
-                                           offline=True)
-        self.errors: list[str] = []
-        self.requests: list[str] = []
-
-        def route(r):
-            if r.request.url.startswith("file:"):
-                r.continue_()
-            else:
-                self.requests.append(r.request.url)
-                r.abort()
-
-        self.context.route("**/*", route)
-        self.page = self.context.new_page()
-        self.page.on("console", lambda m: self.errors.append(m.text)
-                     if m.type == "error" else None)
-        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
-        self.page.goto(path.as_uri())
-        self.page.wait_for_function("document.body.dataset.figures === 'drawn'",
-                                    timeout=90_000)
-
-    def js(self, expr: str, arg=None):
-        return self.page.evaluate(expr, arg)
-
-    def close(self):
-        self.context.close()
-
-
 COUNTS = """() => {
   const heat = document.getElementById('heatmap');
   const time = document.getElementById('timeline');
@@ -121,7 +91,7 @@ def test_sweep_page_draws_offline_with_one_mark_per_variant(browser, swept,  # n
     infeasible = [r for r in rows if r.status == INFEASIBLE]
     rejected = [r for r in rows if r.status == REJECTED]
     assert infeasible and rejected and any(r.status == FEASIBLE for r in timed)
-    p = Page(browser, out / "sweep.html")
+    p = OfflinePage(browser, out / "sweep.html")
     try:
         c = p.js(COUNTS)
         tiers = len(rows[0].tiers)

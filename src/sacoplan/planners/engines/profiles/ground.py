@@ -72,7 +72,7 @@ def ground_costs(pb: unified_planning.model.Problem
     import unified_planning.model as m
 
     from sacoplan.planners.engines.profiles.reading import (
-        action_exprs,
+        problem_over,
         rebuild_action,
         written_fluents,
     )
@@ -137,25 +137,8 @@ def ground_costs(pb: unified_planning.model.Problem
             if c is not None:
                 new_costs[ga] = static(c.substitute(b))
     # only the fluents the ground actions, TILs and goals still read: the static ones are
-    # evaluated away, and sending them all overflowed gRPC's 4 MB message limit (medium-1)
-    exprs = [x for ga in ground for x in action_exprs(ga)]
-    exprs += [e.fluent for es in pb.timed_effects.values() for e in es] + list(pb.goals)
-    used = {fx.fluent().name for x in exprs for fx in fve.get(x)}
-    out = m.Problem(pb.name, env)
-    for f in pb.fluents:
-        if f.name in used:
-            out.add_fluent(f, default_initial_value=pb.fluents_defaults.get(f))
-    out.add_objects(pb.all_objects)
-    for k, v in pb.explicit_initial_values.items():
-        if k.fluent().name in used:
-            out.set_initial_value(k, v)
-    for t, effs in pb.timed_effects.items():
-        for e in effs:
-            out.add_timed_effect(t, e.fluent, e.value)
-    for g in pb.goals:
-        out.add_goal(g)
-    for ga in ground:
-        out.add_action(ga)
+    # evaluated away (``reading.problem_over``)
+    out = problem_over(pb, ground, [])
     out.add_quality_metric(m.metrics.MinimizeActionCosts(new_costs, default=em.Int(0),
                                                          environment=env))
     return out, origin

@@ -21,7 +21,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from sacoplan.pddl.problem import CompiledProblem
 
-__all__ = ["to_up_problem", "action_exprs", "rebuild_action", "written_fluents", "ENGINE_DROPS"]
+__all__ = ["to_up_problem", "action_exprs", "rebuild_action", "written_fluents", "ENGINE_DROPS",
+           "problem_over"]
 
 # sc-autotrack-span makes an autotrack's duration a fluent that actions change, which TAMER
 # rejects ("InternalError: (duration == autotrack-seconds(...))"); without it each autotrack
@@ -65,27 +66,7 @@ def to_up_problem(problem: CompiledProblem, *, metric: bool = True
         if cost:
             costs[na] = cost[0]
         actions.append(na)
-    fve = env.free_vars_extractor
-    exprs = [x for a in actions for x in action_exprs(a)]
-    exprs += [e.fluent for es in src.timed_effects.values() for e in es] + list(src.goals)
-    if metric:
-        exprs += list(costs.values())
-    used = {fx.fluent().name for x in exprs for fx in fve.get(x)}
-    out = m.Problem(src.name, env)
-    for f in src.fluents:
-        if f.name in used:
-            out.add_fluent(f, default_initial_value=src.fluents_defaults.get(f))
-    out.add_objects(src.all_objects)
-    for k, v in src.explicit_initial_values.items():
-        if k.fluent().name in used:
-            out.set_initial_value(k, v)
-    for a in actions:
-        out.add_action(a)
-    for t, effs in src.timed_effects.items():
-        for e in effs:
-            out.add_timed_effect(t, e.fluent, e.value)
-    for g in src.goals:
-        out.add_goal(g)
+    out = problem_over(src, actions, list(costs.values()) if metric else [])
     if metric and costs:
         out.add_quality_metric(m.metrics.MinimizeActionCosts(
             costs, default=env.expression_manager.Int(0), environment=env))
@@ -118,6 +99,37 @@ def written_fluents(problem: object) -> set[str]:
     return names | {e.fluent.fluent().name
                     for es in problem.timed_effects.values()  # type: ignore[attr-defined]
                     for e in es}
+
+
+def problem_over(src: unified_planning.model.Problem, actions: list[object],
+                 extra: list[object]) -> unified_planning.model.Problem:
+    """A new problem of ``src``'s name, objects, timed literals and goals with ``actions``,
+    declaring only the fluents these, and the expressions ``extra`` (action costs), read:
+    fluents left unread (static ones evaluated away by a grounding, those of dropped actions)
+    are not sent to an engine (all of them overflowed gRPC's 4 MB message limit on medium-1)."""
+    import unified_planning.model as m
+
+    env = src.environment
+    fve = env.free_vars_extractor
+    exprs = [x for a in actions for x in action_exprs(a)] + list(extra)
+    exprs += [e.fluent for es in src.timed_effects.values() for e in es] + list(src.goals)
+    used = {fx.fluent().name for x in exprs for fx in fve.get(x)}
+    out = m.Problem(src.name, env)
+    for f in src.fluents:
+        if f.name in used:
+            out.add_fluent(f, default_initial_value=src.fluents_defaults.get(f))
+    out.add_objects(src.all_objects)
+    for k, v in src.explicit_initial_values.items():
+        if k.fluent().name in used:
+            out.set_initial_value(k, v)
+    for a in actions:
+        out.add_action(a)
+    for t, effs in src.timed_effects.items():
+        for e in effs:
+            out.add_timed_effect(t, e.fluent, e.value)
+    for g in src.goals:
+        out.add_goal(g)
+    return out
 
 
 def rebuild_action(a, name: str, parameters: dict, w, w_fluent=None, keep=None):

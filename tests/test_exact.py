@@ -14,7 +14,7 @@ import pytest
 from test_bounds import KINDS, _check_bounds, _legal_side_states, brute_force, tiny_instance
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.joints import A, Target
+from sacoplan.model.joints import A, K, P, Target
 from sacoplan.rules.preferences import DEFAULT
 from sacoplan.solve.bounds import horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
@@ -32,6 +32,11 @@ DOCKING = [KINDS[0], ("Docking", ("Soyuz", "SM")), KINDS[1], KINDS[3]]
 def coupled(x, y) -> bool:
     """Joint by joint: autotracking in one of the two, or fixed at one angle in both."""
     return all(a[0] == A or b[0] == A or a[1] == b[1] for a, b in zip(x, y, strict=True))
+
+
+def _norm(state) -> tuple:
+    """A joint state with no angle when autotracking (the brute force writes 0)."""
+    return (A, None) if state[0] == A else (state[0], state[1])
 
 
 def keep_docking(seq) -> bool:
@@ -79,12 +84,59 @@ def test_exact_reaches_the_brute_force_optimum_across_a_docking_and_proves_it(se
     assert not all(b.optimal for b in plain.evaluate(score))
 
 
+@pytest.mark.parametrize("seed", [2, 8, 9])
+def test_the_default_solve_tightens_its_bounds_and_reaches_the_optimum_across_a_docking(
+        seed) -> None:
+    """The default solve's coupled pass (``solve(couple=...)``): the bounds it reports are
+    the tightened ones, every one at most the brute-force optimum; the plan is valid and,
+    on these instances, the optimum, proven on every tier. Without the pass the same solve
+    reports the per-configuration bound only."""
+    inst = tiny_instance(seed, n=3, configs=3, kinds=DOCKING)
+    score, *_ = brute_force(inst, DEFAULT, 3, keep=keep_docking)
+    sol = solve(inst, DEFAULT)
+    assert not sol.report.violations and sol.score == score
+    _check_bounds(sol.bounds, score)
+    assert all(b.optimal for b in sol.bounds)
+    plain = solve(inst, DEFAULT, couple=False)
+    assert not plain.report.violations and plain.score >= score
+    _check_bounds(plain.bounds, score)
+    if plain.score == score:
+        assert not all(b.optimal for b in plain.bounds)  # the coupling is what proves it
+
+
+@pytest.mark.parametrize(("seed", "n"), [(2, 3), (8, 3), (9, 3), (13, 4)])
+def test_pair_projections_hold_every_state_of_a_coupled_optimum(seed: int, n: int) -> None:
+    """``first`` / ``second`` (the tightened plan-tier stages) are exactly the joint states
+    of the coupled optimal pairs (with the lock at each parked angle), against every pair
+    of legal states."""
+    inst = tiny_instance(seed, n=n, configs=3, kinds=DOCKING)
+    first, second = _legal_side_states(inst, 1, n), _legal_side_states(inst, 2, n)
+    pairs = [(DEFAULT.score(_add(l1, l2)), x, y) for l1, x in first for l2, y in second
+             if coupled(x, y)]
+    fn = make_candidate_fn(inst, DEFAULT, 6)
+    cfgs = inst.configurations
+    po = pair_optimum(fn.optimum(cfgs[1], "port"), fn.optimum(cfgs[2], "port"), DEFAULT)
+    if not pairs:
+        assert po is None
+        return
+    best = min(p[0] for p in pairs)
+    for j in range(5):
+        for got, side in ((po.first[j], 1), (po.second[j], 2)):
+            want = {_norm(p[side][j]) for p in pairs if p[0] == best}
+            have = {_norm(t) for t in got}
+            assert want <= have
+            parked = {(K, a) for m, a in want if m == P}  # the held lock at a parked angle
+            assert have <= want | parked
+
+
 def test_search_improves_a_narrow_plan_to_the_optimum_over_every_legal_state() -> None:
-    """One DP round with one candidate misses the optimum (seed 8: yellow loads 7 vs 6);
-    the search over every legal state (the lists are not cut) finds it and covers its space."""
+    """One DP round with one candidate and no coupled pass misses the optimum (seed 8: yellow
+    loads 7 vs 6); the search over every legal state (the lists are not cut) finds it and
+    covers its space."""
     inst = tiny_instance(8, n=3, configs=3, kinds=DOCKING)
     score, *_ = brute_force(inst, DEFAULT, 3, keep=keep_docking)
-    run = solve_exact(inst, DEFAULT, time_limit=120, k=1, rounds=1, list_k=5000)
+    run = solve_exact(inst, DEFAULT, time_limit=120, k=1, rounds=1, list_k=5000,
+                      couple=False)
     assert run.rounds[0][3] > score, "the narrow round must miss (else this tests nothing)"
     assert run.improved and run.solution.score == score
     assert not run.solution.report.violations
@@ -95,7 +147,8 @@ def test_search_improves_a_narrow_plan_to_the_optimum_over_every_legal_state() -
 def test_a_node_limit_stops_the_search_with_a_valid_plan_and_its_gap() -> None:
     inst = tiny_instance(8, n=3, configs=3, kinds=DOCKING)
     score, *_ = brute_force(inst, DEFAULT, 3, keep=keep_docking)
-    run = solve_exact(inst, DEFAULT, time_limit=600, k=1, rounds=1, node_limit=40)
+    run = solve_exact(inst, DEFAULT, time_limit=600, k=1, rounds=1, node_limit=40,
+                      couple=False)
     sol = run.solution
     assert run.searches and not run.space_complete and "stopped" in run.space_line()
     assert not sol.report.violations and sol.score >= score

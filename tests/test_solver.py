@@ -82,8 +82,12 @@ def _replace(a: Action, **kw) -> Action:
      lambda a: _replace(a, start=a.start + 300, duration=a.duration - 300)),
 ])
 def test_validator_rejects_broken_solver_plans(rule, pick, change) -> None:
+    """Mutations of the solver's plans; the default plan of medium-1 turns no joint (its
+    proven optimum has turn distance 0), so the turns to break are the greedy plan's."""
     inst = load("medium-1")
     acts = solution("medium-1").actions
+    if not any(pick(a) for a in acts):
+        acts = solution("medium-1", greedy=True).actions
     report = validate_plan(inst, _mutate(acts, pick, change), DEFAULT)
     assert rule in report.rules(), report.text(limit=5)
 

@@ -37,30 +37,49 @@ class CandidateSource:
     _listed: Callable[[Configuration, str, list[JointLabel] | None], list[Candidate]]
     _inst: Instance
     guides: Mapping[str, list[Target]] | None = None
-    _guided: dict[tuple[int, str], Candidate | None] = field(default_factory=dict, repr=False)
+    more_guides: tuple[Mapping[str, list[Target]], ...] = ()  # further guide paths
+    extra: Mapping[tuple[int, str], list[Candidate]] | None = None  # (configuration, side)
+    _guided: dict[tuple[int, str, int], Candidate | None] = field(default_factory=dict,
+                                                                   repr=False)
 
-    def with_guides(self, guides: Mapping[str, list[Target]] | None) -> CandidateSource:
+    def with_guides(self, guides: Mapping[str, list[Target]] | None,
+                    *more: Mapping[str, list[Target]] | None) -> CandidateSource:
         """The same optima and lists, plus each side's guide state (the bounds' per-joint
-        paths: optimal states chosen for turn distance and direction over the horizon)."""
-        return replace(self, guides=guides, _guided={})
+        paths: optimal states chosen for turn distance and direction over the horizon), one
+        per guide map given (``solve.guides``: paths whose side states are optimal as a
+        whole)."""
+        return replace(self, guides=guides, more_guides=tuple(m for m in more if m),
+                       _guided={})
+
+    def with_extra(self, extra: Mapping[tuple[int, str], list[Candidate]]
+                   ) -> CandidateSource:
+        """The same source, plus given states per (configuration index, side): the coupled
+        optima of the no-turn pairs (``solve.tighten``), which the optimizer's lists rarely
+        hold."""
+        return replace(self, extra=extra)
 
     def __call__(self, cfg: Configuration, side: str, labels: list[JointLabel] | None
                  ) -> list[Candidate]:
         out = self._listed(cfg, side, labels)
-        g = self._guide(cfg, side)
-        if g is not None and all(c.targets != g.targets for c in out):
-            out = out + [g]
+        added = [g for g in (self._guide(cfg, side, paths, n) for n, paths in
+                             enumerate((self.guides, *self.more_guides))) if g is not None]
+        if self.extra:
+            added += self.extra.get((cfg.index, side), [])
+        for g in added:
+            if all(c.targets != g.targets for c in out):
+                out = out + [g]
         # the one place every candidate list passes: a stuck joint keeps its state
         stuck = stuck_on(self._inst, cfg, side)
         return [c for c in out if keeps_stuck(stuck, c.targets)] if stuck else out
 
-    def _guide(self, cfg: Configuration, side: str) -> Candidate | None:
+    def _guide(self, cfg: Configuration, side: str,
+               paths: Mapping[str, list[Target]] | None, number: int = 0
+               ) -> Candidate | None:
         """The optimal side state nearest the guide paths' states (None without guides)."""
-        paths = self.guides
         joints = [sarj_of(side), *side_bgas(side)]
         if not paths or any(j not in paths for j in joints):
             return None
-        at = (cfg.index, side)
+        at = (cfg.index, side, number)
         if at not in self._guided:
             opt = self.optimum(cfg, side)
             states = [paths[j][cfg.index] for j in joints]

@@ -30,17 +30,14 @@ from dataclasses import dataclass, field, replace
 
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
-from sacoplan.model.joints import Target
 from sacoplan.model.vocabulary import SIDES
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import TierBound, horizon_bounds
 from sacoplan.solve.candidates import make_candidate_fn
-from sacoplan.solve.evaluate import side_levels
-from sacoplan.solve.horizon import Candidate
 from sacoplan.solve.search import SearchResult, search_side
 from sacoplan.solve.segments import segment_actions
 from sacoplan.solve.solver import Solution, event_starts, solve
-from sacoplan.solve.tighten import tighten
+from sacoplan.solve.tighten import nearest_candidate, state_candidate, tighten
 
 
 @dataclass(frozen=True)
@@ -103,7 +100,8 @@ def tier_status(b: TierBound, above: bool = True) -> str:
     return f"{b.tier}: {b.value} (bound {b.bound} on this tier alone; a tier above has a gap)"
 
 
-def _rounds(inst: Instance, prefs: Preferences, budget: float, k: int, max_rounds: int
+def _rounds(inst: Instance, prefs: Preferences, budget: float, k: int, max_rounds: int,
+            couple: bool = True
             ) -> tuple[Solution, list[tuple[int, int, float, tuple[int, ...]]], list]:
     """The DP at growing widths while the budget allows: the best plan, then per round
     (k, max_states, seconds, score) and its sides."""
@@ -119,7 +117,8 @@ def _rounds(inst: Instance, prefs: Preferences, budget: float, k: int, max_round
         t1 = time.perf_counter()
         try:
             sol = solve(inst, prefs, k=width, max_states=states,
-                        keep_directions=True if rounds else None)
+                        keep_directions=True if rounds else None,
+                        couple=couple and not rounds)  # the coupled pass: the first round
         except PlanningError:
             if best is None:
                 raise
@@ -138,11 +137,13 @@ def _rounds(inst: Instance, prefs: Preferences, budget: float, k: int, max_round
 
 def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0, k: int = 6,
                 max_rounds: int = 6, list_k: int = 24, node_limit: int | None = None,
-                rounds: int | None = None) -> ExactRun:
+                rounds: int | None = None, couple: bool = True) -> ExactRun:
     """``time_limit``: seconds in all; ``node_limit``: transitions the search may schedule
     per side (a stop that does not depend on the machine's speed); ``list_k``: states per
     configuration and side in the search's space; ``rounds``: DP rounds (default: as many as
-    a third of the time allows, at most ``max_rounds``). Where the DP finds no plan (a
+    a third of the time allows, at most ``max_rounds``); ``couple``: the first round makes
+    the default solve's coupled pass (``solve.solve``'s ``couple``). Where the DP finds no
+    plan (a
     no-turn event whose state it cannot carry into the next configuration), the search
     starts without one at the nominal starts; if it finds none either, the DP's error."""
     from sacoplan.validate import validate_plan
@@ -155,7 +156,7 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
     dp_plans: list = []
     try:
         best, dp_rounds, dp_plans = _rounds(inst, prefs, time_limit / 3, k,
-                                            rounds or max_rounds)
+                                            rounds or max_rounds, couple)
     except PlanningError as exc:
         failure = exc
     cand_fn = make_candidate_fn(inst, prefs, list_k)
@@ -238,9 +239,9 @@ def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, start
             extra = [p[si].states[ci] for p in plans]
             for (i, sd), po in pairs.items():
                 if sd == side and ci in (i, i + 1):
-                    extra += [_candidate(inst, cfg, side, ex[ci - i]) for ex in po.examples]
+                    extra += [state_candidate(inst, cfg, side, ex[ci - i]) for ex in po.examples]
                 if sd == side and ci == i - 1:  # into a no-turn pair: meet its optima
-                    extra += [_nearest(opt, [Target(*x) for x in ex[0]])
+                    extra += [nearest_candidate(opt, ex[0])
                               for ex in po.examples]
             for c in extra:
                 if c is not None and all(c.targets != d.targets for d in lst):
@@ -266,19 +267,6 @@ def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, start
         actions.extend(s.actions)
     actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
     return (actions, sides), searches, all_states
-
-
-def _nearest(opt, targets) -> Candidate:
-    """The optimal side state nearest the given one's angles (equal where one is optimal)."""
-    ch = opt.choose([t.angle for t in targets])
-    return Candidate((Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas),
-                     tuple(ch.levels.items()))
-
-
-def _candidate(inst: Instance, cfg, side: str, states) -> Candidate | None:
-    targets = tuple(Target(m, a) for m, a in states)
-    levels = side_levels(inst, cfg, side, list(targets))
-    return None if levels is None else Candidate(targets, tuple(levels.items()))
 
 
 __all__ = ["ExactRun", "solve_exact", "tier_status"]

@@ -7,19 +7,22 @@ a bug in the solver and is reported as violations, never written.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from sacoplan.collector import collector_paused
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
+from sacoplan.model.vocabulary import SIDES
 from sacoplan.plan.actions import Action
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import HorizonBounds, TierBound, horizon_bounds
-from sacoplan.solve.candidates import make_candidate_fn
+from sacoplan.solve.candidates import CandidateSource, make_candidate_fn
+from sacoplan.solve.guides import side_guides
 from sacoplan.solve.horizon import SideSolution, solve_side, start_options
 from sacoplan.solve.segments import segment_actions
 from sacoplan.solve.split import can_fork, reap
 from sacoplan.solve.split import solve_sides as split_sides
+from sacoplan.solve.tighten import pair_candidates, tighten
 
 
 @dataclass(frozen=True)
@@ -70,21 +73,28 @@ def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
 
 def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6,
           guides: bool = True, max_states: int = 10, keep_directions: bool | None = None,
-          workers: int | None = None) -> Solution:
+          workers: int | None = None, couple: bool | None = None) -> Solution:
     """``guides``: also offer the states of the bounds' per-joint paths as candidates (the
     greedy baseline never does); ``k``, ``max_states``: how wide the search is (candidates
     per configuration and side, states carried over from the previous stage);
     ``keep_directions``: see ``horizon.solve_side``; ``workers``: 1 plans both sides here,
     one after the other; 2: the starboard side in a second process where this one may fork
     (``solve.split``; the plan is the same either way); default: 2 from ``SPLIT_MIN_CONFIGS``
-    configurations on, 1 below (the fork costs about 10 ms, more than it saves there)."""
+    configurations on, 1 below (the fork costs about 10 ms, more than it saves there);
+    ``couple``: where the plan misses a bound, tighten the bounds by the no-turn coupling
+    (``solve.tighten``) and plan once more with the coupled optima and guides on the
+    tightened projections among the candidates, keeping the better valid plan and the
+    tightened bounds; default: below ``COUPLE_MAX_CONFIGS`` configurations (the coupling
+    costs about 0.1 s a no-turn pair and side)."""
     # the search makes millions of short-lived objects and no reference cycles: the cyclic
     # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
     with collector_paused():
         try:
             return _solve(inst, prefs, greedy=greedy, k=k, guides=guides,
                           max_states=max_states, keep_directions=keep_directions,
-                          two_processes=_splits(inst, workers))
+                          two_processes=_splits(inst, workers),
+                          couple=couple if couple is not None
+                          else len(inst.configurations) < COUPLE_MAX_CONFIGS)
         finally:
             reap()
 
@@ -92,6 +102,10 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
 # from this many configurations on, the default solve splits the sides (bench/solve.py: the
 # split broke even around 20 configurations, medium-1 and medium-2; hard-1 has 189)
 SPLIT_MIN_CONFIGS = 32
+# below this many configurations the default solve tightens its bounds by the no-turn coupling
+# and plans again where its first plan misses one (medium-1: mode 147 -> 144, turn distance
+# 369 -> 0, every tier then proven; docs/optimizer.md, "The default plan")
+COUPLE_MAX_CONFIGS = 32
 
 
 def _splits(inst: Instance, workers: int | None) -> bool:
@@ -103,8 +117,8 @@ def _splits(inst: Instance, workers: int | None) -> bool:
 
 
 def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: bool,
-           max_states: int, keep_directions: bool | None, two_processes: bool
-           ) -> Solution:
+           max_states: int, keep_directions: bool | None, two_processes: bool,
+           couple: bool = False) -> Solution:
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
@@ -120,18 +134,58 @@ def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: 
     else:
         hb, sides = _serial(inst, configs, prefs, cand_fn, guides, greedy, max_states,
                             keep_directions)
-    actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
-    for s in sides:
-        actions.extend(s.actions)
-    actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
+    actions = _actions(inst, configs, sides)
     report = validate_plan(inst, actions, prefs)
     seconds = time.perf_counter() - t0
     if report.violations:
         lines = "\n".join(f"  {v}" for v in report.violations[:20])
         raise PlanningError(f"the built-in solver's plan breaks {len(report.violations)} "
                             f"rule(s); nothing written:\n{lines}")
-    return Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
-                    horizon=hb, bounds=hb.evaluate(report.score) if hb else [])
+    sol = Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
+                   horizon=hb, bounds=hb.evaluate(report.score) if hb else [])
+    if couple and not greedy and hb is not None and not all(b.optimal for b in sol.bounds):
+        sol = _coupled(inst, prefs, cand_fn, sol, max_states, keep_directions)
+        sol = replace(sol, seconds=time.perf_counter() - t0)
+    return sol
+
+
+def _coupled(inst: Instance, prefs: Preferences, cand_fn: CandidateSource, sol: Solution,
+             max_states: int, keep_directions: bool | None) -> Solution:
+    """``sol`` with the bounds tightened by the no-turn coupling, or a better plan found with
+    the coupled optima and the guides on the tightened projections among the candidates
+    (validated; a plan that breaks a rule is a bug, and ``sol`` is kept)."""
+    from sacoplan.validate import validate_plan
+
+    assert sol.horizon is not None
+    configs = inst.configurations
+    tight = tighten(sol.horizon, configs, cand_fn.optimum)
+    hb = tight.bounds
+    best = replace(sol, horizon=hb, bounds=hb.evaluate(sol.score))
+    if all(b.optimal for b in best.bounds) or not tight.pairs:
+        return best
+    stages = hb.stages()
+    fn = cand_fn.with_guides(hb.guides, *(
+        side_guides(inst, prefs, cand_fn.optimum, side, stages) for side in SIDES)
+    ).with_extra(pair_candidates(inst, tight.pairs, cand_fn.optimum))
+    try:
+        sides = _solve_sides(inst, configs, prefs, fn, False, max_states, keep_directions)
+    except PlanningError:
+        return best
+    actions = _actions(inst, configs, sides)
+    report = validate_plan(inst, actions, prefs)
+    if report.violations or not report.score < best.score:
+        return best
+    return replace(best, actions=actions, sides=sides, report=report,
+                   bounds=hb.evaluate(report.score))
+
+
+def _actions(inst: Instance, configs, sides: list[SideSolution]) -> list[Action]:
+    """The segments at the sides' configuration starts and both sides' actions, in order."""
+    actions = segment_actions(inst, event_starts(inst, configs, sides[0].starts))
+    for s in sides:
+        actions.extend(s.actions)
+    actions.sort(key=lambda a: (a.start, a.name != "segment", a.args))
+    return actions
 
 
 def _serial(inst: Instance, configs, prefs: Preferences, cand_fn, guides: bool, greedy: bool,
@@ -142,5 +196,7 @@ def _serial(inst: Instance, configs, prefs: Preferences, cand_fn, guides: bool, 
     except PlanningError:
         hb = None  # a configuration with no legal state: the search below says which
     if guides and not greedy and hb is not None:
-        cand_fn = cand_fn.with_guides(hb.guides)
+        stages = hb.stages()
+        cand_fn = cand_fn.with_guides(hb.guides, *(
+            side_guides(inst, prefs, cand_fn.optimum, side, stages) for side in SIDES))
     return hb, _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)

@@ -31,6 +31,7 @@ import sys
 import threading
 import traceback
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -41,6 +42,7 @@ from sacoplan.model.configurations import Configuration
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import HorizonBounds, SideBounds, combine_bounds, side_bounds
 from sacoplan.solve.candidates import CandidateSource
+from sacoplan.solve.guides import side_guides
 from sacoplan.solve.horizon import Node, SideSolution, solve_side
 
 
@@ -166,7 +168,10 @@ def solve_sides(inst: Instance, configs: list[Configuration], prefs: Preferences
         port_part = side_bounds(inst, prefs, cand_fn.optimum, "port")
         if not port_part.complete:
             return None
-        port_fn = cand_fn.with_guides(port_part.guides) if guides and not greedy else cand_fn
+        port_fn = cand_fn
+        if guides and not greedy:
+            port_fn = cand_fn.with_guides(port_part.guides, side_guides(
+                inst, prefs, cand_fn.optimum, "port", port_part.stages or {}))
         settler = Settler(lambda ci, t: starts_out.send((ci, t)), options)
         port = solve_side(inst, "port", configs, prefs, port_fn, greedy=greedy,
                           starts=options, on_stage=settler, **kw)
@@ -198,11 +203,14 @@ def _starboard(inst: Instance, configs: list[Configuration], prefs: Preferences,
     """The child's work: the starboard bounds and search; ("ok", part, solution), or
     ("serial", why) where the serial solve must decide."""
     try:
-        part: SideBounds = side_bounds(inst, prefs, cand_fn.optimum, "stbd",
-                                       keep_stages=False)
+        part: SideBounds = side_bounds(inst, prefs, cand_fn.optimum, "stbd")
         if not part.complete:
             return ("serial", "a starboard joint has no path of optimal states")
-        fn = cand_fn.with_guides(part.guides) if guides and not greedy else cand_fn
+        fn = cand_fn
+        if guides and not greedy:
+            fn = cand_fn.with_guides(part.guides, side_guides(
+                inst, prefs, cand_fn.optimum, "stbd", part.stages or {}))
+        part = replace(part, stages=None)  # not carried back (``HorizonBounds.stages``)
         stbd = solve_side(inst, "stbd", configs, prefs, fn, greedy=greedy, starts=starts,
                           **kw)
     except PlanningError as exc:

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import SIDES
@@ -35,6 +36,8 @@ from sacoplan.solve.bounds import (
     _with_locks,
     joint_paths,
 )
+from sacoplan.solve.evaluate import side_levels
+from sacoplan.solve.horizon import Candidate
 
 
 @dataclass(frozen=True)
@@ -107,29 +110,30 @@ def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
         return None
     separate = tuple(a + b for a, b in zip(codec.decode(o1.key), codec.decode(o2.key),
                                            strict=True))
-    first: list[set[Target]] = [set() for _ in range(5)]
-    second: list[set[Target]] = [set() for _ in range(5)]
     where = np.flatnonzero(total == best)
     examples = [_example(int(p1[i]), int(p2[i]), per_bga, n)
                 for i in where[np.linspace(0, len(where) - 1, min(EXAMPLES, len(where)))
                                .astype(int)]]
-    for idx in where:
-        s1, s2 = int(p1[idx]), int(p2[idx])
-        first[0].add(state_of(s1, n))
-        second[0].add(state_of(s2, n))
-        for k, (k1, k2, f) in enumerate(per_bga):
-            target = int(f[idx])
-            for row, other, out in ((k1[s1], k2[s2], first[1 + k]),
-                                    (k2[s2], k1[s1], second[1 + k])):
-                # best partner of each option: any if autotracking, else same angle
-                at = np.minimum(other[0], np.minimum(other[1:n + 1], other[n + 1:]))
-                partner = np.concatenate([[other.min()], at, at])
-                for b in np.flatnonzero(_clip(row + partner) == target):
-                    out.add(state_of(int(b), n))
+    w1, w2 = p1[where], p2[where]
+    first = [sorted({state_of(int(s), n) for s in w1})]
+    second = [sorted({state_of(int(s), n) for s in w2})]
+    for k1, k2, f in per_bga:
+        target = f[where][:, None]
+        for rows, others, out in ((k1[w1], k2[w2], first), (k2[w2], k1[w1], second)):
+            # each option's best partner: any if autotracking, else the same angle
+            out.append([state_of(int(b), n) for b in np.flatnonzero(
+                (_clip(rows + _partners(others, n)) == target).any(axis=0))])
     return PairOptimum(score=codec.decode(best), separate=separate,
                        first=[_with_locks(sorted(s, key=_order)) for s in first],
                        second=[_with_locks(sorted(s, key=_order)) for s in second],
                        examples=examples)
+
+
+def _partners(others: np.ndarray, n: int) -> np.ndarray:
+    """Per row of option keys of the other configuration (layout order), the least key of a
+    partner of each option: any option for autotrack, else autotrack or the same angle."""
+    at = np.minimum(others[:, :1], np.minimum(others[:, 1:n + 1], others[:, n + 1:]))
+    return np.concatenate([others.min(axis=1, keepdims=True), at, at], axis=1)
 
 
 EXAMPLES = 6  # coupled optimal pairs materialised per pair of configurations
@@ -223,3 +227,39 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
                              _single={}, _lazy_sides=(),
                              config_extra=tuple(extra) if raised else hb.config_extra),
                      raised, pairs)
+
+
+def pair_candidates(inst: Instance, pairs: dict[tuple[int, str], PairOptimum],
+                    optimum: OptimumFn) -> dict[tuple[int, str], list[Candidate]]:
+    """Per (configuration index, side), states for the solver's lists that reach the coupled
+    optima of the no-turn pairs: each pair's materialised optima in both configurations,
+    and in the configuration before the pair the optimal states nearest its first states
+    (the optimizer's own lists rarely hold a no-turn state that keeps the angles the next
+    configuration wants, nor one already there)."""
+    configs = inst.configurations
+    out: dict[tuple[int, str], list[Candidate]] = {}
+    for (i, side), po in pairs.items():
+        for first, second in po.examples:
+            for ci, states in ((i, first), (i + 1, second)):
+                c = state_candidate(inst, configs[ci], side, states)
+                if c is not None:
+                    out.setdefault((ci, side), []).append(c)
+            if i >= 2:  # configuration 0 holds the initial state
+                out.setdefault((i - 1, side), []).append(
+                    nearest_candidate(optimum(configs[i - 1], side), first))
+    return out
+
+
+def nearest_candidate(opt: SideOptimum, targets) -> Candidate:
+    """The optimal side state nearest the given one's angles (equal where one is optimal)."""
+    ch = opt.choose([t[1] for t in targets])
+    return Candidate((Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas),
+                     tuple(ch.levels.items()))
+
+
+def state_candidate(inst: Instance, cfg: Configuration, side: str, states
+                    ) -> Candidate | None:
+    """The given side state as a candidate with its levels; None where it is illegal."""
+    targets = tuple(Target(m, a) for m, a in states)
+    levels = side_levels(inst, cfg, side, list(targets))
+    return None if levels is None else Candidate(targets, tuple(levels.items()))

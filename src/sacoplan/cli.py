@@ -21,24 +21,31 @@ from collections.abc import Iterator
 
 from sacoplan.errors import EXIT_BAD_INPUT, EXIT_INTERNAL, SacoplanError
 
-# module path -> provides register(subparsers)
-COMMAND_MODULES = [
-    "sacoplan.commands.compile_cmd",
-    "sacoplan.commands.inspect_cmd",
-    "sacoplan.commands.png2txt_cmd",
-    "sacoplan.commands.replan_cmd",
-    "sacoplan.commands.report_cmd",
-    "sacoplan.commands.solve_cmd",
-    "sacoplan.commands.sweep_cmd",
-    "sacoplan.commands.validate_cmd",
-    "sacoplan.commands.whatif_cmd",
-    "sacoplan.energy.cli",
-]
+# command name -> the module that provides register(subparsers) for it
+COMMANDS = {
+    "compile": "sacoplan.commands.compile_cmd",
+    "inspect": "sacoplan.commands.inspect_cmd",
+    "png2txt": "sacoplan.commands.png2txt_cmd",
+    "replan": "sacoplan.commands.replan_cmd",
+    "report": "sacoplan.commands.report_cmd",
+    "solve": "sacoplan.commands.solve_cmd",
+    "sweep": "sacoplan.commands.sweep_cmd",
+    "validate": "sacoplan.commands.validate_cmd",
+    "whatif": "sacoplan.commands.whatif_cmd",
+    "energy": "sacoplan.energy.cli",
+}
+COMMAND_MODULES = list(COMMANDS.values())
 MESSAGE_LIMIT = 400  # characters of one error line
+# options of the top-level parser that take no value (``_named_command`` skips them)
+_GLOBAL_FLAGS = ("--debug", "--verbose")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``sacoplan`` parser, each command registered by its own module."""
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The ``sacoplan`` parser, each command registered by its own module. With ``argv``
+    naming a command, only that command's module is imported: importing them all (the
+    planners, the energy domain, the reports) took 0.7 s of every run's start-up; the
+    others are registered as bare names so that the usage line still lists them. Without
+    one (``--help``, a typo), every module is imported, as the full help needs."""
     parser = argparse.ArgumentParser(
         prog="sacoplan",
         description="Plan ISS solar-array operations; energy-threshold onboard plans. "
@@ -48,7 +55,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--verbose", action="store_true",
                         help="show library warnings and cache repairs")
     sub = parser.add_subparsers(dest="command", required=True)
-    for name in COMMAND_MODULES:
+    named = _named_command(argv)
+    for command, name in COMMANDS.items():
+        if named is not None and command != named:
+            sub.add_parser(command)  # parsed only when named, and then registered in full
+            continue
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:  # a command not built yet
@@ -57,6 +68,15 @@ def build_parser() -> argparse.ArgumentParser:
             raise
         module.register(sub)
     return parser
+
+
+def _named_command(argv: list[str] | None) -> str | None:
+    """The command ``argv`` names (its first word after the global flags), or None."""
+    for word in argv or ():
+        if word in _GLOBAL_FLAGS:
+            continue
+        return word if word in COMMANDS else None
+    return None
 
 
 def one_line(text: str, limit: int = MESSAGE_LIMIT) -> str:
@@ -115,7 +135,9 @@ def library_chatter(verbose: bool) -> Iterator[None]:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command and map every error to its exit code (docs/errors.md)."""
-    parser = build_parser()
+    if argv is None:
+        argv = sys.argv[1:]
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
         with library_chatter(args.verbose):

@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import logging
 import math
+import re
+from functools import lru_cache
+from importlib.util import find_spec
 from pathlib import Path
-
-import openpyxl
 
 from sacoplan.atomic import write_bytes
 from sacoplan.sealed import seal_json, source_digest, unseal_json
@@ -27,10 +28,29 @@ from sacoplan.sealed import seal_json, source_digest, unseal_json
 _MAGIC = b"SCPHEAD1"
 MAX_XLSX_BYTES = 64 << 20  # larger workbooks are read from the file every time
 _KINDS = (str, int, float, bool)
-_READER = openpyxl.__version__
 log = logging.getLogger("sacoplan.cache")
 
 Values = tuple[list, list[tuple[int, list]]]  # header cells; (spreadsheet row, cells) a row
+
+
+@lru_cache(maxsize=1)
+def _reader() -> str:
+    """openpyxl's ``__version__``, read from its ``_constants.py`` where it is defined:
+    importing openpyxl to ask took 0.4 s of every warm start-up, where the cache answers and
+    the workbook is never opened (``importlib.metadata`` costs 30 ms more to import). Falls
+    back to the import should the file not say."""
+    spec = find_spec("openpyxl")
+    if spec is not None and spec.origin:
+        try:
+            text = (Path(spec.origin).parent / "_constants.py").read_text(encoding="utf-8")
+        except OSError:
+            text = ""
+        found = re.search(r"^__version__\s*=\s*[\"']([^\"']+)[\"']", text, re.M)
+        if found:
+            return found.group(1)
+    import openpyxl
+
+    return str(openpyxl.__version__)
 
 
 def entry_path(directory: Path, digest: bytes) -> Path:
@@ -76,7 +96,7 @@ def cached_values(path: Path, directory: Path) -> tuple[Values | None, bytes | N
         if path.stat().st_size > MAX_XLSX_BYTES:
             return None, None
         # keyed by the reader's version too: another openpyxl may read other cells
-        digest = source_digest(path.read_bytes() + b"\0openpyxl " + _READER.encode())
+        digest = source_digest(path.read_bytes() + b"\0openpyxl " + _reader().encode())
     except OSError:
         return None, None
     entry = entry_path(directory, digest)

@@ -12,8 +12,6 @@ import datetime
 import math
 from pathlib import Path
 
-import openpyxl
-
 from sacoplan.errors import InputError, excerpt
 from sacoplan.model.headers import HeaderRow
 from sacoplan.model.vocabulary import (
@@ -53,6 +51,8 @@ def read_headers(path: str | Path, cache: Path | None = None) -> list[HeaderRow]
         hit, digest = cached_values(path, cache)
         if hit is not None:
             return _table(hit[0], iter(hit[1]), src)
+    import openpyxl  # here, not at the top: a warm load reads the cache only (0.4 s)
+
     kept: list[tuple[int, list]] = []
     header: list = []
     try:

@@ -11,8 +11,6 @@ import math
 import re
 from pathlib import Path
 
-import pdfplumber
-
 from sacoplan.errors import InputError, excerpt
 from sacoplan.model.timeline import Event, ThrusterRow, Timeline
 from sacoplan.model.vocabulary import ATTITUDES, AXES, FRAMES, parse_event_name, parse_thruster
@@ -52,6 +50,8 @@ def extract_rows(path: Path) -> Rows:
     if path.stat().st_size > MAX_PDF_BYTES:
         raise InputError(f"{path.stat().st_size} bytes, more than the {MAX_PDF_BYTES >> 20} MB "
                          "a timeline may have", file=src)
+    import pdfplumber  # here, not at the top: a warm load reads the cache only (0.1 s)
+
     try:
         pdf = pdfplumber.open(path)
     except Exception as exc:  # pdfminer raises many kinds on a damaged file

@@ -19,9 +19,10 @@ from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
 from sacoplan.model.joints import K, P, Target, sarj_of, side_bgas
 from sacoplan.optimize.keys import INF
-from sacoplan.optimize.side import SideOptimum, state_index, state_of
+from sacoplan.optimize.side import SideOptimum, state_index
 from sacoplan.rules.preferences import Preferences
 from sacoplan.solve.bounds import OptimumFn, PlanCodec, joint_paths
+from sacoplan.solve.bounds import _layout_states as layout_states
 from sacoplan.solve.bounds import _plan_setup as plan_setup
 from sacoplan.solve.bounds import _with_locks as with_locks
 
@@ -69,23 +70,28 @@ def _options_under(opt: SideOptimum, state: Target) -> list[list[Target]] | None
         s = state_index(P, angle, opt.n)
     if opt.side_keys[s] != opt.key:
         return None
-    rows = np.array([s])
-    return [with_locks([state_of(int(c), opt.n)
-                        for c in np.flatnonzero(opt.optimal_options(i, rows))])
-            for i in range(len(opt.tables))]
+    every = layout_states(opt.n)
+    return [with_locks([every[c] for c in np.flatnonzero(row).tolist()])
+            for row in opt.optimal_options_all(np.array([s]))]
 
 
 
 
 def side_guides(inst: Instance, prefs: Preferences, optimum: OptimumFn, side: str,
-                stages: dict[str, list[list[Target]]]) -> dict[str, list[Target]] | None:
+                stages: dict[str, list[list[Target]]],
+                guides: dict[str, list[Target]] | None = None
+                ) -> dict[str, list[Target]] | None:
     """``sarj_consistent_guides`` of one side with the instance's initial state, rides and
-    plan codec; None where the preferences give no plan-tier codec or a joint no path."""
+    plan codec; None where the preferences give no plan-tier codec or a joint no path.
+    ``guides``: the bounds' per-joint paths over the same ``stages``, whose SARJ path is
+    then taken as it is."""
     setup = plan_setup(inst, prefs)
     if setup.codec is None:
         return None
+    sarj = sarj_of(side)
+    sarj_path = guides[sarj][1:] if guides and sarj in guides else None
     return sarj_consistent_guides(inst.configurations, optimum, side, stages, setup.initial,
-                                  setup.rides, setup.codec)
+                                  setup.rides, setup.codec, sarj_path)
 
 
 __all__ = ["sarj_consistent_guides", "side_guides"]

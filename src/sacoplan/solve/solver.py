@@ -158,7 +158,12 @@ def _coupled(inst: Instance, prefs: Preferences, cand_fn: CandidateSource, sol: 
 
     assert sol.horizon is not None
     configs = inst.configurations
-    tight = tighten(sol.horizon, configs, cand_fn.optimum)
+    def held(i: int, side: str) -> bool:  # the plan holds optimal states in i and i + 1
+        states = sol.sides[list(SIDES).index(side)].states
+        return all(prefs.score(dict(states[c].levels))
+                   == cand_fn.optimum(configs[c], side).score for c in (i, i + 1))
+
+    tight = tighten(sol.horizon, configs, cand_fn.optimum, skip=held)
     hb = tight.bounds
     best = replace(sol, horizon=hb, bounds=hb.evaluate(sol.score))
     if all(b.optimal for b in best.bounds) or not tight.pairs:
@@ -198,5 +203,6 @@ def _serial(inst: Instance, configs, prefs: Preferences, cand_fn, guides: bool, 
     if guides and not greedy and hb is not None:
         stages = hb.stages()
         cand_fn = cand_fn.with_guides(hb.guides, *(
-            side_guides(inst, prefs, cand_fn.optimum, side, stages) for side in SIDES))
+            side_guides(inst, prefs, cand_fn.optimum, side, stages, hb.guides)
+            for side in SIDES))
     return hb, _solve_sides(inst, configs, prefs, cand_fn, greedy, max_states, keep_directions)

@@ -171,7 +171,8 @@ def solve_sides(inst: Instance, configs: list[Configuration], prefs: Preferences
         port_fn = cand_fn
         if guides and not greedy:
             port_fn = cand_fn.with_guides(port_part.guides, side_guides(
-                inst, prefs, cand_fn.optimum, "port", port_part.stages or {}))
+                inst, prefs, cand_fn.optimum, "port", port_part.stages or {},
+                port_part.guides))
         settler = Settler(lambda ci, t: starts_out.send((ci, t)), options)
         port = solve_side(inst, "port", configs, prefs, port_fn, greedy=greedy,
                           starts=options, on_stage=settler, **kw)
@@ -209,7 +210,7 @@ def _starboard(inst: Instance, configs: list[Configuration], prefs: Preferences,
         fn = cand_fn
         if guides and not greedy:
             fn = cand_fn.with_guides(part.guides, side_guides(
-                inst, prefs, cand_fn.optimum, "stbd", part.stages or {}))
+                inst, prefs, cand_fn.optimum, "stbd", part.stages or {}, part.guides))
         part = replace(part, stages=None)  # not carried back (``HorizonBounds.stages``)
         stbd = solve_side(inst, "stbd", configs, prefs, fn, greedy=greedy, starts=starts,
                           **kw)

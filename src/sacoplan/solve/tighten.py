@@ -18,6 +18,7 @@ its two options (either autotracking, or both fixed at one angle).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -175,12 +176,14 @@ class Tightened:
     pairs: dict[tuple[int, str], PairOptimum]  # every coupled pair computed
 
 
-def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
-            ) -> Tightened:
+def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn,
+            skip: Callable[[int, str], bool] | None = None) -> Tightened:
     """``hb`` with the no-turn coupling: the configuration bound raised by what each coupled
     pair costs over its two optima, the plan-tier paths recomputed on the coupled optimal
     states of every pair; the pairs that raised the configuration bound; every pair's
-    coupled optimum."""
+    coupled optimum. ``skip(i, side)``: pairs left uncoupled (their two configurations
+    bounded apart, as without the coupling: any subset of pairs gives a valid bound, and
+    the default solve skips those its plan already holds optimal states in)."""
     prefs = hb.prefs
     extra = [0] * len(prefs.tiers)
     stages = {j: list(s) for j, s in hb.stages().items()}
@@ -189,6 +192,8 @@ def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn
     pairs: dict[tuple[int, str], PairOptimum] = {}
     for i in pair_blocks(configs):
         for side in SIDES:
+            if skip is not None and skip(i, side):
+                continue
             opt1, opt2 = optimum(configs[i], side), optimum(configs[i + 1], side)
             key = (id(opt1), id(opt2))
             if key not in memo:

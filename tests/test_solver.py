@@ -151,3 +151,33 @@ def test_preferences_file_reorders_what_the_solver_optimises(tmp_path) -> None:
               "yellow-environment", "rank-sum")
     assert (tuple(default.report.levels[c] for c in colour)
             <= tuple(mode_first.report.levels[c] for c in colour))
+
+
+def test_solve_imports_only_its_own_command_and_no_file_readers_on_a_warm_load(tmp_path
+                                                                               ) -> None:
+    """Start-up (issue 24): ``sacoplan solve`` on a warm cache imports neither the other
+    commands' modules (planners, energy, sweep, reports) nor openpyxl or pdfplumber, whose
+    imports were most of a warm run's start-up. Counted in a fresh interpreter, no clock."""
+    import json
+    import subprocess
+    import sys
+
+    cache = tmp_path / "cache"
+    code = ("import json, sys\n"
+            "from sacoplan.cli import main\n"
+            f"code = main(['solve', {str(INSTANCES / 'easy-1')!r}, '-o', sys.argv[1], "
+            "'--quiet', '--no-report'])\n"
+            "print(json.dumps([code, sorted(sys.modules)]))\n")
+    env = {**__import__("os").environ, "SACOPLAN_CACHE_DIR": str(cache)}
+    first = subprocess.run([sys.executable, "-c", code, str(tmp_path / "a")], env=env,
+                           capture_output=True, text=True, check=True)
+    assert json.loads(first.stdout.splitlines()[-1])[0] == 0  # cold: fills the caches
+    warm = subprocess.run([sys.executable, "-c", code, str(tmp_path / "b")], env=env,
+                          capture_output=True, text=True, check=True)
+    status, modules = json.loads(warm.stdout.splitlines()[-1])
+    assert status == 0
+    loaded = set(modules)
+    for name in ("openpyxl", "pdfplumber", "sacoplan.planners", "sacoplan.energy",
+                 "sacoplan.sweep", "sacoplan.report", "sacoplan.commands.compile_cmd",
+                 "sacoplan.commands.inspect_cmd", "unified_planning"):
+        assert name not in loaded, f"{name} imported by a warm solve"

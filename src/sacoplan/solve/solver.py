@@ -84,8 +84,9 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     ``couple``: where the plan misses a bound, tighten the bounds by the no-turn coupling
     (``solve.tighten``) and plan once more with the coupled optima and guides on the
     tightened projections among the candidates, keeping the better valid plan and the
-    tightened bounds; default: below ``COUPLE_MAX_CONFIGS`` configurations (the coupling
-    costs about 0.1 s a no-turn pair and side)."""
+    tightened bounds; True: every no-turn pair; default (None): below
+    ``COUPLE_MAX_CONFIGS`` configurations, the pairs where the first plan does not already
+    hold optimal states on that side (the coupling costs about 0.05 s a pair and side)."""
     # the search makes millions of short-lived objects and no reference cycles: the cyclic
     # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
     with collector_paused():
@@ -94,7 +95,8 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
                           max_states=max_states, keep_directions=keep_directions,
                           two_processes=_splits(inst, workers),
                           couple=couple if couple is not None
-                          else len(inst.configurations) < COUPLE_MAX_CONFIGS)
+                          else len(inst.configurations) < COUPLE_MAX_CONFIGS,
+                          couple_all=bool(couple))
         finally:
             reap()
 
@@ -118,7 +120,7 @@ def _splits(inst: Instance, workers: int | None) -> bool:
 
 def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: bool,
            max_states: int, keep_directions: bool | None, two_processes: bool,
-           couple: bool = False) -> Solution:
+           couple: bool = False, couple_all: bool = False) -> Solution:
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
@@ -144,16 +146,21 @@ def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: 
     sol = Solution(actions=actions, sides=sides, report=report, seconds=seconds, greedy=greedy,
                    horizon=hb, bounds=hb.evaluate(report.score) if hb else [])
     if couple and not greedy and hb is not None and not all(b.optimal for b in sol.bounds):
-        sol = _coupled(inst, prefs, cand_fn, sol, max_states, keep_directions)
+        sol = _coupled(inst, prefs, cand_fn, sol, max_states, keep_directions,
+                       every_pair=couple_all)
         sol = replace(sol, seconds=time.perf_counter() - t0)
     return sol
 
 
 def _coupled(inst: Instance, prefs: Preferences, cand_fn: CandidateSource, sol: Solution,
-             max_states: int, keep_directions: bool | None) -> Solution:
+             max_states: int, keep_directions: bool | None, every_pair: bool = False
+             ) -> Solution:
     """``sol`` with the bounds tightened by the no-turn coupling, or a better plan found with
     the coupled optima and the guides on the tightened projections among the candidates
-    (validated; a plan that breaks a rule is a bug, and ``sol`` is kept)."""
+    (validated; a plan that breaks a rule is a bug, and ``sol`` is kept). ``every_pair``:
+    couple every no-turn pair, also those where ``sol`` holds optimal states on both sides
+    (slower; their coupled projections and optima are candidates too: hard-1's turn
+    distance 269 -> 0)."""
     from sacoplan.validate import validate_plan
 
     assert sol.horizon is not None
@@ -163,7 +170,8 @@ def _coupled(inst: Instance, prefs: Preferences, cand_fn: CandidateSource, sol: 
         return all(prefs.score(dict(states[c].levels))
                    == cand_fn.optimum(configs[c], side).score for c in (i, i + 1))
 
-    tight = tighten(sol.horizon, configs, cand_fn.optimum, skip=held)
+    tight = tighten(sol.horizon, configs, cand_fn.optimum,
+                    skip=None if every_pair else held)
     hb = tight.bounds
     best = replace(sol, horizon=hb, bounds=hb.evaluate(sol.score))
     if all(b.optimal for b in best.bounds) or not tight.pairs:

@@ -20,6 +20,18 @@ Timings are wall-clock seconds of one run each (the loads best of ``--repeat``):
 machine they carry its load, printed beside them; re-run on a quiet one for the real figures.
 ``--profile`` runs cProfile on solve and validate of the largest N (a separate, extra run),
 prints the top functions and leaves the plan beside the instance (``DIR/scale-Nw.plan.pddl``).
+
+Issue 24's measurements, as a user times them (whole processes, ``/usr/bin/time``, warm
+cache, the package's ``.pyc`` files compiled first as an installed package has them):
+
+- ``sacoplan solve INSTANCE -o OUT --no-report`` on hard-1 against a bare serial
+  ``cv2.imread`` loop over its PNGs in a fresh interpreter, paired (alternating, the same
+  load), ``--process-runs`` rounds, the median of the per-round ratios (target ≤ 1.0);
+- ``sacoplan solve INSTANCE --json`` on easy-1, easy-2, medium-1, medium-2: median seconds
+  and whether every tier is proven optimal (target: proven, ≤ 2 s);
+- per generated instance, the default plan's gap per tier (value − bound; "optimal" where
+  the chain meets), and with ``--exact-weeks`` (default 4,8,26,52) ``--exact``'s proven
+  tiers at ``--exact-limit`` seconds (default 60).
 """
 
 from __future__ import annotations
@@ -52,6 +64,12 @@ E2E_52_TARGET = 60.0
 RSS_TARGET_MB = 4096.0
 HARD1_E2E_TARGET = 2.0
 COLD_OVER_BARE_TARGET = 1.0
+PROCESS_OVER_BARE_TARGET = 1.0  # whole `sacoplan solve` process / bare decode loop (issue 24)
+SMALL_PROCESS_TARGET = 2.0  # seconds, each small instance proven optimal by default
+SMALL = ("easy-1", "easy-2", "medium-1", "medium-2")
+EXACT_WEEKS = (4, 8, 26, 52)
+BARE_LOOP = ("import sys, cv2\nfrom pathlib import Path\n"
+             "for p in sorted(Path(sys.argv[1]).rglob('*.png')):\n    cv2.imread(str(p))\n")
 
 
 def generator_digest() -> str:
@@ -148,6 +166,7 @@ def measure_child(inst_dir: Path, compile_horizon: bool, profile: bool,
         from sacoplan.plan.actions import format_plan
 
         (inst_dir.parent / f"{inst_dir.name}.plan.pddl").write_text(format_plan(sol.actions))
+    row["bounds"] = [b.as_dict() for b in sol.bounds]
     row["violations"] = len(report.violations)
     row["actions"] = len(sol.actions)
     row["score"] = list(report.score)
@@ -175,6 +194,91 @@ def run_child(inst_dir: Path, *, compile_horizon: bool = True, profile: bool = F
         cmd.append("--profile")
     out = subprocess.run(cmd, check=True, capture_output=True, text=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+# ----------------------------------------------------------------------------- whole processes
+def _env(cache: Path) -> dict[str, str]:
+    """The children's environment: this tree's package first, the given table cache."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")])
+    env["SACOPLAN_CACHE_DIR"] = str(cache)
+    return env
+
+
+def timed_process(argv: list[str], env: dict[str, str]) -> tuple[float, float, str]:
+    """(wall, user + system CPU seconds, standard output) of one process, as
+    ``/usr/bin/time`` reports them (its children included)."""
+    with tempfile.NamedTemporaryFile("r", suffix=".time") as f:
+        out = subprocess.run(["/usr/bin/time", "-o", f.name, "-f", "%e %U %S", *argv],
+                             env=env, capture_output=True, text=True, check=False)
+        wall, user, system = (float(x) for x in f.read().split()[-3:])
+    if out.returncode != 0:
+        raise RuntimeError(f"{argv[:4]}… exited {out.returncode}: {out.stderr[-500:]}")
+    return wall, user + system, out.stdout
+
+
+def solve_argv(inst: Path, out: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "sacoplan.cli", "solve", str(inst), "-o", str(out),
+            "--no-report", *extra]
+
+
+def process_ratio(inst: Path, runs: int) -> dict:
+    """Paired rounds of the bare decode loop and the whole ``sacoplan solve`` process (warm
+    cache): per round wall seconds of both and their ratio."""
+    with tempfile.TemporaryDirectory() as d:
+        env = _env(Path(d) / "cache")
+        timed_process(solve_argv(inst, Path(d) / "warmup", "--quiet"), env)  # fills the cache
+        rounds = []
+        for r in range(runs):
+            bare = timed_process([sys.executable, "-c", BARE_LOOP, str(inst)], env)
+            solve = timed_process(solve_argv(inst, Path(d) / f"out{r}", "--quiet"), env)
+            rounds.append({"bare": bare[0], "bare_cpu": bare[1], "solve": solve[0],
+                           "solve_cpu": solve[1], "ratio": solve[0] / bare[0],
+                           "load": os.getloadavg()[0]})
+    return {"rounds": rounds, "median": float(np.median([r["ratio"] for r in rounds]))}
+
+
+def small_defaults(runs: int) -> list[dict]:
+    """Per small bundled instance: the default solve's whole-process seconds (median of
+    ``runs``, warm cache) and its bounds (every tier optimal, or not)."""
+    out = []
+    with tempfile.TemporaryDirectory() as d:
+        env = _env(Path(d) / "cache")
+        for name in SMALL:
+            inst = ROOT / "instances" / name
+            timed_process(solve_argv(inst, Path(d) / "warmup", "--quiet"), env)
+            walls, cpus, plan = [], [], {}
+            for r in range(runs):
+                wall, cpu, stdout = timed_process(
+                    solve_argv(inst, Path(d) / f"{name}{r}", "--json"), env)
+                walls.append(wall)
+                cpus.append(cpu)
+                plan = json.loads(stdout)
+            out.append({"instance": name, "wall": float(np.median(walls)),
+                        "cpu": float(np.median(cpus)), "walls": walls,
+                        "score": plan["score_vector"] if "score_vector" in plan else None,
+                        "bounds": plan["bounds"],
+                        "proven": all(b["optimal"] for b in plan["bounds"]),
+                        "load": os.getloadavg()[0]})
+    return out
+
+
+def exact_run(inst: Path, limit: float) -> dict:
+    """``solve --exact --time-limit limit`` as a process: wall, CPU, bounds per tier."""
+    with tempfile.TemporaryDirectory() as d:
+        env = _env(Path(d) / "cache")
+        wall, cpu, stdout = timed_process(
+            solve_argv(inst, Path(d) / "out", "--exact", "--time-limit", f"{limit:g}",
+                       "--json"), env)
+    bounds = json.loads(stdout)["bounds"]
+    return {"wall": wall, "cpu": cpu, "bounds": bounds,
+            "proven": sum(b["optimal"] for b in bounds), "tiers": len(bounds)}
+
+
+def gap_text(bounds: list[dict]) -> str:
+    """The tiers that are not proven, as tier=value/bound, or "every tier optimal"."""
+    open_ = [f"{b['tier']}={b['value']}/{b['bound']}" for b in bounds if not b["optimal"]]
+    return "every tier optimal" if not open_ else ", ".join(open_)
 
 
 # ----------------------------------------------------------------------------- fits, targets
@@ -216,6 +320,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, choices=(1, 2), default=None,
                     help="the solves' workers (1: both sides in one process; default: the "
                     "starboard side in a forked child where possible)")
+    ap.add_argument("--process-runs", type=int, default=5, metavar="N",
+                    help="paired rounds of the whole-process comparisons (default %(default)s)")
+    ap.add_argument("--no-process", action="store_true",
+                    help="skip the whole-process measurements (issue 24)")
+    ap.add_argument("--exact-weeks", default=",".join(map(str, EXACT_WEEKS)),
+                    help="the generated instances --exact runs on ('' for none; default "
+                    "%(default)s)")
+    ap.add_argument("--exact-limit", type=float, default=60.0, metavar="S",
+                    help="--exact's time limit (default %(default)s s)")
     ap.add_argument("--json", type=Path, help="also write the rows to this file")
     ap.add_argument("--child", type=Path, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -261,6 +374,21 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{r['weeks']:5d} " + " ".join(f"{c.get(k, float('nan')):{w}.2f}" for k, w in
                                                (("cold", 7), ("warm", 7), ("solve", 8),
                                                 ("validate", 8))))
+    print("\ndefault plan against its bounds (tiers not proven: value/bound):")
+    for r in rows:
+        print(f"  {r['weeks']:3d} w  {gap_text(r.get('bounds', []))}")
+    exact_weeks = sorted({int(w) for w in args.exact_weeks.split(",") if w.strip()})
+    if exact_weeks:
+        print(f"\n--exact --time-limit {args.exact_limit:g} (whole process):")
+    for w in exact_weeks:
+        d, _ = ensure_instance(cache, w)
+        x = exact_run(d, args.exact_limit)
+        by = {r["weeks"]: r for r in rows}
+        if w in by:
+            by[w]["exact"] = x
+        print(f"  {w:3d} w  {x['proven']}/{x['tiers']} tiers proven, {x['wall']:.1f} s wall "
+              f"(CPU {x['cpu']:.1f} s, load {os.getloadavg()[0]:.1f}); open: "
+              f"{gap_text(x['bounds'])}", flush=True)
     if args.json:
         args.json.write_text(json.dumps({"rows": rows}, indent=1))
     print("\nfitted growth (least squares over the rows above):")
@@ -323,7 +451,29 @@ def main(argv: list[str] | None = None) -> int:
         targets.append((f"hard-1 cold load+reduce ≤ {COLD_OVER_BARE_TARGET} × bare cv2.imread",
                         f"{m.cold / m.bare:.2f} ({m.cold:.2f} s vs {m.bare:.2f} s)",
                         m.cold <= COLD_OVER_BARE_TARGET * m.bare))
-    print(f"\ntargets (issue 11), load average now {os.getloadavg()[0]:.1f} on {cpus} cores:")
+    if not args.no_process:
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "src")],
+                       check=True, stdout=subprocess.DEVNULL)  # as an installed package
+        for s in small_defaults(args.process_runs):
+            targets.append((f"{s['instance']}: default proven, ≤ {SMALL_PROCESS_TARGET:.0f} s "
+                            "(process)",
+                            f"{'proven' if s['proven'] else 'NOT proven'}, {s['wall']:.2f} s "
+                            f"median of {len(s['walls'])} (CPU {s['cpu']:.2f} s, load "
+                            f"{s['load']:.1f})",
+                            s["proven"] and s["wall"] <= SMALL_PROCESS_TARGET))
+        pr = process_ratio(ROOT / "instances" / "hard-1", args.process_runs)
+        rr = ", ".join(f"{r['ratio']:.2f}" for r in pr["rounds"])
+
+        def med(key: str) -> float:
+            return float(np.median([r[key] for r in pr["rounds"]]))
+
+        targets.append((f"hard-1 solve process ≤ {PROCESS_OVER_BARE_TARGET} × bare imread "
+                        "process",
+                        f"{pr['median']:.2f} median of rounds {rr} (solve {med('solve'):.2f} "
+                        f"s, CPU {med('solve_cpu'):.2f}; bare {med('bare'):.2f} s)",
+                        pr["median"] <= PROCESS_OVER_BARE_TARGET))
+    print(f"\ntargets (issues 11 and 24), load average now {os.getloadavg()[0]:.1f} on "
+          f"{cpus} cores:")
     for name, value, ok in targets:
         print(f"  {verdict(ok):<4}  {name:<48} {value}")
     if args.profile:  # a separate run: profiling slows what it measures

@@ -22,10 +22,11 @@ from itertools import compress
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import BGA_RATE, A, Target, sarj_of, side_bgas
+from sacoplan.model.joints import BGA_RATE, A, K, P, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES, TABLE_TYPES
 from sacoplan.plan.actions import Action
-from sacoplan.rules.preferences import LEVELS, Preferences
+from sacoplan.rules.colours import required_fixed_modes
+from sacoplan.rules.preferences import LEVELS, MODE_COST, Preferences
 from sacoplan.solve.evaluate import side_levels
 from sacoplan.solve.restrict import stuck_on
 from sacoplan.solve.stage import ScoreKey, StagePlans
@@ -153,6 +154,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     prev_cands: list[Candidate] = []
     judged: dict = {}  # side_levels of carried states (_stage_candidates)
     plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
+    lock_as_park = score_key.key(prefs.score({**zero, "mode": MODE_COST[K] - MODE_COST[P]}))
     # a margin no key reaches (every tier is below 2^BITS); an int, not inf: the margins are
     # compared with int keys in C (``below.__lt__``), and int-float comparisons are slower
     never = 1 << (ScoreKey.BITS * (len(prefs.tiers) + 1))
@@ -176,6 +178,14 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                            plan_k)
         c_scores = [cand_score(c) for c in cands]
         c_keys = [score_key.key(sc) for sc in c_scores]
+        # a SARJ lock the loads rules do not need here, held on from the previous
+        # configuration, scores as Park (the validator's Park–Lock–Park rule): such a
+        # candidate's key is taken at Park and the difference added back on every edge that
+        # does not hold the lock (edges stay at least node + candidate, as the pruning needs)
+        held_at = [_unrequired_lock(inst, cfg, side, c.targets) for c in cands]
+        for c_i, a in enumerate(held_at):
+            if a is not None:
+                c_keys[c_i] -= lock_as_park
         # edges that cannot be kept are not scheduled: an edge's key is at least its node's
         # plus its candidate's (plan levels are never negative), and the nodes come in score
         # order, so once a candidate and start hold a key that low, later nodes skip them.
@@ -214,9 +224,13 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                             if e is not None:
                                 edges.append((c_i, f_i, *e))
                 slot_t = slot_of[t_i]
+                held = (node.labels[0].angle if node.labels and node.labels[0].mode == K
+                        else None)
                 for c_i, f_i, cost, dirs, sarj, bgas in edges:
                     # scores are linear in the levels: add the parts' scores
                     k = n_key + c_keys[c_i] + cost
+                    if held_at[c_i] is not None and (held != held_at[c_i] or sarj.steps):
+                        k += lock_as_park  # the lock is not held on: it scores as a lock
                     slot = slot_t[c_i] + dirs if keep_directions else slot_t[c_i]
                     old = best.get(slot)
                     if old is None or k < old[0]:
@@ -283,6 +297,20 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                         states=[n.cand for n in path], starts=[n.t for n in path])
 
 
+def _unrequired_lock(inst: Instance, cfg: Configuration, side: str,
+                     targets: tuple[Target, ...]) -> int | None:
+    """The SARJ's angle where ``targets`` lock it and no array's loads rules need the lock
+    (every array with its BGA fixed asks for Park at most), else None."""
+    if not targets or targets[0].mode != K:
+        return None
+    alpha = targets[0].angle
+    for array, bga in zip(SIDES[side], targets[1:], strict=True):
+        if bga.mode != A and required_fixed_modes(inst.array_tables(cfg, array).L, alpha,
+                                                  bga.angle)[0] == K:
+            return None
+    return alpha
+
+
 def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool
                       ) -> list[tuple[int, ...] | None]:
     """Which way the joints that have not moved yet make their first turn: either way costs
@@ -316,6 +344,19 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets not in seen:
             seen.add(c.targets)
             out.append(c)
+    # where the frontier holds the SARJ locked, its parked candidates at that angle are also
+    # offered locked: the lock held on scores as the park (``_unrequired_lock``) and saves a
+    # lock cycle
+    locked = {n.labels[0].angle for n in frontier if n.labels and n.labels[0].mode == K}
+    for c in list(out) if locked else ():
+        sarj = c.targets[0]
+        if sarj.mode == P and sarj.angle in locked:
+            targets = (Target(K, sarj.angle), *c.targets[1:])
+            if targets not in seen:
+                seen.add(targets)
+                levels = side_levels(inst, cfg, side, list(targets))
+                if levels is not None:
+                    out.append(Candidate(targets, tuple(levels.items())))
     if distinct:
         # nodes kept apart by their directions share a state: carry distinct states
         held: dict[tuple[Target, ...], Candidate] = {}

@@ -118,7 +118,8 @@ def _rounds(inst: Instance, prefs: Preferences, budget: float, k: int, max_round
         try:
             sol = solve(inst, prefs, k=width, max_states=states,
                         keep_directions=True if rounds else None,
-                        couple=couple and not rounds)  # the coupled pass: the first round
+                        couple=couple and not rounds,  # the coupled pass: the first round
+                        deadline=t0 + budget)
         except PlanningError:
             if best is None:
                 raise

@@ -73,7 +73,8 @@ def event_starts(inst: Instance, configs, starts: list[int]) -> list[int]:
 
 def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 6,
           guides: bool = True, max_states: int = 10, keep_directions: bool | None = None,
-          workers: int | None = None, couple: bool | None = None) -> Solution:
+          workers: int | None = None, couple: bool | None = None,
+          deadline: float | None = None) -> Solution:
     """``guides``: also offer the states of the bounds' per-joint paths as candidates (the
     greedy baseline never does); ``k``, ``max_states``: how wide the search is (candidates
     per configuration and side, states carried over from the previous stage);
@@ -86,7 +87,9 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
     tightened projections among the candidates, keeping the better valid plan and the
     tightened bounds; True: every no-turn pair; default (None): below
     ``COUPLE_MAX_CONFIGS`` configurations, the pairs where the first plan does not already
-    hold optimal states on that side (the coupling costs about 0.05 s a pair and side)."""
+    hold optimal states on that side (the coupling costs about 0.05 s a pair and side);
+    ``deadline`` (``time.perf_counter()``): the coupled pass couples no pair after it and
+    plans again only if the first plan's time still fits before it (``--exact``'s rounds)."""
     # the search makes millions of short-lived objects and no reference cycles: the cyclic
     # collector's passes over the instance's heap were 8 % of a hard-1 solve (docs/scale.md)
     with collector_paused():
@@ -96,7 +99,7 @@ def solve(inst: Instance, prefs: Preferences, *, greedy: bool = False, k: int = 
                           two_processes=_splits(inst, workers),
                           couple=couple if couple is not None
                           else len(inst.configurations) < COUPLE_MAX_CONFIGS,
-                          couple_all=bool(couple))
+                          couple_all=bool(couple), deadline=deadline)
         finally:
             reap()
 
@@ -120,7 +123,8 @@ def _splits(inst: Instance, workers: int | None) -> bool:
 
 def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: bool,
            max_states: int, keep_directions: bool | None, two_processes: bool,
-           couple: bool = False, couple_all: bool = False) -> Solution:
+           couple: bool = False, couple_all: bool = False,
+           deadline: float | None = None) -> Solution:
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()
@@ -147,14 +151,14 @@ def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: 
                    horizon=hb, bounds=hb.evaluate(report.score) if hb else [])
     if couple and not greedy and hb is not None and not all(b.optimal for b in sol.bounds):
         sol = _coupled(inst, prefs, cand_fn, sol, max_states, keep_directions,
-                       every_pair=couple_all)
+                       every_pair=couple_all, deadline=deadline)
         sol = replace(sol, seconds=time.perf_counter() - t0)
     return sol
 
 
 def _coupled(inst: Instance, prefs: Preferences, cand_fn: CandidateSource, sol: Solution,
-             max_states: int, keep_directions: bool | None, every_pair: bool = False
-             ) -> Solution:
+             max_states: int, keep_directions: bool | None, every_pair: bool = False,
+             deadline: float | None = None) -> Solution:
     """``sol`` with the bounds tightened by the no-turn coupling, or a better plan found with
     the coupled optima and the guides on the tightened projections among the candidates
     (validated; a plan that breaks a rule is a bug, and ``sol`` is kept). ``every_pair``:
@@ -170,12 +174,17 @@ def _coupled(inst: Instance, prefs: Preferences, cand_fn: CandidateSource, sol: 
         return all(prefs.score(dict(states[c].levels))
                    == cand_fn.optimum(configs[c], side).score for c in (i, i + 1))
 
-    tight = tighten(sol.horizon, configs, cand_fn.optimum,
-                    skip=None if every_pair else held)
+    def skip(i: int, side: str) -> bool:
+        late = deadline is not None and time.perf_counter() > deadline
+        return late or (not every_pair and held(i, side))
+
+    tight = tighten(sol.horizon, configs, cand_fn.optimum, skip=skip)
     hb = tight.bounds
     best = replace(sol, horizon=hb, bounds=hb.evaluate(sol.score))
     if all(b.optimal for b in best.bounds) or not tight.pairs:
         return best
+    if deadline is not None and time.perf_counter() + sol.seconds > deadline:
+        return best  # no time for a second plan: the tightened bounds only
     stages = hb.stages()
     fn = cand_fn.with_guides(hb.guides, *(
         side_guides(inst, prefs, cand_fn.optimum, side, stages) for side in SIDES)

@@ -293,6 +293,26 @@ def test_solver_reaches_the_brute_force_optimum_and_bounds_stay_below(seed: int,
     _check_bounds(sol.bounds, score)
 
 
+def test_a_latch_held_through_a_configuration_that_does_not_need_it_is_found() -> None:
+    """Seed 8 over four configurations: the optimum keeps bga-p1 latched at 2 from
+    configuration 1 to 3 through configuration 2, whose loads rules do not ask for the latch
+    (the held latch scores as the park, Park–Lock–Park), one lock cycle fewer than
+    unlatching and latching again. The solver reaches it (the DP scores a lock held on as
+    the park and offers parked candidates locked where the previous state is), its plan is
+    valid, and the bounds stay below."""
+    inst = tiny_instance(8, n=3, configs=4)
+    score, levels, seq, dirs = brute_force(inst, DEFAULT, 3)
+    held = [(ci, j) for ci in range(1, 3) for j in range(5)
+            if seq[ci][j][0] == K and j not in _required(inst, ci, seq[ci])
+            and (seq[ci - 1][j] == seq[ci][j] or seq[ci + 1][j] == seq[ci][j])]
+    assert held, "the optimum holds a lock it does not need (else this tests nothing)"
+    report = validate_plan(inst, plan_actions(inst, seq, dirs), DEFAULT)
+    assert not report.violations and report.score == score
+    sol = solve(inst, DEFAULT)
+    assert not sol.report.violations and sol.score == score
+    _check_bounds(sol.bounds, score)
+
+
 def _check_bounds(bounds, optimum: tuple[int, ...]) -> None:
     """Each bound is valid for plans that meet the tiers above it: along the chain of tiers
     the optimum meets, it never exceeds the optimum; a tier marked optimal is."""

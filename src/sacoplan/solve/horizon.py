@@ -178,14 +178,13 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                            plan_k)
         c_scores = [cand_score(c) for c in cands]
         c_keys = [score_key.key(sc) for sc in c_scores]
-        # a SARJ lock the loads rules do not need here, held on from the previous
+        # a lock the loads rules do not need here, held on from the previous
         # configuration, scores as Park (the validator's Park–Lock–Park rule): such a
         # candidate's key is taken at Park and the difference added back on every edge that
         # does not hold the lock (edges stay at least node + candidate, as the pruning needs)
-        held_at = [_unrequired_lock(inst, cfg, side, c.targets) for c in cands]
-        for c_i, a in enumerate(held_at):
-            if a is not None:
-                c_keys[c_i] -= lock_as_park
+        held_at = [_unrequired_locks(inst, cfg, side, c.targets) for c in cands]
+        for c_i, locks in enumerate(held_at):
+            c_keys[c_i] -= lock_as_park * len(locks)
         # edges that cannot be kept are not scheduled: an edge's key is at least its node's
         # plus its candidate's (plan levels are never negative), and the nodes come in score
         # order, so once a candidate and start hold a key that low, later nodes skip them.
@@ -224,13 +223,14 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                             if e is not None:
                                 edges.append((c_i, f_i, *e))
                 slot_t = slot_of[t_i]
-                held = (node.labels[0].angle if node.labels and node.labels[0].mode == K
-                        else None)
+                labels = node.labels
                 for c_i, f_i, cost, dirs, sarj, bgas in edges:
                     # scores are linear in the levels: add the parts' scores
                     k = n_key + c_keys[c_i] + cost
-                    if held_at[c_i] is not None and (held != held_at[c_i] or sarj.steps):
-                        k += lock_as_park  # the lock is not held on: it scores as a lock
+                    for j, a in held_at[c_i]:
+                        if (labels[j].mode != K or labels[j].angle != a
+                                or (bgas[j - 1] if j else sarj).steps):
+                            k += lock_as_park  # not held on: it scores as a lock
                     slot = slot_t[c_i] + dirs if keep_directions else slot_t[c_i]
                     old = best.get(slot)
                     if old is None or k < old[0]:
@@ -297,18 +297,23 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                         states=[n.cand for n in path], starts=[n.t for n in path])
 
 
-def _unrequired_lock(inst: Instance, cfg: Configuration, side: str,
-                     targets: tuple[Target, ...]) -> int | None:
-    """The SARJ's angle where ``targets`` lock it and no array's loads rules need the lock
-    (every array with its BGA fixed asks for Park at most), else None."""
-    if not targets or targets[0].mode != K:
-        return None
-    alpha = targets[0].angle
-    for array, bga in zip(SIDES[side], targets[1:], strict=True):
-        if bga.mode != A and required_fixed_modes(inst.array_tables(cfg, array).L, alpha,
-                                                  bga.angle)[0] == K:
-            return None
-    return alpha
+def _unrequired_locks(inst: Instance, cfg: Configuration, side: str,
+                      targets: tuple[Target, ...]) -> tuple[tuple[int, int], ...]:
+    """(joint index, angle) of each joint ``targets`` lock (SARJ 0, BGAs 1–4) whose lock no
+    loads rule needs here: a SARJ lock that no array with its BGA fixed asks for, a BGA
+    latch that its array does not ask for (neither is asked for with the other joint
+    autotracking)."""
+    sarj = targets[0] if targets else None
+    if sarj is None or not any(t.mode == K for t in targets):
+        return ()
+    need = set()
+    if sarj.mode != A:
+        for i, (array, bga) in enumerate(zip(SIDES[side], targets[1:], strict=True)):
+            if bga.mode != A:
+                need_s, need_b = required_fixed_modes(inst.array_tables(cfg, array).L,
+                                                      sarj.angle, bga.angle)
+                need |= ({0} if need_s == K else set()) | ({1 + i} if need_b == K else set())
+    return tuple((j, t.angle) for j, t in enumerate(targets) if t.mode == K and j not in need)
 
 
 def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool
@@ -344,14 +349,15 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets not in seen:
             seen.add(c.targets)
             out.append(c)
-    # where the frontier holds the SARJ locked, its parked candidates at that angle are also
-    # offered locked: the lock held on scores as the park (``_unrequired_lock``) and saves a
-    # lock cycle
-    locked = {n.labels[0].angle for n in frontier if n.labels and n.labels[0].mode == K}
+    # where the frontier holds a joint locked, candidates parking it at that angle are also
+    # offered with it locked: the lock held on scores as the park (``_unrequired_locks``)
+    # and saves a lock cycle
+    locked = {(j, lab.angle) for n in frontier for j, lab in enumerate(n.labels)
+              if lab.mode == K}
     for c in list(out) if locked else ():
-        sarj = c.targets[0]
-        if sarj.mode == P and sarj.angle in locked:
-            targets = (Target(K, sarj.angle), *c.targets[1:])
+        targets = tuple(Target(K, t.angle) if t.mode == P and (j, t.angle) in locked else t
+                        for j, t in enumerate(c.targets))
+        if targets != c.targets:
             if targets not in seen:
                 seen.add(targets)
                 levels = side_levels(inst, cfg, side, list(targets))

@@ -104,6 +104,26 @@ def test_the_default_solve_tightens_its_bounds_and_reaches_the_optimum_across_a_
         assert not all(b.optimal for b in plain.bounds)  # the coupling is what proves it
 
 
+@pytest.mark.parametrize("seed", [2, 9])
+def test_any_subset_of_the_coupled_pairs_gives_bounds_below_the_optimum(seed) -> None:
+    """``tighten(skip=...)``: skipping every pair gives the per-configuration bound, coupling
+    it gives the tightened one, and either stays below the brute-force optimum."""
+    from sacoplan.solve.tighten import tighten
+
+    inst = tiny_instance(seed, n=3, configs=3, kinds=DOCKING)
+    score, *_ = brute_force(inst, DEFAULT, 3, keep=keep_docking)
+    fn = make_candidate_fn(inst, DEFAULT, 6)
+    hb = horizon_bounds(inst, DEFAULT, fn.optimum)
+    none = tighten(hb, inst.configurations, fn.optimum, skip=lambda i, side: True)
+    assert not none.pairs and not none.raised
+    assert [b.bound for b in none.bounds.evaluate(score)] == [
+        b.bound for b in hb.evaluate(score)]
+    every = tighten(hb, inst.configurations, fn.optimum)
+    assert every.raised
+    for tight in (none, every):
+        _check_bounds(tight.bounds.evaluate(score), score)
+
+
 @pytest.mark.parametrize(("seed", "n"), [(2, 3), (8, 3), (9, 3), (13, 4)])
 def test_pair_projections_hold_every_state_of_a_coupled_optimum(seed: int, n: int) -> None:
     """``first`` / ``second`` (the tightened plan-tier stages) are exactly the joint states

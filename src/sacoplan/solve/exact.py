@@ -4,8 +4,9 @@ keeping the best valid plan found so far (anytime), and say per tier what is pro
 Three parts, each with what it can claim (docs/optimizer.md, "--exact"):
 
 1. Widening rounds of the horizon DP (``solve``; k candidates per configuration and side,
-   states carried over: (6, 10), (12, 20), …), at most a third of the time: a good plan
-   fast. No claim.
+   states carried over: (6, 10), (12, 20), …), at most a third of the time, the first one
+   with the default solve's coupled pass over every no-turn pair: a good plan fast (hard-1's
+   optimum, every tier proven, in the first round). No claim.
 2. The bounds of ``solve.bounds`` tightened by the no-turn coupling (``solve.tighten``).
    Where a tier's value meets its bound (and every tier above does), it is **proven
    optimal over every legal plan**; elsewhere the gap is an upper limit on how much any
@@ -144,9 +145,9 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
     configuration and side in the search's space; ``rounds``: DP rounds (default: as many as
     a third of the time allows, at most ``max_rounds``); ``couple``: the first round makes
     the default solve's coupled pass (``solve.solve``'s ``couple``). Where the DP finds no
-    plan (a
-    no-turn event whose state it cannot carry into the next configuration), the search
-    starts without one at the nominal starts; if it finds none either, the DP's error."""
+    plan (a no-turn event whose state it cannot carry into the next configuration), the
+    search starts without one at the nominal starts; if it finds none either, the DP's
+    error."""
     from sacoplan.validate import validate_plan
 
     t0 = time.perf_counter()

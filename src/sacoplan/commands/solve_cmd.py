@@ -218,7 +218,10 @@ def run_external(args: argparse.Namespace, inst, prefs) -> int:
     print(f"{inst.name}: {len(inst.configurations)} configurations; built-in plan for the "
           "score comparison", file=sys.stderr)
     try:
-        builtin = solve(inst, prefs, k=args.k)
+        # without the coupled pass: the plan whose states the external engines' models
+        # offered before it (LPG's --windows chain on medium-1 finds no plan for window 10
+        # from the coupled plan's states; docs/optimizer.md, "The default plan")
+        builtin = solve(inst, prefs, k=args.k, couple=False)
     except PlanningError as exc:
         builtin = None
         print(f"built-in solver: {str(exc).splitlines()[0]} (no comparison)", file=sys.stderr)

@@ -22,10 +22,11 @@ from itertools import compress
 from sacoplan.errors import PlanningError
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import Configuration
-from sacoplan.model.joints import BGA_RATE, A, Target, sarj_of, side_bgas
+from sacoplan.model.joints import BGA_RATE, A, K, P, Target, sarj_of, side_bgas
 from sacoplan.model.vocabulary import ATTITUDE_HOLD, SIDES, TABLE_TYPES
 from sacoplan.plan.actions import Action
-from sacoplan.rules.preferences import LEVELS, Preferences
+from sacoplan.rules.colours import required_fixed_modes
+from sacoplan.rules.preferences import LEVELS, MODE_COST, Preferences
 from sacoplan.solve.evaluate import side_levels
 from sacoplan.solve.restrict import stuck_on
 from sacoplan.solve.stage import ScoreKey, StagePlans
@@ -153,6 +154,7 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
     prev_cands: list[Candidate] = []
     judged: dict = {}  # side_levels of carried states (_stage_candidates)
     plan_k = [score_key.key(w) for w in plan_w]  # a plan level's unit, as a score key
+    lock_as_park = score_key.key(prefs.score({**zero, "mode": MODE_COST[K] - MODE_COST[P]}))
     # a margin no key reaches (every tier is below 2^BITS); an int, not inf: the margins are
     # compared with int keys in C (``below.__lt__``), and int-float comparisons are slower
     never = 1 << (ScoreKey.BITS * (len(prefs.tiers) + 1))
@@ -176,6 +178,13 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                            plan_k)
         c_scores = [cand_score(c) for c in cands]
         c_keys = [score_key.key(sc) for sc in c_scores]
+        # a lock the loads rules do not need here, held on from the previous
+        # configuration, scores as Park (the validator's Park–Lock–Park rule): such a
+        # candidate's key is taken at Park and the difference added back on every edge that
+        # does not hold the lock (edges stay at least node + candidate, as the pruning needs)
+        held_at = [_unrequired_locks(inst, cfg, side, c.targets) for c in cands]
+        for c_i, locks in enumerate(held_at):
+            c_keys[c_i] -= lock_as_park * len(locks)
         # edges that cannot be kept are not scheduled: an edge's key is at least its node's
         # plus its candidate's (plan levels are never negative), and the nodes come in score
         # order, so once a candidate and start hold a key that low, later nodes skip them.
@@ -214,9 +223,14 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                             if e is not None:
                                 edges.append((c_i, f_i, *e))
                 slot_t = slot_of[t_i]
+                labels = node.labels
                 for c_i, f_i, cost, dirs, sarj, bgas in edges:
                     # scores are linear in the levels: add the parts' scores
                     k = n_key + c_keys[c_i] + cost
+                    for j, a in held_at[c_i]:
+                        if (labels[j].mode != K or labels[j].angle != a
+                                or (bgas[j - 1] if j else sarj).steps):
+                            k += lock_as_park  # not held on: it scores as a lock
                     slot = slot_t[c_i] + dirs if keep_directions else slot_t[c_i]
                     old = best.get(slot)
                     if old is None or k < old[0]:
@@ -283,6 +297,25 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                         states=[n.cand for n in path], starts=[n.t for n in path])
 
 
+def _unrequired_locks(inst: Instance, cfg: Configuration, side: str,
+                      targets: tuple[Target, ...]) -> tuple[tuple[int, int], ...]:
+    """(joint index, angle) of each joint ``targets`` lock (SARJ 0, BGAs 1–4) whose lock no
+    loads rule needs here: a SARJ lock that no array with its BGA fixed asks for, a BGA
+    latch that its array does not ask for (neither is asked for with the other joint
+    autotracking)."""
+    sarj = targets[0] if targets else None
+    if sarj is None or not any(t.mode == K for t in targets):
+        return ()
+    need = set()
+    if sarj.mode != A:
+        for i, (array, bga) in enumerate(zip(SIDES[side], targets[1:], strict=True)):
+            if bga.mode != A:
+                need_s, need_b = required_fixed_modes(inst.array_tables(cfg, array).L,
+                                                      sarj.angle, bga.angle)
+                need |= ({0} if need_s == K else set()) | ({1 + i} if need_b == K else set())
+    return tuple((j, t.angle) for j, t in enumerate(targets) if t.mode == K and j not in need)
+
+
 def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool
                       ) -> list[tuple[int, ...] | None]:
     """Which way the joints that have not moved yet make their first turn: either way costs
@@ -316,6 +349,20 @@ def _stage_candidates(inst: Instance, cfg: Configuration, side: str, frontier: l
         if c.targets not in seen:
             seen.add(c.targets)
             out.append(c)
+    # where the frontier holds a joint locked, candidates parking it at that angle are also
+    # offered with it locked: the lock held on scores as the park (``_unrequired_locks``)
+    # and saves a lock cycle
+    locked = {(j, lab.angle) for n in frontier for j, lab in enumerate(n.labels)
+              if lab.mode == K}
+    for c in list(out) if locked else ():
+        targets = tuple(Target(K, t.angle) if t.mode == P and (j, t.angle) in locked else t
+                        for j, t in enumerate(c.targets))
+        if targets != c.targets:
+            if targets not in seen:
+                seen.add(targets)
+                levels = side_levels(inst, cfg, side, list(targets))
+                if levels is not None:
+                    out.append(Candidate(targets, tuple(levels.items())))
     if distinct:
         # nodes kept apart by their directions share a state: carry distinct states
         held: dict[tuple[Target, ...], Candidate] = {}

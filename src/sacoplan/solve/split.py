@@ -15,7 +15,7 @@ processes. Whenever the serial solve would take another way (a bound without a p
 without a plan, the fallback to nominal times) or anything goes wrong in the child, the
 caller is told to solve serially (``None``), so that every exception and message is the
 serial one too. The tests compare both ways on three bundled instances and on one whose
-port side moves a flexible start (``tests/test_split.py``).
+port side moves a flexible start (``tests/solve/test_split.py``).
 
 Only with fork (Linux), in a process that is not itself a pool's or a cluster's worker and
 runs no other thread (``can_fork``): forking a threaded process can copy a lock some other

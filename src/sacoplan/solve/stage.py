@@ -10,7 +10,7 @@ small integers. A hard-1 solve makes 198 k edges from 84 k joint plans, so what 
 of a plan (its cost as a score key, its turn, its part of the directions) is worked out once
 per plan, candidates with the same BGA targets share the BGAs' part, and an edge's actions,
 labels and totals are put together only for the edges that are kept (``side_plan``). The rules
-are ``plan_side``'s, line for line (tests/test_stage.py holds them to it).
+are ``plan_side``'s, line for line (tests/solve/test_stage.py holds them to it).
 
 Scores are compared as one integer (``ScoreKey``): every tier of a score is a weighted sum of
 levels with non-negative weights and levels, so it is a non-negative integer, and with each

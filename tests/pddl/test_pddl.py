@@ -48,6 +48,21 @@ def compiled(name: str):
     return _cache[name]
 
 
+def turning(name: str):
+    """``compiled`` with the built-in *greedy* plan embedded: the default plan of the small
+    instances is proven optimal and turns no joint (0°), so the mutants below, which move a
+    turn, start from the greedy plan's turns."""
+    key = f"{name}/greedy"
+    if key not in _cache:
+        from sacoplan.solve.solver import solve
+
+        inst = load_instance(ROOT / "instances" / name)
+        plan = solve(inst, DEFAULT, greedy=True).actions
+        model = build_model(inst, DEFAULT, 4, plans=[plan])
+        _cache[key] = (inst, model, compile_horizon(inst, DEFAULT, 4, model=model))
+    return _cache[key]
+
+
 def val(problem, actions, inst) -> object:
     items = complete_plan(problem, actions, inst.initial_state)
     return validate_plan_text(problem.domain_text, problem.problem_text, plan_text(items))
@@ -136,7 +151,7 @@ def _rules(inst, plan) -> set[str]:
 
 
 def _assert_rejected(name, mutant, rule):
-    inst, model, horizon = compiled(name)
+    inst, model, horizon = turning(name)
     assert rule in _rules(inst, mutant)  # sacoplan validate rejects it ...
     assert not _rules(inst, model.plans[0])
     r = val(horizon, mutant, inst)
@@ -144,7 +159,7 @@ def _assert_rejected(name, mutant, rule):
 
 
 def test_val_rejects_a_turn_in_a_no_turn_event():
-    inst, model, _ = compiled("medium-1")
+    inst, model, _ = turning("medium-1")
     plan = model.plans[0]
     spans = [(c.start_s, c.end_s, c.event.name.kind) for c in inst.configurations
              if c.event.no_turn]
@@ -158,7 +173,7 @@ def test_val_rejects_a_turn_in_a_no_turn_event():
 
 
 def test_val_rejects_a_turn_running_at_a_configuration_start():
-    inst, model, _ = compiled("medium-1")
+    inst, model, _ = turning("medium-1")
     plan = model.plans[0]
     starts = [c.start_s for c in inst.configurations]
     holds = {c.start_s for c in inst.configurations if c.event.name.kind == "Attitude Hold"}
@@ -196,7 +211,7 @@ def test_val_rejects_a_short_lock():
 
 
 def test_val_rejects_overlapping_actions_of_one_joint():
-    inst, model, _ = compiled("medium-1")
+    inst, model, _ = turning("medium-1")
     plan = sorted(model.plans[0], key=lambda a: a.start)
     for a in plan:
         if not a.name.startswith("turn"):
@@ -216,7 +231,7 @@ def test_val_rejects_overlapping_actions_of_one_joint():
 
 def test_val_rejects_a_bga_turn_before_its_sarj_turn_ends():
     for name in INSTANCES:
-        inst, model, _ = compiled(name)
+        inst, model, _ = turning(name)
         plan = model.plans[0]
         starts = [c.start_s for c in inst.configurations]
         for s in (a for a in plan if a.name.startswith("turn") and is_sarj(a.joint)):

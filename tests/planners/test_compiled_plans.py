@@ -32,7 +32,20 @@ def easy2(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def medium1(tmp_path_factory) -> Path:
-    return compiled(tmp_path_factory, "medium-1")
+    """medium-1 compiled with a plan that turns: the built-in plan without its coupled pass
+    (the default plan is proven optimal there and turns no joint)."""
+    from sacoplan.instance import load_instance
+    from sacoplan.plan.actions import format_plan
+    from sacoplan.rules.preferences import DEFAULT
+    from sacoplan.solve.solver import solve
+
+    plan = tmp_path_factory.mktemp("uncoupled") / "plan.pddl"
+    plan.write_text(format_plan(solve(load_instance(INSTANCES / "medium-1"), DEFAULT,
+                                      couple=False).actions))
+    out = tmp_path_factory.mktemp("compiled-medium-1")
+    assert main(["compile", str(INSTANCES / "medium-1"), "-o", str(out), "--plan",
+                 str(plan)]) == 0
+    return out
 
 
 def error_line(capsys) -> str:
@@ -75,7 +88,7 @@ def test_a_broken_horizon_plan_is_rejected_by_both(medium1, tmp_path, capsys):
     text = (medium1 / "plan.pddl").read_text()
     problem = (medium1 / "problem.pddl").read_text()
     turns = [ln for ln in text.splitlines() if re.match(r"^\S+: \(turn-(pos|neg) ", ln)]
-    assert turns, "medium-1's built-in plan turns a joint"
+    assert turns, "medium-1's uncoupled plan turns a joint"
     # the first no-turn window of the problem: (turn-allowed) deleted at T, added at T2
     off = [float(t) for t in re.findall(r"\(at ([0-9.]+) \(not \(turn-allowed\)\)\)", problem)]
     assert off

@@ -36,11 +36,20 @@ def plan(name: str) -> list[Action]:
     return _plans[name]
 
 
+def uncoupled_plan(name: str) -> list[Action]:
+    """The built-in plan without the coupled pass (``solve(..., couple=False)``): the default
+    plan of the small instances is proven optimal and turns no joint; this one turns."""
+    key = f"{name}/uncoupled"
+    if key not in _plans:
+        _plans[key] = parse_plan(format_plan(solve(load(name), DEFAULT, couple=False).actions))
+    return _plans[key]
+
+
 def broken_medium1() -> list[Action]:
-    """medium-1's plan with its SARJ turn before the docking deleted and one BGA turn moved
-    into the undocking (e04, a no-turn event): FROM-ANGLE, NO-TURN-UNDOCKING and more. (The
-    first BGA that turns: the solver carries joints by autotrack in Attitude Holds.)"""
-    acts = plan("medium-1")
+    """medium-1's uncoupled plan with its SARJ turn before the docking deleted and one BGA turn
+    moved into the undocking (e04, a no-turn event): FROM-ANGLE, NO-TURN-UNDOCKING and more.
+    (The first BGA that turns: the solver carries joints by autotrack in Attitude Holds.)"""
+    acts = uncoupled_plan("medium-1")
     sarj_turn = next(a for a in acts if a.name.startswith("turn") and a.joint == "sarj-stbd")
     e04 = next(a for a in acts if a.name == "segment" and a.args == ("e04",))
     bga_turn = next(a for a in acts if a.name.startswith("turn") and a.joint.startswith("bga"))

@@ -119,7 +119,7 @@ def library_chatter(verbose: bool) -> Iterator[None]:
     root.handlers = [handler]
     root.setLevel(logging.INFO if verbose else logging.WARNING)
     logging.captureWarnings(True)
-    if saved_cv2 is not None:
+    if cv2 is not None and saved_cv2 is not None:
         cv2.setLogLevel(3 if verbose else 0)  # 3 warnings, 0 silent
     try:
         with warnings.catch_warnings():
@@ -129,7 +129,7 @@ def library_chatter(verbose: bool) -> Iterator[None]:
         logging.captureWarnings(False)
         root.handlers = saved_handlers
         root.setLevel(saved_level)
-        if saved_cv2 is not None:
+        if cv2 is not None and saved_cv2 is not None:
             cv2.setLogLevel(saved_cv2)
 
 

@@ -120,8 +120,8 @@ def run(args: argparse.Namespace) -> int:
         limit = args.time_limit if args.time_limit is not None else 60.0
         run = solve_exact(inst, prefs, time_limit=limit, k=args.k, node_limit=args.node_limit)
         sol = run.solution
-        for width, states, secs, score in run.rounds:
-            print(f"  round k={width} states={states}: {secs:.2f} s, score {list(score)}",
+        for width, n_states, secs, score in run.rounds:
+            print(f"  round k={width} states={n_states}: {secs:.2f} s, score {list(score)}",
                   file=sys.stderr)
         for i, side, d in run.raised:
             print(f"  bound: {inst.configurations[i].event.id}-"

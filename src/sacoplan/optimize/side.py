@@ -27,7 +27,7 @@ import cv2
 import numpy as np
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.joints import MODE_NAME, Target
+from sacoplan.model.joints import MODE_NAME, Mode, Target
 from sacoplan.model.joints import A as AUTO
 from sacoplan.model.joints import K as LOCK
 from sacoplan.model.joints import P as PARK
@@ -52,16 +52,17 @@ def state_index(mode: int, angle: int | None, n: int) -> int:
 def state_of(index: int, n: int) -> Target:
     """Inverse of ``state_index``."""
     if index == 0:
-        return (AUTO, None)
+        return Target(AUTO, None)
     if index <= n:
-        return (PARK, index - 1)
-    return (LOCK, index - 1 - n)
+        return Target(PARK, index - 1)
+    return Target(LOCK, index - 1 - n)
 
 
 def format_state(state: Target) -> str:
     """A state as the summary prints it: ``autotrack``, ``park@120``."""
     mode, angle = state
-    return MODE_NAME[mode] if angle is None else f"{MODE_NAME[mode]}@{angle}"
+    name = MODE_NAME[Mode(mode)]
+    return name if angle is None else f"{name}@{angle}"
 
 
 @dataclass(frozen=True)
@@ -352,12 +353,12 @@ class SideOptimum:
     key: int  # best key (INF when infeasible)
     infeasible: SideInfeasibility | None
     _arrays: list[_ArrayData] = field(repr=False)
-    _tie_memo: dict = field(default_factory=dict, repr=False)
     # the four arrays' ff_code as one (4, n, n) block (each array's is a view of it), their
     # bga_latch (4, n) and fa (4, n): ``_fixed_ties`` judges the four BGAs in one pass
-    _codes: np.ndarray | None = field(default=None, repr=False)
-    _latch: np.ndarray | None = field(default=None, repr=False)
-    _fa: np.ndarray | None = field(default=None, repr=False)
+    _codes: np.ndarray = field(repr=False)
+    _latch: np.ndarray = field(repr=False)
+    _fa: np.ndarray = field(repr=False)
+    _tie_memo: dict = field(default_factory=dict, repr=False)
     # ``k_best``'s ranked states by (k, current angles) and ``_materialise``'s choices by
     # (state, options): the candidate lists ask both orders of one optimum from the same
     # angles back to back, and many a choice again from the next stage's angles

@@ -21,7 +21,7 @@ are aware of turn distance and direction (``guides``).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -99,7 +99,7 @@ def _layout_states(n: int) -> tuple[Target, ...]:
 
 def _with_locks(states: list[Target]) -> list[Target]:
     have = set(states)
-    extra = [(K, a) for m, a in states if m == P and (K, a) not in have]
+    extra = [Target(K, a) for m, a in states if m == P and Target(K, a) not in have]
     return sorted(have | set(extra), key=lambda s: (s[0], -1 if s[1] is None else s[1]))
 
 
@@ -145,7 +145,7 @@ _CH_POS = np.array([[0], [0], [1]], dtype=np.int64)  # _change(k, +1), k = 0, 1,
 _CH_NEG = np.array([[0], [1], [0]], dtype=np.int64)  # _change(k, -1)
 
 
-def ride_possible(inst: Instance, configs: list[Configuration], i: int) -> bool:
+def ride_possible(inst: Instance, configs: Sequence[Configuration], i: int) -> bool:
     """Whether a joint fixed at configuration i-1's start and fixed at configuration i's could
     autotrack in between (turning no degree): an autotrack starts only at 0, at a
     configuration start (the joint would then be judged autotracking) or inside an Attitude
@@ -163,11 +163,12 @@ def ride_possible(inst: Instance, configs: list[Configuration], i: int) -> bool:
     return w_cur[1] - w_prev[0] >= AUTOTRACK_MIN_SECONDS
 
 
-def _first_of_event(configs: list[Configuration], i: int) -> bool:
+def _first_of_event(configs: Sequence[Configuration], i: int) -> bool:
     return i == 0 or configs[i - 1].event is not configs[i].event
 
 
-def _window(inst: Instance, configs: list[Configuration], i: int) -> tuple[int, int] | None:
+def _window(inst: Instance, configs: Sequence[Configuration], i: int
+            ) -> tuple[int, int] | None:
     """(earliest, latest) start of configuration i in seconds; None when not known (an
     instance whose timeline windows do not list its events, as a cut horizon may)."""
     c = configs[i]
@@ -186,7 +187,7 @@ def _window(inst: Instance, configs: list[Configuration], i: int) -> tuple[int, 
 _positions: list = [None, {}]  # [the events list last asked about, id(event) -> its index]
 
 
-def _position(events: list, event: object) -> int | None:
+def _position(events: Sequence[object], event: object) -> int | None:
     """Index of ``event`` (by identity) in ``events``: a per-list table, checked on every use
     (a scan per configuration was quadratic in the horizon)."""
     if _positions[0] is not events:
@@ -474,8 +475,9 @@ def joint_paths(initials: list[Target], stages: list[list[list[Target]]], rides:
     return [(best, path_of(j, best)) for j, best in enumerate(bests)]
 
 
-def _backtrack_many(history: list[tuple[np.ndarray, ...]], stages: list[list[list[Target]]],
-                    rides: list[bool], codec: PlanCodec) -> list[list[Target]]:
+def _backtrack_many(history: Sequence[tuple[np.ndarray, ...]],
+                    stages: list[list[list[Target]]], rides: list[bool], codec: PlanCodec
+                    ) -> list[list[Target]]:
     """``_backtrack`` of every joint of ``joint_paths`` at once (each has a least key below
     INF, so every stage gives each joint at least one state): per stage one set of
     ``edge_column`` calls over all joints' previous states, each into its own joint's
@@ -593,7 +595,7 @@ class HorizonBounds:
     _stages: dict[str, list[list[Target]]]
     _rides: list[bool]
     _initial: dict[str, Target]
-    _single: dict[int, int | None]
+    _single: dict[int, int]
     _optimum: OptimumFn
     _inst: Instance
     config_extra: tuple[int, ...] | None = None  # raise of the configuration bound (tighten)
@@ -709,6 +711,7 @@ def initial_levels(inst: Instance, cfg: Configuration, side: str) -> dict[str, i
     required = set()
     for i, (array, bga) in enumerate(zip(SIDES[side], targets[1:], strict=True)):
         if sarj.mode != A and bga.mode != A:
+            assert sarj.angle is not None and bga.angle is not None  # fixed: an angle
             need_s, need_b = required_fixed_modes(inst.array_tables(cfg, array).L,
                                                   sarj.angle, bga.angle)
             if need_s == K:
@@ -744,7 +747,7 @@ class _PlanSetup:
 
 def _plan_setup(inst: Instance, prefs: Preferences) -> _PlanSetup:
     configs = inst.configurations
-    initial = {j: (MODE_CODE[s.mode], None if MODE_CODE[s.mode] == A else s.angle)
+    initial = {j: Target(MODE_CODE[s.mode], None if MODE_CODE[s.mode] == A else s.angle)
                for j, s in inst.initial_state.items()}
     rides = [ride_possible(inst, configs, i) for i in range(1, len(configs))]
     cfg_idx = [t for t, tier in enumerate(prefs.tiers) if any(n in CONFIG_LEVELS
@@ -768,8 +771,8 @@ def side_stages(inst: Instance, optimum: OptimumFn, side: str
     memo: dict[int, list[list[Target]]] = {}
     for ci, cfg in enumerate(inst.configurations):
         opt = optimum(cfg, side)
-        if not opt.feasible:
-            raise PlanningError(opt.infeasible.message())  # type: ignore[union-attr]
+        if opt.infeasible is not None:
+            raise PlanningError(opt.infeasible.message())
         first = initial_levels(inst, cfg, side) if ci == 0 else None
         for k, v in (first or opt.levels).items():
             levels[k] += v
@@ -847,8 +850,8 @@ def horizon_bounds(inst: Instance, prefs: Preferences, optimum: OptimumFn) -> Ho
     for cfg in inst.configurations:
         for side in SIDES:
             opt = optimum(cfg, side)
-            if not opt.feasible:
-                raise PlanningError(opt.infeasible.message())  # type: ignore[union-attr]
+            if opt.infeasible is not None:
+                raise PlanningError(opt.infeasible.message())
     setup = _plan_setup(inst, prefs)
     return combine_bounds(inst, prefs, optimum,
                           [side_bounds(inst, prefs, optimum, side, setup=setup)

@@ -85,7 +85,7 @@ class CandidateSource:
             states = [paths[j][cfg.index] for j in joints]
             current = [a for _, a in states]
             mode, angle = states[0]
-            sarj = (P if mode == K else mode, angle)
+            sarj = Target(P if mode == K else mode, angle)
             s = state_index(sarj[0], sarj[1], opt.n)
             ch = opt.choose(current, sarj=sarj if opt.side_keys[s] == opt.key else None)
             targets = (Target(*ch.sarj),) + tuple(Target(*b) for b in ch.bgas)
@@ -134,7 +134,7 @@ def make_candidate_fn(inst: Instance, prefs: Preferences, k: int) -> CandidateSo
         stuck = stuck_on(inst, cfg, side)
         if stuck and not opt.feasible:
             raise PlanningError(stuck_message(cfg, side, stuck, opt.infeasible))
-        if not opt.feasible:
+        if opt.infeasible is not None:
             where = f"configuration {cfg.index} ({cfg.event.id} {cfg.event.name}, " \
                     f"{format_minutes(cfg.start)})"
             raise PlanningError(replace(opt.infeasible, where=where).message())

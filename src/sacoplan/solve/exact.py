@@ -168,7 +168,8 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
             hb = horizon_bounds(inst, prefs, cand_fn.optimum)
         except PlanningError:
             if best is None:
-                raise failure from None  # type: ignore[misc]
+                assert failure is not None  # no plan: the DP rounds raised
+                raise failure from None
     pairs: dict = {}
     raised: list = []
     if hb is not None:
@@ -197,7 +198,8 @@ def solve_exact(inst: Instance, prefs: Preferences, *, time_limit: float = 60.0,
                 print(f"exact: the search's plan breaks {len(report.violations)} rule(s) "
                       f"({report.violations[0]}); kept the previous plan", file=sys.stderr)
     if best is None:
-        raise failure  # type: ignore[misc]
+        assert failure is not None  # no plan: the DP rounds raised and the search found none
+        raise failure
     best = replace(best, seconds=time.perf_counter() - t0)
     return ExactRun(solution=best, rounds=tuple(dp_rounds), seconds=best.seconds,
                     proven=bool(best.bounds) and all(b.optimal for b in best.bounds),
@@ -254,10 +256,13 @@ def _search(inst: Instance, prefs: Preferences, cand_fn, incumbents: list, start
                 all_states = False
         share = (deadline - time.perf_counter()) / (len(SIDES) - si)
         side_deadline = time.perf_counter() + share
+
+        def past_deadline(d: float = side_deadline) -> bool:
+            return time.perf_counter() > d
+
         res = search_side(inst, side, configs, prefs, lists, starts, optima,
                           prefs.score(incumbent.levels) if incumbent else None,
-                          node_limit=node_limit,
-                          stop=lambda d=side_deadline: time.perf_counter() > d)
+                          node_limit=node_limit, stop=past_deadline)
         searches.append(res)
         if res.solution is not None:
             sides[si] = res.solution

@@ -13,6 +13,8 @@ only: the DP schedules it or not, the validator judges the plan; it claims nothi
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from sacoplan.instance import Instance
@@ -27,7 +29,7 @@ from sacoplan.solve.bounds import _plan_setup as plan_setup
 from sacoplan.solve.bounds import _with_locks as with_locks
 
 
-def sarj_consistent_guides(configs: list[Configuration], optimum: OptimumFn, side: str,
+def sarj_consistent_guides(configs: Sequence[Configuration], optimum: OptimumFn, side: str,
                            stages: dict[str, list[list[Target]]], initial: dict[str, Target],
                            rides: list[bool], codec: PlanCodec,
                            sarj_path: list[Target] | None = None,

@@ -78,12 +78,12 @@ def _add(a: dict[str, int], b: dict[str, int] | tuple[tuple[str, int], ...]) -> 
     return out
 
 
-def no_turn_windows(configs: list[Configuration]) -> list[tuple[int, int]]:
+def no_turn_windows(configs: Sequence[Configuration]) -> list[tuple[int, int]]:
     """The spans of no-turn events, in plan seconds."""
     return [(c.start_s, c.end_s) for c in configs if c.event.no_turn]
 
 
-def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int]]:
+def start_options(inst: Instance, configs: Sequence[Configuration]) -> list[list[int]]:
     """Start times the solver may choose for each configuration, nominal first.
 
     A flexible event may start anywhere in its window (RULINGS §1). The score does not depend
@@ -111,7 +111,7 @@ def start_options(inst: Instance, configs: list[Configuration]) -> list[list[int
     return out
 
 
-def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
+def solve_side(inst: Instance, side: str, configs: Sequence[Configuration], prefs: Preferences,
                candidate_fn: CandidateFn, *, greedy: bool = False,
                max_states: int = 10, starts: Sequence[list[int]] | None = None,
                keep_directions: bool | None = None,
@@ -261,9 +261,9 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
             count: dict[tuple, int] = {}
             kept = []
             for n in frontier:
-                k = (n.cand.targets, n.t)
-                count[k] = count.get(k, 0) + 1
-                if count[k] <= 2:
+                state_start = (n.cand.targets, n.t)
+                count[state_start] = count.get(state_start, 0) + 1
+                if count[state_start] <= 2:
                     kept.append(n)
             frontier = kept
         prev_cands = [n.cand for n in frontier]
@@ -279,16 +279,16 @@ def solve_side(inst: Instance, side: str, configs: list[Configuration], prefs: P
                             "90 minutes")
     _, node, tail = min(finals, key=lambda f: f[0])
     path = []
-    n: Node | None = node
-    while n is not None and n.parent is not None:
-        path.append(n)
-        n = n.parent
+    walk: Node | None = node
+    while walk is not None and walk.parent is not None:
+        path.append(walk)
+        walk = walk.parent
     levels = zero
     for n in reversed(path):  # as the search added them, stage by stage
-        dc, dist, locks = StagePlans.totals(n.plans)
+        dc, dist, lock_cycles = StagePlans.totals(n.plans)
         levels = _add(_add(levels, n.cand.levels), {"direction-changes": dc,
                                                      "turn-distance": dist,
-                                                     "lock-cycles": locks})
+                                                     "lock-cycles": lock_cycles})
     actions = list(tail)
     for n in path:
         actions.extend(StagePlans.side_plan(n.plans).actions)
@@ -310,10 +310,16 @@ def _unrequired_locks(inst: Instance, cfg: Configuration, side: str,
     if sarj.mode != A:
         for i, (array, bga) in enumerate(zip(SIDES[side], targets[1:], strict=True)):
             if bga.mode != A:
+                assert sarj.angle is not None and bga.angle is not None  # fixed: an angle
                 need_s, need_b = required_fixed_modes(inst.array_tables(cfg, array).L,
                                                       sarj.angle, bga.angle)
                 need |= ({0} if need_s == K else set()) | ({1 + i} if need_b == K else set())
-    return tuple((j, t.angle) for j, t in enumerate(targets) if t.mode == K and j not in need)
+    unrequired = []
+    for j, t in enumerate(targets):
+        if t.mode == K and j not in need:
+            assert t.angle is not None  # a locked joint has an angle
+            unrequired.append((j, t.angle))
+    return tuple(unrequired)
 
 
 def _first_directions(labels: list[JointLabel], targets: tuple[Target, ...], greedy: bool

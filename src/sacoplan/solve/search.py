@@ -20,6 +20,7 @@ from the bounds (``solve.bounds``, ``solve.tighten``).
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from sacoplan.instance import Instance
@@ -56,10 +57,10 @@ def _norm(labels: list[JointLabel], t: int) -> tuple:
                   max(lab.free_at, t), lab.last_dir) for lab in labels)
 
 
-def search_side(inst: Instance, side: str, configs: list[Configuration], prefs: Preferences,
+def search_side(inst: Instance, side: str, configs: Sequence[Configuration], prefs: Preferences,
                 lists: list[list[Candidate]], starts: list[int], optima: list[tuple[int, ...]],
                 incumbent: tuple[int, ...] | None = None, *, node_limit: int | None = None,
-                stop: object = None) -> SearchResult:
+                stop: Callable[[], bool] | None = None) -> SearchResult:
     """``lists[i]``: the states of configuration i in the space (levels computed);
     ``starts[i]``: its start; ``optima[i]``: its exact optimum's score (a lower bound on any
     state's there); ``incumbent``: a score to beat (None: any); ``stop()``: true when time is
@@ -159,7 +160,7 @@ def search_side(inst: Instance, side: str, configs: list[Configuration], prefs: 
         actions: list[Action] = list(tail)
         for _, _, acts in path:
             actions.extend(acts)
-        levels = {}  # the validator scores the combined plan; not needed here
+        levels: dict[str, int] = {}  # the validator scores the combined plan; not needed here
         sol = SideSolution(side=side, actions=actions, levels=levels,
                            states=[c for c, _, _ in path], starts=[t for _, t, _ in path])
     return SearchResult(side=side, solution=sol, score=best[0] if sol else None,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from sacoplan.collector import collector_paused
 from sacoplan.errors import PlanningError
@@ -24,6 +25,9 @@ from sacoplan.solve.split import can_fork, reap
 from sacoplan.solve.split import solve_sides as split_sides
 from sacoplan.solve.tighten import pair_candidates, tighten
 
+if TYPE_CHECKING:  # imported where it is used: validate loads with the first plan
+    from sacoplan.validate import ValidationReport
+
 
 @dataclass(frozen=True)
 class Solution:
@@ -31,7 +35,7 @@ class Solution:
 
     actions: list[Action]
     sides: list[SideSolution]
-    report: object  # sacoplan.validate ValidationReport
+    report: ValidationReport
     seconds: float
     greedy: bool
     horizon: HorizonBounds | None = None  # the instance's bounds (any plan's score: evaluate)
@@ -40,7 +44,7 @@ class Solution:
     @property
     def score(self) -> tuple[int, ...]:
         """The plan's score, as the validator computed it."""
-        return self.report.score  # type: ignore[attr-defined]
+        return self.report.score
 
 
 def _solve_sides(inst: Instance, configs, prefs: Preferences, cand_fn, greedy: bool,
@@ -50,16 +54,19 @@ def _solve_sides(inst: Instance, configs, prefs: Preferences, cand_fn, greedy: b
     starboard side plans with them; should it find no plan there, both sides fall back to the
     nominal times."""
     options = start_options(inst, configs)
-    kw = dict(greedy=greedy, max_states=max_states, keep_directions=keep_directions)
-    port = solve_side(inst, "port", configs, prefs, cand_fn, starts=options, **kw)
+    port = solve_side(inst, "port", configs, prefs, cand_fn, starts=options, greedy=greedy,
+                      max_states=max_states, keep_directions=keep_directions)
     try:
         stbd = solve_side(inst, "stbd", configs, prefs, cand_fn,
-                          starts=[[t] for t in port.starts], **kw)
+                          starts=[[t] for t in port.starts], greedy=greedy,
+                          max_states=max_states, keep_directions=keep_directions)
     except PlanningError:
         if all(len(o) == 1 for o in options):
             raise
-        port = solve_side(inst, "port", configs, prefs, cand_fn, **kw)
-        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, **kw)
+        port = solve_side(inst, "port", configs, prefs, cand_fn, greedy=greedy,
+                          max_states=max_states, keep_directions=keep_directions)
+        stbd = solve_side(inst, "stbd", configs, prefs, cand_fn, greedy=greedy,
+                          max_states=max_states, keep_directions=keep_directions)
     return [port, stbd]
 
 
@@ -135,6 +142,7 @@ def _solve(inst: Instance, prefs: Preferences, *, greedy: bool, k: int, guides: 
         both = split_sides(inst, configs, prefs, cand_fn, guides=guides, greedy=greedy,
                            options=start_options(inst, configs), max_states=max_states,
                            keep_directions=keep_directions)
+    hb: HorizonBounds | None
     if both is not None:
         hb, sides = both
     else:

@@ -114,7 +114,7 @@ class SettledStarts(Sequence[list[int]]):
     def __len__(self) -> int:
         return len(self._options)
 
-    def __getitem__(self, ci):  # type: ignore[override]
+    def __getitem__(self, ci):
         if isinstance(ci, slice):
             return [self[i] for i in range(*ci.indices(len(self)))]
         opts = self._options[ci]
@@ -137,7 +137,7 @@ def reap() -> None:
         os.waitpid(_exiting.pop(), 0)
 
 
-def solve_sides(inst: Instance, configs: list[Configuration], prefs: Preferences,
+def solve_sides(inst: Instance, configs: Sequence[Configuration], prefs: Preferences,
                 cand_fn: CandidateSource, *, guides: bool, greedy: bool,
                 options: list[list[int]], **kw: Any
                 ) -> tuple[HorizonBounds, list[SideSolution]] | None:
@@ -198,7 +198,7 @@ def solve_sides(inst: Instance, configs: list[Configuration], prefs: Preferences
     return hb, [port, stbd]
 
 
-def _starboard(inst: Instance, configs: list[Configuration], prefs: Preferences,
+def _starboard(inst: Instance, configs: Sequence[Configuration], prefs: Preferences,
                cand_fn: CandidateSource, guides: bool, greedy: bool, starts: SettledStarts,
                kw: dict) -> tuple:
     """The child's work: the starboard bounds and search; ("ok", part, solution), or

@@ -152,6 +152,7 @@ class StagePlans:
             found = self._node_rows[node, t, f] = (rows, parts)
         rows, parts = found
         sarj_row = rows[0]
+        assert isinstance(sarj_row, dict)  # the SARJ's row (j == 0) is a dict, see ``_row``
         bga_of, cand_ix = self._bga_of, self.cand_ix
         sarj_mode, sarj_lock = self._sarj_mode, self._sarj_lock
         out = []

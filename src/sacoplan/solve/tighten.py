@@ -18,7 +18,7 @@ its two options (either autotracking, or both fixed at one angle).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -59,7 +59,7 @@ class PairOptimum:
         return self.score != self.separate
 
 
-def pair_blocks(configs: list[Configuration]) -> list[int]:
+def pair_blocks(configs: Sequence[Configuration]) -> list[int]:
     """Disjoint pairs (i, i + 1) with configuration i a no-turn event, i ≥ 1 (configuration 0
     holds the initial state, bounded apart)."""
     out, i = [], 1
@@ -176,7 +176,7 @@ class Tightened:
     pairs: dict[tuple[int, str], PairOptimum]  # every coupled pair computed
 
 
-def tighten(hb: HorizonBounds, configs: list[Configuration], optimum: OptimumFn,
+def tighten(hb: HorizonBounds, configs: Sequence[Configuration], optimum: OptimumFn,
             skip: Callable[[int, str], bool] | None = None) -> Tightened:
     """``hb`` with the no-turn coupling: the configuration bound raised by what each coupled
     pair costs over its two optima, the plan-tier paths recomputed on the coupled optimal

@@ -6,7 +6,7 @@
 
 Prints per row: windows solved / total, seconds (compile + engines + validation), the plan's
 score vector, the built-in plan's, the proven lower bound per tier (the built-in solver's
-bounds, ``solve/bounds.py``) and how many tiers of the engine's plan meet it ("optimal
+bounds, ``solve/bounds/``) and how many tiers of the engine's plan meet it ("optimal
 tiers": a tier counts when it and every tier above meet their bounds), and — where the
 external plan is worse — the first tier where they differ with the ratio of the two values
 there. "invalid" means every window was solved but the stitched plan failed

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bounds_reference import edge_keys, joint_path, stage_costs
 
 from sacoplan.instance import Instance
 from sacoplan.model.configurations import build_configurations, resolve_tables
@@ -43,13 +44,10 @@ from sacoplan.rules.preferences import (
 )
 from sacoplan.solve.bounds import (
     PlanCodec,
-    _arrays,
-    _stage_costs,
-    _stage_costs_many,
     edge_column,
-    edge_keys,
-    joint_path,
     joint_paths,
+    stage_costs_many,
+    state_arrays,
 )
 from sacoplan.solve.solver import solve
 from sacoplan.validate import validate_plan
@@ -342,7 +340,7 @@ def test_other_preferences_optimum_reached_and_bounds_below(seed: int) -> None:
 
 def _dense_path_key(initial, stages, rides, codec) -> int:
     """The per-joint relaxation by every pair of states (``edge_keys``), no transforms."""
-    pm, pa = _arrays([initial])
+    pm, pa = state_arrays([initial])
     cost = np.full((1, 3), 1 << 60, dtype=np.int64)
     cost[0, 1 if initial[0] == A else 0] = 0
     for stage, ride in zip(stages, rides, strict=True):
@@ -352,7 +350,7 @@ def _dense_path_key(initial, stages, rides, codec) -> int:
             tot = np.where(edge < 1 << 60, cost.T[:, :, None] + edge, 1 << 60)
             new[y] = tot.min(axis=(0, 1))
         cost = new
-        pm, pa = _arrays(stage)
+        pm, pa = state_arrays(stage)
     return int(cost.min())
 
 
@@ -397,8 +395,8 @@ def test_stage_costs_equal_every_pair_state_by_state(seed: int) -> None:
         if rng.random() < 0.3:
             xs = xs + [xs[0]]  # the same state twice
         ys = _random_states(rng, 30)
-        pm, pa = _arrays(xs)
-        ym, ya = _arrays(ys)
+        pm, pa = state_arrays(xs)
+        ym, ya = state_arrays(ys)
         cost = np.array([[rng.choice([1 << 60, rng.randrange(10 ** 6)]) for _ in range(3)]
                          for _ in xs], dtype=np.int64)
         ride = rng.random() < 0.4
@@ -407,7 +405,7 @@ def test_stage_costs_equal_every_pair_state_by_state(seed: int) -> None:
             edge = edge_keys(pm, pa, st, ride, codec)
             tot = np.where(edge < 1 << 60, cost.T[:, :, None] + edge, 1 << 60)
             dense[y] = tot.min(axis=(0, 1))
-        assert (_stage_costs(cost, pm, pa, ym, ya, ride, codec) == dense).all()
+        assert (stage_costs(cost, pm, pa, ym, ya, ride, codec) == dense).all()
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -416,7 +414,7 @@ def test_edge_column_is_a_column_of_edge_keys(seed: int) -> None:
     codec = PlanCodec.build(DEFAULT, [7, 8, 9], 6)
     assert codec is not None
     for _ in range(40):
-        pm, pa = _arrays(_random_states(rng, 30))
+        pm, pa = state_arrays(_random_states(rng, 30))
         y = rng.choice(_random_states(rng, 3))
         ride = rng.random() < 0.4
         full = edge_keys(pm, pa, y, ride, codec)
@@ -430,9 +428,9 @@ def test_stage_costs_of_a_hand_worked_case() -> None:
     codec = PlanCodec.build(DEFAULT, [7, 8, 9], 3)
     assert codec is not None
     cost = np.array([[0, 1 << 60, 1 << 60]], dtype=np.int64)
-    pm, pa = _arrays([(P, 10)])
-    ym, ya = _arrays([(P, 350), (P, 30), (K, 10)])
-    new = _stage_costs(cost, pm, pa, ym, ya, False, codec)
+    pm, pa = state_arrays([(P, 10)])
+    ym, ya = state_arrays([(P, 350), (P, 30), (K, 10)])
+    new = stage_costs(cost, pm, pa, ym, ya, False, codec)
     td, lc = codec.coef["turn-distance"], codec.coef["lock-cycles"]
     assert new[0, 2] == 20 * td  # negative, last direction -1
     assert new[1, 1] == 20 * td  # positive
@@ -471,7 +469,7 @@ def test_solve_shows_value_bound_gap_per_tier_and_exact_keeps_a_valid_plan(tmp_p
 
 @pytest.mark.parametrize("seed", range(6))
 def test_stage_costs_many_equal_stage_costs_joint_by_joint(seed: int) -> None:
-    """Several joints' stages in one set of numpy calls give each joint's ``_stage_costs``
+    """Several joints' stages in one set of numpy calls give each joint's ``stage_costs``
     exactly (INF entries, a repeated previous state, joints with one state or no fixed one)."""
     rng = random.Random(50 + seed)
     codec = PlanCodec.build(DEFAULT, [7, 8, 9], 6)
@@ -491,18 +489,18 @@ def test_stage_costs_many_equal_stage_costs_joint_by_joint(seed: int) -> None:
 
 
 def _many_equals_each(per: list, ride: bool, codec) -> None:
-    """``_stage_costs_many`` over the joints ``per`` = [(xs, ys, cost)] in step gives each
-    joint's ``_stage_costs``."""
+    """``stage_costs_many`` over the joints ``per`` = [(xs, ys, cost)] in step gives each
+    joint's ``stage_costs``."""
     joints = len(per)
-    pm, pa = _arrays([x for xs, _, _ in per for x in xs])
-    ym, ya = _arrays([y for _, ys, _ in per for y in ys])
+    pm, pa = state_arrays([x for xs, _, _ in per for x in xs])
+    ym, ya = state_arrays([y for _, ys, _ in per for y in ys])
     jx = np.repeat(np.arange(joints), [len(xs) for xs, _, _ in per])
     jy = np.repeat(np.arange(joints), [len(ys) for _, ys, _ in per])
     cost = np.concatenate([c for _, _, c in per])
-    many = _stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, ride, codec)
+    many = stage_costs_many(cost, pm, pa, jx, ym, ya, jy, joints, ride, codec)
     at = 0
     for xs, ys, c in per:
-        one = _stage_costs(c, *_arrays(xs), *_arrays(ys), ride, codec)
+        one = stage_costs(c, *state_arrays(xs), *state_arrays(ys), ride, codec)
         assert (many[at:at + len(ys)] == one).all()
         at += len(ys)
 
@@ -511,7 +509,7 @@ def _many_equals_each(per: list, ride: bool, codec) -> None:
 @pytest.mark.parametrize("turn", [1 << 48, 1 << 51, 1 << 53])
 def test_stage_costs_many_with_keys_near_inf(seed: int, turn: int) -> None:
     """Finite keys close to INF and large coefficients (unmasked turns up to 2^52 a degree,
-    masked past it): the same numbers as ``_stage_costs`` joint by joint."""
+    masked past it): the same numbers as ``stage_costs`` joint by joint."""
     from sacoplan.solve.bounds import PlanCodec
     rng = random.Random(70 + seed)
     coef = {"direction-changes": 1 << 52, "turn-distance": turn, "lock-cycles": 1 << 50}
@@ -579,10 +577,12 @@ def test_joint_paths_backtrack_in_step_equals_joint_by_joint(seed: int) -> None:
 @pytest.mark.parametrize("seed", range(4))
 def test_side_projections_equal_the_list_form(seed: int) -> None:
     """The projections read off masks over the layout equal the per-BGA lists of states
-    through ``_with_locks``."""
+    through ``with_locks``."""
+    from bounds_reference import side_projections_by_lists
+
     from sacoplan.optimize.side import optimize_side
     from sacoplan.rules.colours import ArrayTables
-    from sacoplan.solve.bounds import side_projections, side_projections_by_lists
+    from sacoplan.solve.bounds import side_projections
 
     rng = np.random.default_rng(900 + seed)
     for _ in range(5):

@@ -23,10 +23,14 @@ from sacoplan.model.joints import K, P, Target, sarj_of, side_bgas
 from sacoplan.optimize.keys import INF
 from sacoplan.optimize.side import SideOptimum, state_index
 from sacoplan.rules.preferences import Preferences
-from sacoplan.solve.bounds import OptimumFn, PlanCodec, joint_paths
-from sacoplan.solve.bounds import _layout_states as layout_states
-from sacoplan.solve.bounds import _plan_setup as plan_setup
-from sacoplan.solve.bounds import _with_locks as with_locks
+from sacoplan.solve.bounds import (
+    OptimumFn,
+    PlanCodec,
+    joint_paths,
+    layout_states,
+    plan_setup,
+    with_locks,
+)
 
 
 def sarj_consistent_guides(configs: Sequence[Configuration], optimum: OptimumFn, side: str,

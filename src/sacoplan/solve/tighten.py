@@ -34,8 +34,8 @@ from sacoplan.solve.bounds import (
     HorizonBounds,
     OptimumFn,
     PlanCodec,
-    _with_locks,
     joint_paths,
+    with_locks,
 )
 from sacoplan.solve.evaluate import side_levels
 from sacoplan.solve.horizon import Candidate
@@ -125,8 +125,8 @@ def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
             out.append([state_of(int(b), n) for b in np.flatnonzero(
                 (_clip(rows + _partners(others, n)) == target).any(axis=0))])
     return PairOptimum(score=codec.decode(best), separate=separate,
-                       first=[_with_locks(sorted(s, key=_order)) for s in first],
-                       second=[_with_locks(sorted(s, key=_order)) for s in second],
+                       first=[with_locks(sorted(s, key=_order)) for s in first],
+                       second=[with_locks(sorted(s, key=_order)) for s in second],
                        examples=examples)
 
 

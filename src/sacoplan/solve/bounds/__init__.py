@@ -20,13 +20,12 @@ are aware of turn distance and direction (``guides``).
 
 The modules, one concept each: ``codec`` (plan keys and joint states as int64), ``project``
 (the optimal side states projected onto each joint), ``relax`` (the relaxed transition costs),
-``paths`` (per-joint shortest paths), ``horizon`` (the bounds of an instance assembled, and a
+``paths`` (per-joint shortest paths), ``assemble`` (the bounds of an instance assembled, and a
 plan's score against them). Reference forms of the kernels, which only tests call, are in
 tests/solve/bounds_reference.py.
 """
 
-from sacoplan.solve.bounds.codec import PlanCodec, state_arrays
-from sacoplan.solve.bounds.horizon import (
+from sacoplan.solve.bounds.assemble import (
     HorizonBounds,
     OptimumFn,
     PlanSetup,
@@ -40,6 +39,7 @@ from sacoplan.solve.bounds.horizon import (
     side_bounds,
     side_stages,
 )
+from sacoplan.solve.bounds.codec import PlanCodec, state_arrays
 from sacoplan.solve.bounds.paths import joint_paths
 from sacoplan.solve.bounds.project import layout_states, side_projections, with_locks
 from sacoplan.solve.bounds.relax import edge_column, ride_possible, stage_costs_many

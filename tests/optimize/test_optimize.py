@@ -434,7 +434,7 @@ def test_fast_minima_match_option_keys():
     for contingency in (False, True):
         opt = optimize_side(to_tables(side), contingency, MERGED)
         for i in range(4):
-            full = opt._option_keys(i, np.arange(2 * n + 1)).min(axis=1)
+            full = opt.option_keys(i, np.arange(2 * n + 1)).min(axis=1)
             assert (opt.best_bga[i] == full).all()
 
 
@@ -467,7 +467,7 @@ def test_tie_distances_match_the_full_option_rows():
                          and s > 0 else 0 for s in states
                          for a in [(s - 1) % n]]
                 for i in range(4):
-                    keys = opt._option_keys(i, states)
+                    keys = opt.option_keys(i, states)
                     d = _layout_distances(n, cur[1 + i])
                     dist = np.where(keys == keys.min(axis=1, keepdims=True), d,
                                     np.iinfo(np.int64).max)
@@ -477,8 +477,8 @@ def test_tie_distances_match_the_full_option_rows():
 
 
 def _array_data_from_options(t, contingency, codec):
-    """``_array_data`` spelled through ``rules.colours.array_options`` (every state judged,
-    then keyed): the reference for the fused one-lookup form."""
+    """``side_reference.array_data`` spelled through ``rules.colours.array_options`` (every
+    state judged, then keyed): the reference for the fused one-lookup form."""
     from sacoplan.model.joints import K
     from sacoplan.optimize.keys import INF
     from sacoplan.optimize.side import ILLEGAL, NEEDS_LOCK
@@ -502,8 +502,9 @@ def _array_data_from_options(t, contingency, codec):
 
 @pytest.mark.parametrize("seed", range(6))
 def test_array_data_agrees_with_array_options(seed: int) -> None:
+    from side_reference import array_data
+
     from sacoplan.optimize.keys import KeyCodec
-    from sacoplan.optimize.side import _array_data
 
     rng = np.random.default_rng(seed)
     prefs = [DEFAULT, Preferences(tiers=((("rank-sum", 1),), (("mode", 1),)))][seed % 2]
@@ -516,7 +517,7 @@ def test_array_data_agrees_with_array_options(seed: int) -> None:
             rng.choice(3, size=(n, n), p=[0.7 - p_red, 0.3, p_red]).astype(np.uint8))
             for _ in range(4)))
         for contingency in (False, True):
-            a = _array_data(t, contingency, codec)
+            a = array_data(t, contingency, codec)
             code, latch, af, fa, aa = _array_data_from_options(t, contingency, codec)
             assert (a.ff_code == code).all()
             assert (a.bga_latch == latch).all() and (a.af == af).all() and (a.fa == fa).all()
@@ -538,7 +539,7 @@ def test_optimal_options_match_the_option_rows(seed: int) -> None:
     for states in (legal, legal[:1], np.flatnonzero(opt.side_keys == opt.key),
                    np.arange(2 * n + 1)):
         for i in range(4):
-            keys = opt._option_keys(i, states)
+            keys = opt.option_keys(i, states)
             best = keys.min(axis=1, keepdims=True)
             ref = ((keys == best) & (best < INF)).any(axis=0)
             assert (opt.optimal_options(i, states) == ref).all()
@@ -546,7 +547,7 @@ def test_optimal_options_match_the_option_rows(seed: int) -> None:
 
 def test_colours_of_agrees_with_the_rule_books_colours() -> None:
     from sacoplan.model.joints import A, K, P
-    from sacoplan.optimize.side import _colours_of
+    from sacoplan.optimize.codes import colours_of
     from sacoplan.rules.colours import colours
 
     rng = np.random.default_rng(7)
@@ -556,7 +557,7 @@ def test_colours_of_agrees_with_the_rule_books_colours() -> None:
     for sm, bm in itertools.product((A, P, K), repeat=2):
         for alpha, beta in itertools.product(range(n), repeat=2):
             c = colours(t, sm, alpha, bm, beta)
-            assert _colours_of(t, sm, alpha, bm, beta) == (c["P"], c["L"], c["S"], c["E"])
+            assert colours_of(t, sm, alpha, bm, beta) == (c["P"], c["L"], c["S"], c["E"])
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -608,12 +609,9 @@ def _random_side(rng, n: int, p_red: float) -> list[ArrayTables]:
 def test_side_arrays_equal_array_data_and_best_option_keys(seed: int) -> None:
     """The four arrays at once (``cv2.LUT`` codes, one swept lookup, one block reduction)
     equal the per-array references, with and without shared cells, lock bits or none."""
-    from sacoplan.optimize.side import (
-        _array_data,
-        _best_option_keys,
-        _side_arrays,
-        array_cells,
-    )
+    from side_reference import array_data, best_option_keys
+
+    from sacoplan.optimize.codes import array_cells, side_arrays
 
     rng = np.random.default_rng(400 + seed)
     prefs = [DEFAULT, MERGED, Preferences(tiers=((("rank-sum", 1),), (("mode", 1),)))][seed % 3]
@@ -623,29 +621,29 @@ def test_side_arrays_equal_array_data_and_best_option_keys(seed: int) -> None:
         tables = _random_side(rng, n, float(rng.choice([0.0, 0.02, 0.3])))
         for contingency in (False, True):
             for cells in ([None] * 4, [array_cells(t) for t in tables]):
-                arrays, block, best = _side_arrays(tables, contingency, codec, cells)
+                arrays, block, best = side_arrays(tables, contingency, codec, cells)
                 for i, t in enumerate(tables):
-                    ref = _array_data(t, contingency, codec)
+                    ref = array_data(t, contingency, codec)
                     got = arrays[i]
                     assert (got.ff_code == ref.ff_code).all() and (block[i] == ref.ff_code).all()
                     assert (got.ff_table == ref.ff_table).all()
                     assert (got.bga_latch == ref.bga_latch).all()
                     assert (got.af == ref.af).all() and (got.fa == ref.fa).all()
                     assert got.aa == ref.aa
-                    assert (best[i] == _best_option_keys(n, ref, codec)).all()
+                    assert (best[i] == best_option_keys(n, ref, codec)).all()
 
 
 @pytest.mark.parametrize("seed", range(4))
 def test_batched_option_reads_equal_the_per_bga_ones(seed: int) -> None:
     """``_option_rows`` (the four BGAs' option keys under one SARJ state) and
-    ``optimal_options_all`` equal ``_option_keys`` and ``optimal_options`` BGA by BGA."""
+    ``optimal_options_all`` equal ``option_keys`` and ``optimal_options`` BGA by BGA."""
     rng = np.random.default_rng(500 + seed)
     n = int(rng.integers(2, 25))
     opt = optimize_side(_random_side(rng, n, [0.05, 0.2][seed % 2]), seed >= 2,
                         [DEFAULT, MERGED][seed % 2])
     every = np.arange(2 * n + 1)
     for s in every:
-        want = np.stack([opt._option_keys(i, np.array([s]))[0] for i in range(4)])
+        want = np.stack([opt.option_keys(i, np.array([s]))[0] for i in range(4)])
         assert (opt._option_rows(int(s)) == want).all()
     legal = np.flatnonzero(opt.side_keys < INF)
     for states in (legal, legal[:1], legal[1:], np.flatnonzero(opt.side_keys == opt.key),
@@ -703,7 +701,7 @@ def test_tie_distances_of_wide_tables() -> None:
     want = np.array([0 if s == 0 else min(abs((s - 1) % n - 3), n - abs((s - 1) % n - 3))
                      for s in states], dtype=np.int64)
     for i in range(4):
-        keys = opt._option_keys(i, states)
+        keys = opt.option_keys(i, states)
         d = _layout_distances(n, cur[1 + i])
         dist = np.where(keys == keys.min(axis=1, keepdims=True), d, np.iinfo(np.int64).max)
         assert (picks[i] == dist.argmin(axis=1)).all()
@@ -728,7 +726,9 @@ def test_score_and_key_equals_score_and_encode() -> None:
 def test_ff_codes_equal_the_np_unique_form(prefs: Preferences) -> None:
     """``_ff_codes`` ranks the colour keys without ``np.unique`` (whose first call imports
     numpy.ma): the same codes and key table as the ``np.unique`` form."""
-    from sacoplan.optimize.side import ILLEGAL, INF, NEEDS_LOCK, RED, _ff_codes
+    from sacoplan.model.vocabulary import RED
+    from sacoplan.optimize.codes import ILLEGAL, NEEDS_LOCK, _ff_codes
+    from sacoplan.optimize.keys import INF
     codec = KeyCodec.build(prefs)
     keys = codec.colour_table
     distinct = np.unique(keys)

@@ -7,13 +7,9 @@ compatible with addition, see ``keys``). The exact optimum is then the best over
 SARJ states (autotrack, park at α, lock at α) of the SARJ mode cost plus four per-BGA minima —
 a few numpy reductions over n × n arrays, no Python loop over angles.
 
-States are indexed in one layout, used for SARJ states and for BGA options alike::
-
-    0            autotrack (no angle)
-    1 + a        park at angle a       (a = 0 .. n-1)
-    1 + n + a    lock / latch at angle a
-
-so index order is also the tie order: autotrack first, then park, then lock, by angle.
+States are indexed in the one layout of ``layout`` (autotrack, then park, then lock, by
+angle: index order is also the tie order); an array's cells are read as ``codes``, ties broken
+by ``distance`` from the current angles (``ties``), memos kept in a ``memo.SideMemo``.
 """
 
 from __future__ import annotations
@@ -21,75 +17,46 @@ from __future__ import annotations
 import heapq
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cached_property, lru_cache
+from functools import cached_property
 
-import cv2
 import numpy as np
 
 from sacoplan.errors import PlanningError
-from sacoplan.model.joints import MODE_NAME, Mode, Target
-from sacoplan.model.joints import A as AUTO
 from sacoplan.model.joints import K as LOCK
 from sacoplan.model.joints import P as PARK
-from sacoplan.model.vocabulary import GREEN, RED, YELLOW
+from sacoplan.model.joints import Target
+from sacoplan.optimize.codes import (
+    ILLEGAL,
+    NEEDS_LOCK,
+    NO_CODE,
+    ArrayCells,
+    ArrayData,
+    array_cells,
+    colour_levels,
+    colours_of,
+    side_arrays,
+)
+from sacoplan.optimize.distance import FAR, layout_distance, layout_distances, ring_distances
 from sacoplan.optimize.keys import INF, KeyCodec
+from sacoplan.optimize.layout import (
+    Current,
+    ModeKeys,
+    format_state,
+    sarj_costs,
+    state_index,
+    state_of,
+)
+from sacoplan.optimize.memo import SideMemo
 from sacoplan.optimize.report import SideInfeasibility, diagnose_side
+from sacoplan.optimize.ties import tie_masks
 from sacoplan.rules.colours import ArrayTables
-from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences, array_colour_levels
+from sacoplan.rules.preferences import CONFIG_LEVELS, MODE_COST, Preferences
 
-Current = Sequence[int | None]  # current angles: SARJ, then the four BGAs (None: unknown)
-
-
-def state_index(mode: int, angle: int | None, n: int) -> int:
-    """Index of a joint state in the common layout (see the module docstring)."""
-    if mode == AUTO:
-        return 0
-    if angle is None or not 0 <= angle < n:
-        raise ValueError(f"a fixed joint needs an angle in 0..{n - 1}, got {angle!r}")
-    return 1 + angle if mode == PARK else 1 + n + angle
-
-
-def state_of(index: int, n: int) -> Target:
-    """Inverse of ``state_index``."""
-    if index == 0:
-        return Target(AUTO, None)
-    if index <= n:
-        return Target(PARK, index - 1)
-    return Target(LOCK, index - 1 - n)
-
-
-def format_state(state: Target) -> str:
-    """A state as the summary prints it: ``autotrack``, ``park@120``."""
-    mode, angle = state
-    name = MODE_NAME[Mode(mode)]
-    return name if angle is None else f"{name}@{angle}"
-
-
-@dataclass(frozen=True)
-class ModeKeys:
-    """Keys of a joint's states: one for autotrack, one per angle for park and for lock.
-
-    Keys ≥ ``INF`` mark illegal states.
-    """
-
-    autotrack: int
-    park: np.ndarray
-    lock: np.ndarray
-
-    @classmethod
-    def from_layout(cls, keys: np.ndarray, n: int) -> ModeKeys:
-        """The keys of one joint from the optimizer's flat layout (autotrack, then n parks, then
-        n locks)."""
-        return cls(autotrack=int(keys[0]), park=keys[1:n + 1].copy(),
-                   lock=keys[n + 1:].copy())
-
-    def get(self, mode: int) -> int | np.ndarray:
-        """The key (or keys per angle) of one mode."""
-        return (self.autotrack, self.park, self.lock)[mode]
-
-    def best(self) -> int:
-        """The least key over every mode and angle."""
-        return int(min(self.autotrack, self.park.min(), self.lock.min()))
+# the names callers import from here (the layout, the cells' codes)
+__all__ = [
+    "ILLEGAL", "NEEDS_LOCK", "ArrayCells", "Current", "ModeKeys", "SideChoice", "SideOptimum",
+    "array_cells", "format_state", "optimize_side", "state_index", "state_of",
+]
 
 
 @dataclass(frozen=True)
@@ -112,224 +79,10 @@ class SideChoice:
         return f"SARJ {format_state(self.sarj)}; {bgas}; score {self.score}"
 
 
-# ``_ArrayData.ff_code``: the rank of the cell's colour key among the codec's distinct colour
-# keys (so that the least code of a row is its least key), ILLEGAL where power, loads or
-# shadowing is red, plus NEEDS_LOCK where the loads rules want the SARJ locked
-ILLEGAL = 127
-NEEDS_LOCK = 128
 
 
-@dataclass(frozen=True)
-class _ArrayData:
-    """What the optimizer keeps of one array: keys with illegal states at INF.
-
-    The (n, n) part is one byte a cell (``ff_code``, read through ``ff_keys``): a side
-    optimum is kept for every distinct context of the horizon, and as int64 keys and a bool
-    mask it was 4.7 MB a side, 6 GB for a year (docs/scale.md)."""
-
-    ff_code: np.ndarray  # (n, n) uint8: both joints fixed at (α, β), see ILLEGAL, NEEDS_LOCK
-    ff_table: np.ndarray  # (256,) int64: key of each code (INF for ILLEGAL)
-    bga_latch: np.ndarray  # (n,) bool: with both fixed, the BGA must be latched (row α)
-    af: np.ndarray  # (n,) SARJ autotracking, BGA fixed at β
-    fa: np.ndarray  # (n,) SARJ fixed at α, BGA autotracking
-    aa: int  # both autotracking
-
-    def ff_keys(self, alpha: np.ndarray | slice = slice(None)) -> tuple[np.ndarray, np.ndarray]:
-        """Rows ``alpha`` of the fixed-fixed keys (INF if P/L/S red), and where the SARJ
-        must be locked."""
-        code = self.ff_code[alpha]
-        return self.ff_table[code], code >= NEEDS_LOCK
-
-    def ff_row_minima(self) -> tuple[np.ndarray, np.ndarray]:
-        """Least fixed-fixed key of each row: with the SARJ parked (cells that need it locked
-        excluded) and with it locked; INF where none is legal."""
-        code = self.ff_code
-        parked = np.minimum(code.min(axis=1), ILLEGAL)
-        locked = (code & ILLEGAL).min(axis=1)
-        return self.ff_table[parked], self.ff_table[locked]
-
-
-def _ff_codes(codec: KeyCodec) -> tuple[np.ndarray, np.ndarray]:
-    """The ``ff_code`` of each of the 81 colour combinations (uint8: the rank of its key,
-    ILLEGAL where power, loads or shadowing is red; NEEDS_LOCK is the caller's), and the key
-    of each ``ff_code`` (256 entries)."""
-    keys = codec.colour_table
-    # sorted distinct values in Python: np.unique's first call in a process imports
-    # numpy.ma (about 20 ms, part of a fresh process's first solve)
-    distinct = np.array(sorted(set(keys.tolist())), dtype=np.int64)
-    rank = np.searchsorted(distinct, keys).astype(np.uint8)
-    combos = np.arange(81)
-    red = ((combos // 27 == RED) | (combos // 9 % 3 == RED) | (combos // 3 % 3 == RED))
-    rank[red] = ILLEGAL
-    table = np.full(256, INF, dtype=np.int64)
-    table[:len(distinct)] = distinct
-    table[NEEDS_LOCK:NEEDS_LOCK + len(distinct)] = distinct
-    return rank, table
-
-
-ArrayCells = tuple[np.ndarray, np.ndarray | None]  # see ``array_cells``
-
-
-def array_cells(t: ArrayTables) -> ArrayCells:
-    """What of one array's cells does not depend on the preferences: each cell's colour
-    combination (uint8, 27·P + 9·L + 3·S + E) and NEEDS_LOCK where the loads rules want the
-    SARJ locked (the column has red, or the row has red and the cell is yellow,
-    ``rules.colours.required_fixed_modes``), None where no cell does (no red in the loads
-    table: most arrays). Optimizer runs of one side under several preference orders share
-    them (``optimize_side(cells=...)``)."""
-    P, L, S, E = t.P, t.L, t.S, t.E
-    # ((P·3 + L)·3 + S)·3 + E in place: one new array, no temporaries (the products were
-    # three; a third of the time over 130 k cells)
-    three = np.uint8(3)
-    combo = P.cells * three
-    combo += L.cells
-    combo *= three
-    combo += S.cells
-    combo *= three
-    combo += E.cells
-    row_red = L.row_worst == RED
-    if not row_red.any():  # no red row: no red column either
-        return combo, None
-    need_lock = (L.cells == YELLOW)
-    need_lock &= row_red[:, None]
-    need_lock |= (L.col_worst == RED)[None, :]
-    return combo, need_lock.view(np.uint8) << np.uint8(7)
-
-
-def _array_data(t: ArrayTables, contingency: bool, codec: KeyCodec,
-                codes: tuple[np.ndarray, np.ndarray] | None = None,
-                cells: ArrayCells | None = None, out: np.ndarray | None = None
-                ) -> _ArrayData:
-    """The rules of ``rules.colours.array_options`` (a test checks they agree), fused into
-    one lookup per cell: legality is a function of the cell's colour combination, so the
-    combination's code says it (``_ff_codes``), and only the loads rules' "SARJ must be
-    locked" needs the rows and columns (``array_cells``). One side's four arrays were most
-    of an optimizer run (hard-1 has 298 distinct sides, a year 1,068). ``out``: an (n, n)
-    uint8 array the codes are written to (a side's four are one (4, n, n) block)."""
-    code_of, table = codes or _ff_codes(codec)
-    P, L, S, E = t.P, t.L, t.S, t.E
-    combo, lock_bits = cells or array_cells(t)
-    # as code_of[combo], in half the time (combo < 81: 'clip' clips nothing, and with
-    # ``out`` it spares the buffer 'raise' takes)
-    code = code_of.take(combo, out=out, mode="clip")
-    if lock_bits is not None:
-        code |= lock_bits
-    row_red = L.row_worst == RED  # with both fixed, the BGA must be latched in this row
-    max_loads = YELLOW if contingency else GREEN
-
-    def swept(c: list[np.ndarray]) -> np.ndarray:
-        # a tracking joint sweeps a row or column: its worst colours, the sweep rules too
-        ok = (c[0] != RED) & (c[1] != RED) & (c[2] != RED) & (c[1] <= max_loads)
-        if not contingency:
-            ok &= c[3] != RED
-        return np.where(ok, codec.colour_keys(np.stack(c)), INF).astype(np.int64)
-
-    worst = np.array([[x.worst] for x in (P, L, S, E)], dtype=np.uint8)
-    return _ArrayData(
-        ff_code=code,
-        ff_table=table,
-        bga_latch=row_red,
-        af=swept([x.col_worst for x in (P, L, S, E)]),
-        fa=swept([x.row_worst for x in (P, L, S, E)]),
-        aa=int(swept(list(worst))[0]),
-    )
-
-
-def _tie_masks(a: _ArrayData, best: np.ndarray, alpha: np.ndarray, locked: np.ndarray,
-               c_park: int, c_lock: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For SARJ rows ``alpha`` (``locked``: the SARJ locked there), which BGA options are
-    keyed ``best`` (the row's least option key): autotrack (per row), park and latch at each
-    angle (rows × n). The options' legality is ``SideOptimum._option_keys``'s."""
-    code = a.ff_code[alpha]
-    rank = code & ILLEGAL
-    sarj_ok = locked | (code < NEEDS_LOCK)
-    sorted_keys = a.ff_table[:ILLEGAL]  # distinct colour keys ascending, then INF
-
-    def rank_of(want: np.ndarray) -> np.ndarray:
-        r = np.minimum(np.searchsorted(sorted_keys, want), ILLEGAL - 1)
-        return np.where(sorted_keys[r] == want, r, 255).astype(np.uint8)[:, None]
-
-    tie_park = sarj_ok & ~a.bga_latch[alpha][:, None] & (rank == rank_of(best - c_park))
-    tie_lock = sarj_ok & (rank == rank_of(best - c_lock))
-    tie_auto = a.fa[alpha] == best  # autotracking BGA: index 0
-    return tie_auto, tie_park, tie_lock
-
-
-def _colours_of(t: ArrayTables, sarj_mode: int, alpha: int, bga_mode: int, beta: int
-                ) -> tuple[int, int, int, int]:
-    """``rules.colours.colours`` as a (P, L, S, E) tuple (a test checks they agree): the
-    solver materialises thousands of choices, four arrays each."""
-    P, L, S, E = t.P, t.L, t.S, t.E
-    if sarj_mode == AUTO and bga_mode == AUTO:
-        return P.worst, L.worst, S.worst, E.worst
-    if sarj_mode == AUTO:
-        return (P.col_worst.item(beta), L.col_worst.item(beta), S.col_worst.item(beta),
-                E.col_worst.item(beta))
-    if bga_mode == AUTO:
-        return (P.row_worst.item(alpha), L.row_worst.item(alpha), S.row_worst.item(alpha),
-                E.row_worst.item(alpha))
-    return (P.cells.item(alpha, beta), L.cells.item(alpha, beta), S.cells.item(alpha, beta),
-            E.cells.item(alpha, beta))
-
-
-_LEVELS_OF: dict[tuple[int, int, int, int], tuple[tuple[str, int], ...]] = {}
-
-
-def _colour_levels(cc: tuple[int, int, int, int]) -> tuple[tuple[str, int], ...]:
-    """``array_colour_levels`` of a colour combination, as items, memoised (81 of them)."""
-    hit = _LEVELS_OF.get(cc)
-    if hit is None:
-        hit = _LEVELS_OF[cc] = tuple(array_colour_levels(*cc).items())
-    return hit
-
-
-@lru_cache(maxsize=4096)
-def _circular(n: int, current: int | None) -> np.ndarray:
-    """Distance of every state of the layout from ``current`` (autotrack and unknown: 0).
-    Memoised (read-only): every tie distance of a solve asks it, from a few hundred angles."""
-    d = np.zeros(2 * n + 1, dtype=np.int64)
-    if current is not None:
-        d[1:n + 1] = d[n + 1:] = _ring(n, current)
-    d.flags.writeable = False
-    return d
-
-
-@lru_cache(maxsize=4096)
-def _circulars(n: int, current: tuple[int | None, ...]) -> np.ndarray:
-    """``_circular`` of each BGA's current angle, (4, 2n+1), read-only."""
-    d = np.stack([_circular(n, c) for c in current])
-    d.flags.writeable = False
-    return d
-
-
-_FAR = np.iinfo(np.int64).max
 _ROWS = np.arange(8)[:, None]  # row indices of the BGAs' option rows
 
-
-@lru_cache(maxsize=4096)
-def _ring(n: int, current: int | None) -> np.ndarray:
-    """Circular distance (table steps) of each of the n angles from ``current`` (None: 0),
-    as int16, read-only."""
-    if current is None:
-        ring = np.zeros(n, dtype=np.int16)
-    else:
-        diff = np.abs(np.arange(n) - (current % n))
-        ring = np.minimum(diff, n - diff).astype(np.int16)
-    ring.flags.writeable = False
-    return ring
-
-
-@lru_cache(maxsize=4096)
-def _rings(n: int, current: tuple[int | None, ...]) -> np.ndarray:
-    """``_ring`` of each BGA's current angle, shaped (4, 1, 1, n) for ``_fixed_ties``, as
-    uint8 where every distance is below 255 (n ≤ 510), read-only."""
-    rings = np.stack([_ring(n, c) for c in current])[:, None, None, :]
-    rings = rings.astype(np.uint8 if n <= 510 else np.uint16)
-    rings.flags.writeable = False
-    return rings
-
-
-NO_CODE = 254  # a wanted code no cell has (codes are < 81, 127, 128 + (< 81) or 255)
 
 
 @dataclass(frozen=True)
@@ -352,18 +105,13 @@ class SideOptimum:
     side_keys: np.ndarray  # (2n+1,)
     key: int  # best key (INF when infeasible)
     infeasible: SideInfeasibility | None
-    _arrays: list[_ArrayData] = field(repr=False)
+    _arrays: list[ArrayData] = field(repr=False)
     # the four arrays' ff_code as one (4, n, n) block (each array's is a view of it), their
     # bga_latch (4, n) and fa (4, n): ``_fixed_ties`` judges the four BGAs in one pass
     _codes: np.ndarray = field(repr=False)
     _latch: np.ndarray = field(repr=False)
     _fa: np.ndarray = field(repr=False)
-    _tie_memo: dict = field(default_factory=dict, repr=False)
-    # ``k_best``'s ranked states by (k, current angles) and ``_materialise``'s choices by
-    # (state, options): the candidate lists ask both orders of one optimum from the same
-    # angles back to back, and many a choice again from the next stage's angles
-    _ranked_memo: dict = field(default_factory=dict, repr=False)
-    _choice_memo: dict = field(default_factory=dict, repr=False)
+    _memo: SideMemo = field(default_factory=SideMemo, repr=False)  # see ``memo``
 
     # --- the optimum -------------------------------------------------------------------
     @property
@@ -396,11 +144,12 @@ class SideOptimum:
         """Keys of BGA ``i``'s options (its array's colour + its own mode cost) given the SARJ
         state; the SARJ's own mode cost is not included."""
         s = state_index(sarj_mode, alpha, self.n)
-        return ModeKeys.from_layout(self._option_keys(i, np.array([s]))[0], self.n)
+        return ModeKeys.from_layout(self.option_keys(i, np.array([s]))[0], self.n)
 
-    def _option_keys(self, i: int, states: np.ndarray) -> np.ndarray:
+    def option_keys(self, i: int, states: np.ndarray) -> np.ndarray:
         """Keys of every option of BGA ``i`` (columns, layout order) under each SARJ state of
-        ``states`` (rows). The one place that applies the SARJ-mode requirement."""
+        ``states`` (rows). The one place that applies the SARJ-mode requirement (public:
+        ``solve.tighten`` reads the option rows of two sides)."""
         n, a = self.n, self._arrays[i]
         c_park, c_lock = self.codec.mode_key(PARK), self.codec.mode_key(LOCK)
         out = np.full((len(states), 2 * n + 1), INF, dtype=np.int64)
@@ -424,8 +173,10 @@ class SideOptimum:
         np.minimum(out, INF, out=out)
         return out
 
-    def _sarj_cost(self) -> np.ndarray:
-        return _sarj_costs(self.n, self.codec)
+    def sarj_cost(self) -> np.ndarray:
+        """The SARJ's mode key of each layout state (public: ``solve.tighten`` adds two sides'
+        keys itself)."""
+        return sarj_costs(self.n, self.codec)
 
     # --- materialising choices ---------------------------------------------------------
     def _currents(self, current: Current | None) -> list[int | None]:
@@ -449,11 +200,11 @@ class SideOptimum:
         Memoised by (states, current angles): the horizon solver asks the same optimum for
         its k best and its per-SARJ best from the same joints' angles, stage after stage."""
         memo_key = (states.tobytes(), tuple(cur))
-        hit = self._tie_memo.get(memo_key)
+        hit = self._memo.ties.get(memo_key)
         if hit is None:
-            hit = self._tie_memo[memo_key] = self._tie_distances_uncached(states, cur)
-            if len(self._tie_memo) > 64:
-                self._tie_memo.pop(next(iter(self._tie_memo)))
+            hit = self._memo.ties[memo_key] = self._tie_distances_uncached(states, cur)
+            if len(self._memo.ties) > 64:
+                self._memo.ties.pop(next(iter(self._memo.ties)))
         return hit
 
     def _nearest_first(self, states: np.ndarray, cur: list[int | None], k: int,
@@ -464,13 +215,13 @@ class SideOptimum:
 
         Why: hundreds of SARJ states often tie on the key, and the distances of all of them
         were most of a ``k_best``. A state's distance is at least its SARJ's own
-        (``_circular``; the BGAs' add to it), so the states are taken in order of (key, SARJ
+        (``layout_distance``; the BGAs' add to it), so the states are taken in order of (key, SARJ
         distance, state), a batch at a time, until the ``k``-th least (key, distance, state)
         found is below the next state's (key, SARJ distance, state): no later state can come
         before it. Rows are independent, so every distance is the one of the whole set.
         ``batch``: the first batch's size (doubling after), default ``max(2k, 16)``."""
         keys = self.side_keys[states]
-        lb = _circular(self.n, cur[0])[states]
+        lb = layout_distance(self.n, cur[0])[states]
         order = np.lexsort((states, lb, keys))
         states, keys, lb = states[order], keys[order], lb[order]
         done = 0
@@ -496,17 +247,17 @@ class SideOptimum:
         """Per array, the least distance among the options keyed ``best_bga`` and the first
         such option in layout order (``argmin`` over the option row). Rows with a fixed SARJ
         are read off the byte codes (n × n, not the (2n+1)-wide int64 rows of
-        ``_option_keys``), the autotracking SARJ's from its four option rows' ties, kept
+        ``option_keys``), the autotracking SARJ's from its four option rows' ties, kept
         (``_auto_ties``): a hard-1 solve asks this for a few states at a time, a thousand
         times, so the number of numpy calls is its cost."""
         n = self.n
-        total = _circular(n, cur[0])[states]  # a copy (fancy indexing)
+        total = layout_distance(n, cur[0])[states]  # a copy (fancy indexing)
         m = len(self._arrays)
         pick = np.zeros((m, len(states)), dtype=np.intp)
         at = np.flatnonzero(states == 0)  # the autotracking SARJ: at most one row
         fixed = np.flatnonzero(states) if len(at) else slice(None)
         if len(at):
-            dist = np.where(self._auto_ties, _circulars(n, tuple(cur[1:])), _FAR)
+            dist = np.where(self._auto_ties, layout_distances(n, tuple(cur[1:])), FAR)
             pick[:, at[0]] = dist.argmin(axis=1)
             total[at[0]] += int(dist.min(axis=1).sum())
         s_f = states[fixed]
@@ -518,7 +269,7 @@ class SideOptimum:
 
     @cached_property
     def _auto_keys(self) -> np.ndarray:
-        """(4, 2n+1): ``_option_keys`` of each BGA with the SARJ autotracking (the fixed BGA
+        """(4, 2n+1): ``option_keys`` of each BGA with the SARJ autotracking (the fixed BGA
         only needs Park, RULINGS §4), the four at once."""
         n = self.n
         c_park, c_lock = self._mode_keys.tolist()
@@ -543,7 +294,7 @@ class SideOptimum:
         """For fixed SARJ states ``s_f``, each BGA's first option (layout index) among those
         keyed ``best_bga`` at the least distance from its ``current`` angle, and that
         distance: (4, rows) each. The four BGAs in one pass over the (4, n, n) block, both
-        fixed modes in one comparison (``_tie_masks``'s rules, a test checks them against the
+        fixed modes in one comparison (``tie_masks``'s rules, a test checks them against the
         full option rows): most calls are for a few rows, where the numpy calls, not the
         cells, are the cost.
 
@@ -563,7 +314,7 @@ class SideOptimum:
         wanted[..., 0][self._latch[:, alpha]] = NO_CODE  # a latched BGA cannot park
         code = self._codes[:, alpha] | bit  # (4, rows, n)
         ties = code[:, :, None, :] == wanted[..., None]  # (4, rows, 2, n)
-        rings = _rings(n, tuple(current))
+        rings = ring_distances(n, tuple(current))
         if rings.dtype == np.uint8:  # 0 - 1 wraps to 255, above every distance
             dist = (ties.view(np.uint8) - np.uint8(1)) | rings
         else:
@@ -582,14 +333,14 @@ class SideOptimum:
 
     def optimal_options(self, i: int, states: np.ndarray) -> np.ndarray:
         """Which options of BGA ``i`` (a bool per layout index) are optimal for it under some
-        SARJ state of ``states``: ``_option_keys(i, states)`` against its row minima, with
+        SARJ state of ``states``: ``option_keys(i, states)`` against its row minima, with
         fixed-SARJ rows read off the byte codes as ``_fixed_ties`` does (the bounds project
         every side optimum onto its joints, a few hundred SARJ states at a time)."""
         n = self.n
         out = np.zeros(2 * n + 1, dtype=bool)
         auto = states == 0
         if auto.any():
-            keys = self._option_keys(i, states[auto])
+            keys = self.option_keys(i, states[auto])
             best = keys.min(axis=1, keepdims=True)
             out |= ((keys == best) & (best < INF)).any(axis=0)
         s_f = states[~auto]
@@ -599,7 +350,7 @@ class SideOptimum:
             s_f, best = s_f[feasible], best[feasible]
             alpha = np.where(s_f <= n, s_f - 1, s_f - 1 - n)
             locked = (s_f > n)[:, None]
-            t_auto, t_park, t_lock = _tie_masks(self._arrays[i], best, alpha, locked,
+            t_auto, t_park, t_lock = tie_masks(self._arrays[i], best, alpha, locked,
                                                 self.codec.mode_key(PARK),
                                                 self.codec.mode_key(LOCK))
             out[0] |= bool(t_auto.any())
@@ -639,11 +390,11 @@ class SideOptimum:
         memoised (the lists of one optimum repeat most of their choices from stage to stage);
         each choice gets its own ``levels``."""
         memo_key = (s, *options)
-        hit = self._choice_memo.get(memo_key)
+        hit = self._memo.choices.get(memo_key)
         if hit is None:
-            if len(self._choice_memo) >= 256:
-                self._choice_memo.clear()
-            hit = self._choice_memo[memo_key] = self._choice_parts(s, options)
+            if len(self._memo.choices) >= 256:
+                self._memo.choices.clear()
+            hit = self._memo.choices[memo_key] = self._choice_parts(s, options)
         sarj, bgas, cols, levels, score, key = hit
         return SideChoice(sarj=sarj, bgas=bgas, colours=cols, levels=dict(levels), score=score,
                           key=key, distance=int(distance))
@@ -657,8 +408,8 @@ class SideOptimum:
         s_mode, alpha = sarj[0], sarj[1] or 0
         for t, o in zip(self.tables, options, strict=True):
             bga = state_of(int(o), n)
-            cc = _colours_of(t, s_mode, alpha, bga[0], bga[1] or 0)
-            for name, v in _colour_levels(cc):
+            cc = colours_of(t, s_mode, alpha, bga[0], bga[1] or 0)
+            for name, v in colour_levels(cc):
                 levels[name] += v
             levels["mode"] += MODE_COST[bga[0]]
             bgas.append(bga)
@@ -711,15 +462,15 @@ class SideOptimum:
         if per_sarj:
             return [self._materialise(s, p, d)
                     for s, d, p in zip(states, totals, picks, strict=True)]
-        d_sarj = _circular(self.n, cur[0])
-        d_bga = _circulars(self.n, tuple(cur[1:]))
+        d_sarj = layout_distance(self.n, cur[0])
+        d_bga = layout_distances(self.n, tuple(cur[1:]))
         keys = self.side_keys[states].tolist()
         heap: list[tuple[int, int, int, tuple[int, ...] | None]] = [
             (keys[j], totals[j], states[j], None)
             for j in range(len(states))]  # a state beyond the first k cannot contribute
         heapq.heapify(heap)
         lists: dict[int, list[tuple[list[int], list[int], list[int]]]] = {}
-        cost = self._sarj_cost()
+        cost = self.sarj_cost()
         out: list[SideChoice] = []
         m = len(self._arrays)
         while heap and len(out) < k:
@@ -744,29 +495,29 @@ class SideOptimum:
         as Python ints. Memoised by (k, current angles): ``k_best`` and
         ``k_best(per_sarj=True)`` start from the same ones (the candidate lists ask both)."""
         memo_key = (k, tuple(cur))
-        hit = self._ranked_memo.get(memo_key)
+        hit = self._memo.ranked.get(memo_key)
         if hit is None:
             feasible = self._within_kth(k)
             feasible, total, picks = self._nearest_first(feasible, cur, k)
             order = np.lexsort((feasible, total, self.side_keys[feasible]))[:k]
             hit = (feasible[order].tolist(), total[order].tolist(),
                    np.stack(picks)[:, order].T.tolist())
-            self._ranked_memo[memo_key] = hit
-            if len(self._ranked_memo) > 64:
-                self._ranked_memo.pop(next(iter(self._ranked_memo)))
+            self._memo.ranked[memo_key] = hit
+            if len(self._memo.ranked) > 64:
+                self._memo.ranked.pop(next(iter(self._memo.ranked)))
         return hit
 
     def _within_kth(self, k: int) -> np.ndarray:
         """The feasible SARJ states keyed no worse than the ``k``-th best: only they can be
-        among the first ``k``. Kept in ``_ranked_memo`` under the bare ``k`` (the ranked
+        among the first ``k``. Kept in ``_memo.ranked`` under the bare ``k`` (the ranked
         lists' keys are pairs), recomputed should it be the oldest entry dropped."""
-        hit = self._ranked_memo.get(k)
+        hit = self._memo.ranked.get(k)
         if hit is None:
             hit = np.flatnonzero(self.side_keys < INF)
             if len(hit) > k:
                 kth = np.partition(self.side_keys[hit], k - 1)[k - 1]
                 hit = hit[self.side_keys[hit] <= kth]
-            self._ranked_memo[k] = hit
+            self._memo.ranked[k] = hit
         return hit
 
     def _sorted_options(self, s: int, d_bga: np.ndarray, k: int
@@ -783,7 +534,7 @@ class SideOptimum:
         return [(order[i][:c], ks[i][:c], ds[i][:c]) for i, c in enumerate(legal)]
 
     def _option_rows(self, s: int) -> np.ndarray:
-        """``_option_keys(i, [s])[0]`` of the four BGAs, (4, 2n+1), from the (4, n, n) block
+        """``option_keys(i, [s])[0]`` of the four BGAs, (4, 2n+1), from the (4, n, n) block
         in one set of calls (a test checks them)."""
         if s == 0:
             return self._auto_keys
@@ -805,106 +556,6 @@ class SideOptimum:
 
     def _where(self) -> str:
         return f"side {self.side}" if self.side else "side"
-
-
-def _best_option_keys(n: int, a: _ArrayData, codec: KeyCodec) -> np.ndarray:
-    """``SideOptimum._option_keys(i, every state).min(axis=1)`` without the (2n+1)² array: a
-    fixed BGA is best in the least mode it is allowed (Park costs no more than Latch)."""
-    c_park, c_lock = codec.mode_key(PARK), codec.mode_key(LOCK)
-    out = np.empty(2 * n + 1, dtype=np.int64)
-    out[0] = min(a.aa, int(a.af.min()) + c_park)
-    fixed_mode = np.where(a.bga_latch, c_lock, c_park)
-    park_min, lock_min = a.ff_row_minima()
-    under_park = park_min + fixed_mode
-    under_lock = lock_min + fixed_mode
-    out[1:n + 1] = np.minimum(a.fa, under_park)
-    out[n + 1:] = np.minimum(a.fa, under_lock)
-    np.minimum(out, INF, out=out)
-    return out
-
-
-def _sarj_costs(n: int, codec: KeyCodec) -> np.ndarray:
-    c = np.empty(2 * n + 1, dtype=np.int64)
-    c[0] = codec.mode_key(AUTO)
-    c[1:n + 1] = codec.mode_key(PARK)
-    c[n + 1:] = codec.mode_key(LOCK)
-    return c
-
-
-_CODES_OF: list = [None, None]  # [the codec last asked about, its _ff_codes and lookups]
-
-
-def _side_codes(codec: KeyCodec, contingency: bool
-                ) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
-    """``_ff_codes(codec)``, the same codes as a 256-entry uint8 lookup (``cv2.LUT``), and
-    the key of a swept row or column by its colour combination (INF where a rule of
-    ``_array_data``'s ``swept`` rules it out), for the codec last asked about (a solve has
-    one)."""
-    if _CODES_OF[0] is not codec:
-        codes = _ff_codes(codec)
-        lut = np.zeros(256, dtype=np.uint8)
-        lut[:81] = codes[0]
-        c = np.arange(81)
-        p, ld, sh, e = c // 27, c // 9 % 3, c // 3 % 3, c % 3
-        ok = (p != RED) & (ld != RED) & (sh != RED)
-        swept = {cont: np.where(ok & (ld <= (YELLOW if cont else GREEN))
-                                & ((e != RED) | cont), codec.colour_table, INF)
-                 for cont in (False, True)}
-        _CODES_OF[0], _CODES_OF[1] = codec, (codes, lut, swept)
-    codes, lut, swept = _CODES_OF[1]
-    return codes, lut, swept[contingency]
-
-
-def _side_arrays(tables: list[ArrayTables], contingency: bool, codec: KeyCodec,
-                 cells: Sequence[ArrayCells | None]
-                 ) -> tuple[list[_ArrayData], np.ndarray, np.ndarray]:
-    """``[_array_data(t, ...) for t in tables]`` and their ``_best_option_keys``, the four
-    arrays at once (a test checks them against those references): the codes by one
-    ``cv2.LUT`` a table (the byte lookup numpy's ``take`` does at a third of the speed), the
-    swept rows and columns of all four as one combination lookup, the row minima from one
-    reduction of the (4, n, n) block (the locked one only where a cell needs the SARJ
-    locked). Returns the arrays, the block and ``best_bga``."""
-    (_, table), lut, swept_key = _side_codes(codec, contingency)
-    m, n = len(tables), tables[0].P.cells.shape[0]
-    block = np.empty((m, n, n), dtype=np.uint8)
-    worst = np.empty((m, 4, 2 * n + 1), dtype=np.uint8)  # col | row | table worst, P L S E
-    lock_bits = []
-    for i, (t, c) in enumerate(zip(tables, cells, strict=True)):
-        combo, bits = c or array_cells(t)
-        code = cv2.LUT(combo, lut, dst=block[i])
-        if not np.shares_memory(code, block):
-            block[i] = code
-        if bits is not None:
-            block[i] |= bits
-        lock_bits.append(bits is not None)
-        for j, x in enumerate((t.P, t.L, t.S, t.E)):
-            worst[i, j, :n] = x.col_worst
-            worst[i, j, n:2 * n] = x.row_worst
-            worst[i, j, 2 * n] = x.worst
-    combo = worst[:, 0] * np.uint8(27)
-    combo += worst[:, 1] * np.uint8(9)
-    combo += worst[:, 2] * np.uint8(3)
-    combo += worst[:, 3]
-    keys = swept_key[combo]  # (m, 2n+1) int64
-    af, fa, aa = keys[:, :n], keys[:, n:2 * n], keys[:, 2 * n]
-    latch = worst[:, 1, n:2 * n] == RED
-    arrays = [_ArrayData(ff_code=block[i], ff_table=table, bga_latch=latch[i], af=af[i],
-                         fa=fa[i], aa=int(aa[i])) for i in range(m)]
-    # _best_option_keys of each array
-    c_park, c_lock = codec.mode_key(PARK), codec.mode_key(LOCK)
-    least = block.min(axis=2)
-    parked = np.minimum(least, ILLEGAL)
-    locked = least.copy()
-    for i in range(m):
-        if lock_bits[i]:
-            locked[i] = (block[i] & ILLEGAL).min(axis=1)
-    fixed_mode = np.where(latch, c_lock, c_park)
-    best = np.empty((m, 2 * n + 1), dtype=np.int64)
-    best[:, 0] = np.minimum(aa, af.min(axis=1) + c_park)
-    best[:, 1:n + 1] = np.minimum(fa, table[parked] + fixed_mode)
-    best[:, n + 1:] = np.minimum(fa, table[locked] + fixed_mode)
-    np.minimum(best, INF, out=best)
-    return arrays, block, best
 
 
 def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Preferences, *,
@@ -929,8 +580,8 @@ def optimize_side(tables: Sequence[ArrayTables], contingency: bool, prefs: Prefe
                                  f"{x.cells.shape}")
     codec = codec or KeyCodec.build(prefs)
     names = tuple(names) if names is not None else tuple(f"array{i + 1}" for i in range(4))
-    arrays, block, best_bga = _side_arrays(tables, contingency, codec, cells or [None] * 4)
-    side_keys = _sarj_costs(n, codec) + best_bga.sum(axis=0)
+    arrays, block, best_bga = side_arrays(tables, contingency, codec, cells or [None] * 4)
+    side_keys = sarj_costs(n, codec) + best_bga.sum(axis=0)
     side_keys[(best_bga >= INF).any(axis=0)] = INF
     key = int(side_keys.min())
     infeasible = diagnose_side(tables, best_bga, names, side) if key >= INF else None

@@ -95,10 +95,10 @@ def pair_optimum(opt1: SideOptimum, opt2: SideOptimum, prefs: Preferences
                          1 + fixed, 1 + fixed, 1 + n + fixed, 1 + n + fixed])
     p2 = np.concatenate([every, np.zeros(2 * n, int),
                          1 + fixed, 1 + n + fixed, 1 + fixed, 1 + n + fixed])
-    total = _clip(o1._sarj_cost()[p1] + o2._sarj_cost()[p2])
+    total = _clip(o1.sarj_cost()[p1] + o2.sarj_cost()[p2])
     per_bga = []
     for k in range(len(o1.tables)):
-        k1, k2 = o1._option_keys(k, every), o2._option_keys(k, every)
+        k1, k2 = o1.option_keys(k, every), o2.option_keys(k, every)
         f1 = np.minimum(k1[:, 1:n + 1], k1[:, n + 1:])  # best fixed mode per angle
         f2 = np.minimum(k2[:, 1:n + 1], k2[:, n + 1:])
         a1, m1, a2, m2 = k1[:, 0], k1.min(axis=1), k2[:, 0], k2.min(axis=1)

@@ -4,15 +4,17 @@ seconds, no bookkeeping)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from fractions import Fraction
+from typing import Protocol
 
 from sacoplan.model.joints import BOOKKEEPING_PREFIX
+from sacoplan.pddl.domain import TRACK, UNTRACK
 from sacoplan.pddl.mapback import MapBack
 from sacoplan.pddl.problem import CompiledProblem
-from sacoplan.plan.actions import Action, angle_name
+from sacoplan.plan.actions import Action, angle_name, angle_value
 
-__all__ = ["to_plan_actions", "track_start", "whole_seconds", "timed_items"]
+__all__ = ["to_plan_actions", "track_start", "whole_seconds", "timed_items", "open_tracks"]
 
 Item = tuple[Fraction, str, tuple[str, ...], Fraction]
 
@@ -85,3 +87,28 @@ def timed_items(plan: object) -> list[Item]:
             s, n, a, d = x
             items.append((Fraction(s), str(n).lower(), tuple(a), Fraction(d)))
     return items
+
+
+class _Step(Protocol):
+    """A plan line as the readers give it (``PlanLine``, ``IpcStep``)."""
+
+    @property
+    def start(self) -> Fraction: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def args(self) -> tuple[str, ...]: ...
+
+
+def open_tracks(problem: CompiledProblem | MapBack, steps: Iterable[_Step]
+                ) -> dict[str, tuple[int, int]]:
+    """The autotracks running at the end of a window's plan (joint -> absolute start, FROM
+    angle): those carried in that no ``sc-untrack`` stopped, and those an ``sc-track``
+    starts; the next window, or the horizon end, closes them."""
+    tracks = dict(problem.carried)
+    for s in sorted(steps, key=lambda s: s.start):
+        if s.name == UNTRACK.name and s.args:
+            tracks.pop(s.args[0], None)
+        elif s.name == TRACK.name and len(s.args) == 2:
+            tracks[s.args[0]] = (track_start(problem, s.start), angle_value(s.args[1]))
+    return tracks

@@ -15,17 +15,13 @@ from fractions import Fraction
 
 from sacoplan.errors import InputError, excerpt
 from sacoplan.model.joints import BOOKKEEPING_PREFIX
+from sacoplan.pddl.domain import UNTRACK
 from sacoplan.pddl.mapback import MapBack
-from sacoplan.pddl.mapping import to_plan_actions, track_start
-from sacoplan.plan.actions import Action, angle_value
+from sacoplan.pddl.mapping import open_tracks, to_plan_actions
+from sacoplan.plan.actions import Action
 from sacoplan.plan.ipc import IpcStep
 
-__all__ = ["ReadBack", "read_back", "TRACK_ACTION", "UNTRACK_ACTION"]
-
-# the bookkeeping actions that carry plan meaning (docs/pddl.md): an autotrack started at a
-# window's end that runs on past it, and the stop of the autotrack carried into a problem
-TRACK_ACTION = "sc-track"
-UNTRACK_ACTION = "sc-untrack"
+__all__ = ["ReadBack", "read_back"]
 # how far past its end a problem's plan may still start something before the reader calls it
 # another problem's plan (a window's sc-track may sit a few bookkeeping steps after its end)
 END_SLACK_S = 60
@@ -73,22 +69,18 @@ def read_back(steps: Sequence[IpcStep], mb: MapBack, source: str = "plan") -> Re
     """``steps`` checked (``_check``) and mapped back (``mapping.to_plan_actions``)."""
     for step in steps:
         _check(step, mb, source)
-    running = dict(mb.carried)
-    opened: dict[str, tuple[int, int]] = {}
+    running = set(mb.carried)
     for step in sorted(steps, key=lambda s: s.start):
-        if step.name == UNTRACK_ACTION:
+        if step.name == UNTRACK.name:
             joint = step.args[0]
             if joint not in running:
-                raise InputError(f"({UNTRACK_ACTION} {' '.join(step.args)}) stops an "
+                raise InputError(f"({UNTRACK.name} {' '.join(step.args)}) stops an "
                                  f"autotrack of {joint} that is not running at the "
                                  f"problem's start, or was stopped already", file=source,
                                  where=f"line {step.line}")
-            running.pop(joint)
-        elif step.name == TRACK_ACTION:
-            joint, frm = step.args
-            opened[joint] = (track_start(mb, step.start), angle_value(frm))
+            running.discard(joint)
     items = [(s.start, s.name, s.args, s.duration or Fraction(0)) for s in steps]
     actions = to_plan_actions(mb, items, lines=[s.line for s in steps])
-    still = {j: v for j, v in running.items() if mb.is_window}
     bookkeeping = sum(s.name.startswith(BOOKKEEPING_PREFIX) for s in steps)
-    return ReadBack(tuple(actions), {**still, **opened}, bookkeeping)
+    return ReadBack(tuple(actions), open_tracks(mb, steps) if mb.is_window else {},
+                    bookkeeping)

@@ -14,10 +14,9 @@ from collections.abc import Sequence
 from fractions import Fraction
 
 from sacoplan.model.joints import BOOKKEEPING_PREFIX
-from sacoplan.pddl import CompiledProblem, to_plan_actions, track_start
-from sacoplan.pddl.domain import TRACK, UNTRACK
-from sacoplan.pddl.mapping import whole_seconds
-from sacoplan.plan.actions import Action, angle_value
+from sacoplan.pddl import CompiledProblem, to_plan_actions
+from sacoplan.pddl.mapping import open_tracks, whole_seconds
+from sacoplan.plan.actions import Action
 from sacoplan.planners.chain import OpenTracks
 from sacoplan.planners.engines.planlines import read_plan_lines
 
@@ -47,16 +46,8 @@ def convert(problem: object, lines: list[str] | tuple[str, ...]) -> list[Action]
 
 
 def open_after(problem: CompiledProblem, lines: list[str] | tuple[str, ...]) -> OpenTracks:
-    """The autotracks running at the end of a window plan: those carried in and not stopped
-    by ``sc-untrack``, and those the plan starts with ``sc-track`` (absolute start, FROM)."""
-    tracks: OpenTracks = dict(getattr(problem, "carried", None) or {})
-    for r in sorted(read_plan_lines(lines), key=lambda r: r.start):
-        if r.name == UNTRACK.name and r.args:
-            tracks.pop(r.args[0], None)
-        elif r.name == TRACK.name and len(r.args) == 2:
-            start = track_start(problem, r.start)
-            tracks[r.args[0]] = (start, angle_value(r.args[1]))
-    return tracks
+    """The autotracks running at the end of a window plan's lines (``pddl.open_tracks``)."""
+    return open_tracks(problem, read_plan_lines(lines))
 
 
 def outside_window(actions: Sequence[Action], lo: int, hi: int) -> str:

@@ -124,7 +124,7 @@ def _tail(folder: Path) -> str:
     return " | ".join(lines)[-300:]
 
 
-def run_command(template: str, folder: Path, seconds: float, name: str) -> EngineOutcome:
+def run_command(template: str, folder: Path, seconds: float) -> EngineOutcome:
     """Run the planner command on ``folder``'s files for at most ``seconds``; its plan as
     plan lines."""
     try:
@@ -158,19 +158,20 @@ def run_command(template: str, folder: Path, seconds: float, name: str) -> Engin
     if not ended:
         return EngineOutcome(EngineStatus.TIMEOUT, (),
                              f"{exe}: no complete plan in {took:.0f} s")
+    tail = _tail(folder)
     if rc < 0:
         try:
             sig = signal.Signals(-rc).name
         except ValueError:
             sig = str(-rc)
         return EngineOutcome(EngineStatus.ERROR, (), f"{exe}: killed by signal {sig}"
-                             + (f" ({_tail(folder)})" if _tail(folder) else ""))
+                             + (f" ({tail})" if tail else ""))
     chatter = (folder / STDOUT_FILE).read_text(errors="replace")[-20000:]
     if _UNSOLVABLE.search(chatter):
         return EngineOutcome(EngineStatus.UNSOLVABLE, (), f"{exe}: says no plan exists "
-                             f"(exit {rc}): {_tail(folder)}")
+                             f"(exit {rc}): {tail}")
     return EngineOutcome(EngineStatus.ERROR, (), f"{exe}: exited {rc} without a plan in "
-                         f"{where}" + (f": {_tail(folder)}" if _tail(folder) else ""))
+                         f"{where}" + (f": {tail}" if tail else ""))
 
 
 class CommandLineAdapter(EngineAdapter):
@@ -210,4 +211,4 @@ class CommandLineAdapter(EngineAdapter):
         why = executable_problem(template)
         if why is not None:
             return EngineOutcome(EngineStatus.UNAVAILABLE, (), why)
-        return run_command(template, workdir, seconds, spec.name)
+        return run_command(template, workdir, seconds)
